@@ -1,0 +1,85 @@
+"""What every sub-command shares: the parser class, condition flags, error handling."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Callable
+
+from jsblin.errors import JsblinError, UsageError
+
+__all__ = ["ArgumentParser", "run_command", "add_condition_flags", "add_output_dir", "parse_float_list"]
+
+
+class ArgumentParser(argparse.ArgumentParser):
+    """An argparse parser whose errors are one line on stderr and exit status 2."""
+
+    def error(self, message: str) -> None:  # noqa: D102 - argparse's contract
+        self.exit(2, f"jsblin {self.prog.split(' ', 1)[-1]}: error: {message}\n"
+                  if self.prog != "jsblin" else f"jsblin: error: {message}\n")
+
+
+def run_command(args: argparse.Namespace) -> int:
+    """Call ``args.func(args)`` and turn jsblin's errors into one line and an exit status."""
+    func: Callable[[argparse.Namespace], int | None] = args.func
+    try:
+        status = func(args)
+    except UsageError as exc:
+        print(f"jsblin {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except JsblinError as exc:
+        print(f"jsblin {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"jsblin {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except BrokenPipeError:
+        return 0
+    return 0 if status is None else int(status)
+
+
+def add_condition_flags(parser: argparse.ArgumentParser, *, fcs_default: str | None = None) -> None:
+    """Register the CONDITION-FLAGS of the CLI contract and the aircraft options.
+
+    ``--condition ID [--cg fwd|aft|FRACTION]`` for an aircraft with a folder, or
+    ``--altitude-ft H (--mach M | --vc-kts V) [--gamma-deg G]`` for any JSBSim aircraft.
+    """
+    parser.add_argument("aircraft", metavar="AIRCRAFT",
+                        help="aircraft name: one with a jsblin folder (see `jsblin conditions`) "
+                             "or any JSBSim model in the wheel or under --root")
+    g = parser.add_argument_group("flight condition")
+    g.add_argument("--condition", metavar="ID", help="a named flight condition of the aircraft (e.g. V)")
+    g.add_argument("--cg", metavar="fwd|aft|FRACTION",
+                   help="c.g. position for --condition: fwd, aft, or a fraction of the MAC (default fwd)")
+    g.add_argument("--altitude-ft", type=float, metavar="H", help="pressure altitude, ft")
+    g.add_argument("--mach", type=float, metavar="M", help="Mach number")
+    g.add_argument("--vc-kts", type=float, metavar="V", help="calibrated airspeed, kt")
+    g.add_argument("--gamma-deg", type=float, metavar="G", help="flight-path angle, deg (default 0)")
+    g.add_argument("--hold", choices=("mach", "vc"), default="mach",
+                   help="for --condition: which of the table's Mach and airspeed to hold (default mach)")
+    g.add_argument("--strict", action="store_true",
+                   help="fail instead of trimming the steady descent at the thrust limit")
+    a = parser.add_argument_group("aircraft")
+    a.add_argument("--root", metavar="DIR", help="a JSBSim root directory holding aircraft/AIRCRAFT/")
+    a.add_argument("--fcs", choices=("on", "off"), default=fcs_default,
+                   help="off: bare airframe (FCS feedback such as a yaw damper removed); "
+                        "on: as JSBSim flies it (default: the aircraft's own, on for unknown aircraft)")
+
+
+def add_output_dir(parser: argparse.ArgumentParser) -> None:
+    """Register ``-o DIR``."""
+    parser.add_argument("-o", "--output", metavar="DIR", help="directory to write results into (created)")
+
+
+def parse_float_list(text: str, what: str, count: int | None = None) -> list[float]:
+    """Parse ``"a,b,c"`` into floats, with a one-line error naming ``what``."""
+    parts = [p.strip() for p in text.split(",")]
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        raise UsageError(f"{what} must be comma-separated numbers, got {text!r}") from None
+    if count is not None and len(values) != count:
+        raise UsageError(f"{what} takes {count} comma-separated numbers, got {len(values)} in {text!r}")
+    return values
+
+

@@ -1,0 +1,1 @@
+"""``jsblin conditions AIRCRAFT``: the aircraft's named flight conditions as a table."""

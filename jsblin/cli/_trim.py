@@ -1,0 +1,1 @@
+"""``jsblin trim AIRCRAFT CONDITION-FLAGS``."""
