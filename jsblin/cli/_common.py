@@ -8,7 +8,8 @@ from typing import Callable
 
 from jsblin.errors import JsblinError, UsageError
 
-__all__ = ["ArgumentParser", "run_command", "add_condition_flags", "add_output_dir", "parse_float_list"]
+__all__ = ["ArgumentParser", "run_command", "add_condition_flags", "add_output_dir", "parse_float_list",
+           "session_from_args", "load_trimmed", "format_table"]
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -83,3 +84,60 @@ def parse_float_list(text: str, what: str, count: int | None = None) -> list[flo
     return values
 
 
+
+
+def session_from_args(args: argparse.Namespace, extra_functions: tuple = ()):
+    """Resolve AIRCRAFT and CONDITION-FLAGS into a loaded :class:`~jsblin.session.Session`.
+
+    Raises UsageError for contradicting or missing flags (``--condition`` with
+    ``--altitude-ft``, no speed, ``--cg`` without ``--condition``...).
+    """
+    from jsblin.aircraft import named_condition, resolve_config
+    from jsblin.conditions import explicit_condition
+    from jsblin.session import Session
+
+    explicit = [f for f, v in (("--altitude-ft", args.altitude_ft), ("--mach", args.mach),
+                               ("--vc-kts", args.vc_kts), ("--gamma-deg", args.gamma_deg)) if v is not None]
+    if args.condition is not None and explicit:
+        raise UsageError(f"--condition cannot be combined with {', '.join(explicit)}: "
+                         "give a named condition or explicit flags, not both")
+    if args.condition is None and args.cg is not None:
+        raise UsageError("--cg needs --condition (explicit flags fly the stock mass properties)")
+    if args.condition is None and getattr(args, "hold", "mach") != "mach":
+        raise UsageError("--hold needs --condition (with explicit flags, give --mach or --vc-kts)")
+    config, root = resolve_config(args.aircraft, args.root)
+    if args.condition is not None:
+        condition = named_condition(config, args.condition, cg=args.cg, hold=args.hold)
+    else:
+        if args.altitude_ft is None and args.mach is None and args.vc_kts is None:
+            known = config.condition_ids()
+            hint = f" or --condition ID ({', '.join(known)})" if known else ""
+            raise UsageError(f"no flight condition: give --altitude-ft H (--mach M | --vc-kts V){hint}")
+        condition = explicit_condition(config.name, altitude_ft=args.altitude_ft, mach=args.mach,
+                                       vc_kt=args.vc_kts, gamma_deg=args.gamma_deg)
+    fcs = args.fcs or config.default_fcs
+    return Session(config, root, condition, fcs, extra_functions)
+
+
+def load_trimmed(args: argparse.Namespace, extra_functions: tuple = ()):
+    """``(session, trim_point)`` for AIRCRAFT and CONDITION-FLAGS (see :func:`session_from_args`)."""
+    from jsblin.trim import trim
+
+    session = session_from_args(args, extra_functions)
+    return session, trim(session, strict=args.strict)
+
+
+def format_table(headers: list[str], rows: list[list], align: str | None = None) -> str:
+    """Aligned text table; ``align`` is a string of ``l``/``r`` per column (default: text
+    left, numbers right)."""
+    cells = [[str(h) for h in headers]] + [["" if v is None else str(v) for v in r] for r in rows]
+    widths = [max(len(r[i]) for r in cells) for i in range(len(headers))]
+    if align is None:
+        align = "".join("r" if rows and isinstance(rows[0][i], (int, float)) else "l" for i in range(len(headers)))
+    lines = []
+    for k, r in enumerate(cells):
+        parts = [c.rjust(w) if a == "r" else c.ljust(w) for c, w, a in zip(r, widths, align)]
+        lines.append("  ".join(parts).rstrip())
+        if k == 0:
+            lines.append("  ".join("-" * w for w in widths))
+    return "\n".join(lines)

@@ -1,0 +1,391 @@
+"""The one module that talks to JSBSim.
+
+A :class:`Session` loads the socket-free runtime copy of an aircraft (see
+:mod:`jsblin.aircraft`), sets and reads the nine body-axis states
+(``u, w, q, theta, v, p, r, phi, psi``, SI) and the controls by name, evaluates
+``xdot = f(x, u)`` without integrating, and runs the nonlinear simulation forward.
+
+How ``f(x, u)`` is evaluated (measured on jsbsim 1.3.3): position, then attitude,
+then body velocities and rates are written into ``ic/`` properties and ``run_ic()``
+runs every model once with dt = 0; the body accelerations are then read from
+``accelerations/*`` and the Euler-angle rates from ``velocities/*dot-rad_sec``. This
+reproduces the accelerations of a trimmed state to 1e-13 and does not depend on the
+previous evaluation. Writing ``velocities/u-fps`` or ``attitude/*`` instead is silently
+ignored by JSBSim, and a misspelt property is silently created, so every property
+jsblin writes is checked to exist first. Trim status is held on during evaluations so
+kinematic components (flaps, gear, speedbrake) sit at their commanded positions and
+turbines at the steady thrust of their throttle.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from jsblin.aircraft import AircraftConfig, Control, RuntimeModel, build_runtime
+from jsblin.conditions import FlightCondition
+from jsblin.errors import ModelLoadError, PropertyError, UsageError
+from jsblin.linear import BODY_STATES
+from jsblin.units import (
+    KG_M2_PER_SLUG_FT2,
+    KG_PER_LB,
+    M_PER_FT,
+
+    N_PER_LBF,
+
+)
+
+__all__ = ["Session", "MassProperties"]
+
+_IC_STATE = ("ic/u-fps", "ic/w-fps", "ic/q-rad_sec", "ic/theta-rad", "ic/v-fps",
+             "ic/p-rad_sec", "ic/r-rad_sec", "ic/phi-rad", "ic/psi-true-rad")
+# JSBSim's order of writing matters: position, then attitude, then velocities.
+_IC_ORDER = (7, 3, 8, 0, 4, 1, 5, 2, 6)
+_XDOT = ("accelerations/udot-ft_sec2", "accelerations/wdot-ft_sec2", "accelerations/qdot-rad_sec2",
+         "velocities/thetadot-rad_sec", "accelerations/vdot-ft_sec2", "accelerations/pdot-rad_sec2",
+         "accelerations/rdot-rad_sec2", "velocities/phidot-rad_sec", "velocities/psidot-rad_sec")
+_STATE = ("velocities/u-fps", "velocities/w-fps", "velocities/q-rad_sec", "attitude/theta-rad",
+          "velocities/v-fps", "velocities/p-rad_sec", "velocities/r-rad_sec", "attitude/phi-rad",
+          "attitude/psi-rad")
+_GROUND_CLEARANCE_FT = 5000.0
+# ft -> m for velocities and their derivatives, 1 for angles and rates.
+_SI = np.array([M_PER_FT, M_PER_FT, 1.0, 1.0, M_PER_FT, 1.0, 1.0, 1.0, 1.0])
+
+
+@dataclass(frozen=True)
+class MassProperties:
+    """Mass properties read back from JSBSim after loading.
+
+    Attributes
+    ----------
+    weight_kg : float
+        Total mass, kg.
+    cg_x_in, cg_z_in : float
+        c.g. in JSBSim's structural frame, in.
+    cg_mac : float or None
+        c.g. as a fraction of the MAC (None if the aircraft has no MAC definition).
+    ixx_kg_m2, iyy_kg_m2, izz_kg_m2, ixz_kg_m2 : float
+        Inertias about the c.g., kg m^2 (Ixz positive nose-down, as Table VI).
+    """
+
+    weight_kg: float
+    cg_x_in: float
+    cg_z_in: float
+    cg_mac: float | None
+    ixx_kg_m2: float
+    iyy_kg_m2: float
+    izz_kg_m2: float
+    ixz_kg_m2: float
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return dict(self.__dict__)
+
+
+@contextmanager
+def _quiet_fds():
+    """Send C++ stdout/stderr to a file while JSBSim loads; yield a reader of it.
+
+    JSBSim prints its banner and loading messages on stdout, which would corrupt
+    ``--json`` output; on a failure the captured text says why.
+    """
+    captured = tempfile.TemporaryFile(mode="w+b")
+    saved = [os.dup(1), os.dup(2)]
+    try:
+        os.dup2(captured.fileno(), 1)
+        os.dup2(captured.fileno(), 2)
+
+        def read() -> str:
+            captured.flush()
+            captured.seek(0)
+            return captured.read().decode("utf-8", "replace")
+
+        yield read
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in saved:
+            os.close(fd)
+        captured.close()
+
+
+def _last_error_line(text: str) -> str:
+    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
+    bad = [ln for ln in lines if any(w in ln.lower() for w in ("error", "could not", "unable", "not found", "fail"))]
+    pick = bad[-1] if bad else (lines[-1] if lines else "no message")
+    # JSBSim colours its messages with ANSI escapes.
+    import re
+
+    return re.sub(r"\x1b\[[0-9;]*m", "", pick)
+
+
+class Session:
+    """A loaded JSBSim aircraft at a flight condition's configuration.
+
+    Parameters
+    ----------
+    config : AircraftConfig
+    root : pathlib.Path
+        The JSBSim root the model comes from.
+    condition : FlightCondition
+        Its weight, c.g., inertias, flaps and gear are applied.
+    fcs : str
+        ``"on"`` or ``"off"`` (bare airframe).
+    extra_functions : tuple
+        Extra aerodynamic functions for the runtime copy (see :func:`build_runtime`).
+
+    Attributes
+    ----------
+    states : tuple of str
+        ``("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")``.
+    controls : tuple of Control
+    runtime : RuntimeModel
+    """
+
+    states = BODY_STATES
+
+    def __init__(self, config: AircraftConfig, root: Path, condition: FlightCondition, fcs: str,
+                 extra_functions: tuple[tuple[str, str], ...] = ()):
+        import jsbsim
+
+        self.config = config
+        self.condition = condition
+        self.fcs = fcs
+        self.controls: tuple[Control, ...] = config.controls(fcs)
+        self.runtime: RuntimeModel = build_runtime(config, root, condition, fcs, extra_functions)
+        with _quiet_fds() as read:
+            fdm = jsbsim.FGFDMExec(str(self.runtime.root))
+            fdm.set_debug_level(0)
+            try:
+                ok = fdm.load_model(self.runtime.model)
+            except Exception as exc:  # jsbsim raises BaseError subclasses
+                ok = False
+                message = str(exc)
+            else:
+                message = ""
+            log = read()
+        if not ok:
+            raise ModelLoadError(f"JSBSim could not load {config.jsbsim_model!r}: "
+                                 f"{message or _last_error_line(log)}")
+        self._fdm = fdm
+        self._pm = fdm.get_property_manager()
+        self._jsbsim_version = jsbsim.__version__
+        self.n_engines = fdm.get_propulsion().get_num_engines()
+        self._ic_nodes = [self._node(p) for p in _IC_STATE]
+        self._pos_nodes = [self._node(p) for p in ("ic/lat-geod-rad", "ic/long-gc-rad", "ic/h-sl-ft")]
+        self._xdot_nodes = [self._node(p) for p in _XDOT]
+        self._state_nodes = [self._node(p) for p in _STATE]
+        self._control_nodes = [[self._node(p) for p in c.properties] for c in self.controls]
+        self._thrust_nodes = [[self._node(p) for p in c.thrust_properties] for c in self.controls]
+        self.throttle_index = next((i for i, c in enumerate(self.controls) if c.thrust_properties), None)
+        self._lat_rad, self._lon_rad = 0.0, 0.0
+        self.alt_m = condition.altitude_m
+        for i in range(self.n_engines):
+            self.set_property(f"propulsion/engine[{i}]/set-running", 1)
+        if condition.flap_deg is not None and config.flap_property:
+            self.set_property(config.flap_property, self._flap_norm(condition.flap_deg))
+        if condition.gear_down is not None and config.gear_property:
+            self.set_property(config.gear_property, 1.0 if condition.gear_down else 0.0)
+        # Free air: the terrain goes far below the aircraft so that neither gear contact
+        # nor ground effect acts (TM-78710's condition I is at 0 m with the gear down,
+        # and its modes are free-air data).
+        self.set_property("ic/terrain-elevation-ft", self.alt_m / M_PER_FT - _GROUND_CLEARANCE_FT)
+        self.set_property("ic/h-sl-ft", self.alt_m / M_PER_FT)
+        self._fdm.set_trim_status(True)
+        self._fdm.run_ic()
+
+    # -- properties -------------------------------------------------------------------
+
+    def _node(self, name: str):
+        node = self._pm.get_node(name) if self._pm.hasNode(name) else None
+        if node is None:
+            raise PropertyError(f"JSBSim property {name!r} does not exist in {self.config.jsbsim_model}")
+        return node
+
+    def has_property(self, name: str) -> bool:
+        """Whether the loaded model has the property ``name``."""
+        return bool(self._pm.hasNode(name))
+
+    def set_property(self, name: str, value: float) -> None:
+        """Write an existing property; a name that does not exist raises PropertyError."""
+        self._node(name).set_double_value(float(value))
+
+    def get_property(self, name: str) -> float:
+        """Read an existing property; a name that does not exist raises PropertyError."""
+        return self._node(name).get_double_value()
+
+    @property
+    def fdm(self):
+        """The underlying ``jsbsim.FGFDMExec`` (for cross-checks against JSBSim's own tools)."""
+        return self._fdm
+
+    @property
+    def jsbsim_version(self) -> str:
+        """The jsbsim package version."""
+        return self._jsbsim_version
+
+    def _flap_norm(self, flap_deg: float) -> float:
+        detents = self.config.flap_detents_deg
+        if not detents:
+            raise UsageError(f"aircraft {self.config.name!r} has no flap detents to set {flap_deg} deg")
+        if not detents[0] <= flap_deg <= detents[-1]:
+            raise UsageError(f"flap {flap_deg} deg outside {detents[0]}..{detents[-1]} deg")
+        norms = np.linspace(0.0, 1.0, len(detents))
+        return float(np.interp(flap_deg, detents, norms))
+
+    # -- states and controls ----------------------------------------------------------
+
+    def _write_state(self, x: np.ndarray) -> None:
+        lat, lon, h = self._pos_nodes
+        lat.set_double_value(self._lat_rad)
+        lon.set_double_value(self._lon_rad)
+        h.set_double_value(self.alt_m / M_PER_FT)
+        xe = np.asarray(x, dtype=float) / _SI
+        for i in _IC_ORDER:
+            self._ic_nodes[i].set_double_value(xe[i])
+
+    def set_controls(self, u: np.ndarray) -> None:
+        """Write the controls (control units, in ``self.controls`` order)."""
+        for c, nodes, value in zip(self.controls, self._control_nodes, u):
+            v = float(value) / c.per_property
+            for node in nodes:
+                node.set_double_value(v)
+
+    def read_state(self) -> np.ndarray:
+        """The current 9 body-axis states of the running simulation, SI (psi in (-pi, pi])."""
+        x = np.array([n.get_double_value() for n in self._state_nodes]) * _SI
+        x[8] = math.remainder(x[8], 2 * math.pi)
+        return x
+
+    def read_xdot(self) -> np.ndarray:
+        """The current state derivative, SI."""
+        return np.array([n.get_double_value() for n in self._xdot_nodes]) * _SI
+
+    def thrust_n(self) -> float:
+        """Total thrust of the throttle's engines now, N (0 if the aircraft has no throttle)."""
+        if self.throttle_index is None:
+            return 0.0
+        return sum(n.get_double_value() for n in self._thrust_nodes[self.throttle_index]) * N_PER_LBF
+
+    def engine_thrusts_n(self) -> list[float]:
+        """Thrust of each engine of the throttle control, N."""
+        if self.throttle_index is None:
+            return []
+        return [n.get_double_value() * N_PER_LBF for n in self._thrust_nodes[self.throttle_index]]
+
+    def xdot(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """``f(x, u)``: the state derivative at state ``x`` (SI) and controls ``u``, SI.
+
+        Nothing is integrated: the aircraft is placed at ``x`` and every model runs once
+        with dt = 0.
+        """
+        self.set_controls(u)
+        self._write_state(x)
+        self._fdm.run_ic()
+        return self.read_xdot()
+
+    def evaluate(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """``f(x, u)`` followed by the total thrust (N): a vector of 10.
+
+        The thrust rides along so the throttle's column of B can be divided by
+        dT/d(throttle) from the very same evaluations.
+        """
+        xd = self.xdot(x, u)
+        return np.append(xd, self.thrust_n())
+
+    # -- the atmosphere, as JSBSim has it ------------------------------------------------
+
+    def true_airspeed_m_s(self, *, mach: float | None = None, vc_kt: float | None = None) -> float:
+        """True airspeed for a Mach number or calibrated airspeed at the session's altitude."""
+        self.set_property("ic/h-sl-ft", self.alt_m / M_PER_FT)
+        if mach is not None:
+            self.set_property("ic/mach", mach)
+        elif vc_kt is not None:
+            self.set_property("ic/vc-kts", vc_kt)
+        else:
+            raise UsageError("a speed is needed: Mach or calibrated airspeed")
+        return self.get_property("ic/vt-fps") * M_PER_FT
+
+    def air_data(self) -> dict:
+        """Mach, calibrated airspeed (kt), true airspeed (m/s), alpha, beta (rad) and dynamic
+        pressure (Pa) of the state last evaluated."""
+        return {
+            "mach": self.get_property("velocities/mach"),
+            "vc_kt": self.get_property("velocities/vc-kts"),
+            "vt_m_s": self.get_property("velocities/vt-fps") * M_PER_FT,
+            "alpha_rad": self.get_property("aero/alpha-rad"),
+            "beta_rad": self.get_property("aero/beta-rad"),
+            "qbar_pa": self.get_property("aero/qbar-psf") * N_PER_LBF / M_PER_FT**2,
+        }
+
+    def mass_properties(self) -> MassProperties:
+        """Weight, c.g. and inertias as JSBSim has them now."""
+        cg_x = self.get_property("inertia/cg-x-in")
+        le, chord = self.config.mac_leading_edge_x_in, self.config.mac_chord_ft
+        return MassProperties(
+            weight_kg=self.get_property("inertia/weight-lbs") * KG_PER_LB,
+            cg_x_in=cg_x,
+            cg_z_in=self.get_property("inertia/cg-z-in"),
+            cg_mac=None if le is None or chord is None else (cg_x - le) / (chord * 12.0),
+            ixx_kg_m2=self.get_property("inertia/ixx-slugs_ft2") * KG_M2_PER_SLUG_FT2,
+            iyy_kg_m2=self.get_property("inertia/iyy-slugs_ft2") * KG_M2_PER_SLUG_FT2,
+            izz_kg_m2=self.get_property("inertia/izz-slugs_ft2") * KG_M2_PER_SLUG_FT2,
+            ixz_kg_m2=self.get_property("inertia/ixz-slugs_ft2") * KG_M2_PER_SLUG_FT2,
+        )
+
+    # -- the nonlinear simulation -------------------------------------------------------
+
+    def simulate(self, x0: np.ndarray, u: np.ndarray, dt_s: float = 1.0 / 120.0) -> np.ndarray:
+        """Run JSBSim forward from ``x0`` with the control history ``u``.
+
+        Parameters
+        ----------
+        x0 : ndarray, shape (9,)
+            Initial state, SI.
+        u : ndarray, shape (N, m)
+            Controls at each sample, control units; ``u[k]`` acts during step k.
+        dt_s : float
+            Integration step, s (JSBSim's usual 120 Hz by default).
+
+        Returns
+        -------
+        ndarray, shape (N, 9)
+            The states at each sample, SI; row 0 is the state JSBSim starts from.
+        """
+        u = np.atleast_2d(np.asarray(u, dtype=float))
+        if not (math.isfinite(dt_s) and 0.0 < dt_s <= 0.1):
+            raise UsageError(f"--dt must be between 0 and 0.1 s, got {dt_s}")
+        n = u.shape[0]
+        self._fdm.set_dt(dt_s)
+        self.set_controls(u[0])
+        self._write_state(x0)
+        self._fdm.set_trim_status(True)
+        self._fdm.run_ic()
+        # From here the engines and kinematic parts follow their own dynamics.
+        self._fdm.set_trim_status(False)
+        out = np.empty((n, 9))
+        out[0] = self.read_state()
+        for k in range(1, n):
+            self.set_controls(u[k - 1])
+            self._fdm.run()
+            out[k] = self.read_state()
+        self._fdm.set_trim_status(True)
+        return out
+
+    def control_index(self, name: str) -> int:
+        """Position of the control ``name``; an unknown name raises UnknownNameError."""
+        from jsblin.errors import UnknownNameError
+
+        for i, c in enumerate(self.controls):
+            if c.name == name:
+                return i
+        raise UnknownNameError(f"unknown control {name!r}; {self.config.name} has: "
+                               f"{', '.join(c.name for c in self.controls)}")
+
+

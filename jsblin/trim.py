@@ -1,0 +1,400 @@
+"""Trim: steady wings-level flight at a flight condition, to machine-level residuals.
+
+JSBSim's own full trim (``simulation/do_simple_trim = 1``) stops when the body
+accelerations are below about 1e-3 ft/s^2, too coarse for a Jacobian whose smallest
+entries are 1e-5. jsblin takes JSBSim's answer as a starting point (when it has one)
+and solves the six body-axis balances itself by Newton's method on ``f(x, u)``:
+
+- unknowns: angle of attack, throttle, elevator (longitudinal); sideslip, aileron,
+  rudder (lateral); the true airspeed is held (from the Mach number or calibrated
+  airspeed) and theta follows from alpha, beta and the flight-path angle;
+- residuals: u_dot, w_dot, q_dot, v_dot, p_dot, r_dot.
+
+Where the condition cannot be flown level because the throttle would have to pass its
+maximum (the 737 at TM-78710 Table VI condition V), jsblin says so with the axial
+acceleration left at full throttle and, unless ``strict``, trims the steady descent at
+the thrust limit instead: the flight-path angle becomes the unknown in the throttle's
+place. ``TrimPoint.how`` says which kind of trim was made.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from jsblin.conditions import FlightCondition
+from jsblin.errors import TrimError
+from jsblin.session import MassProperties, Session, _quiet_fds
+from jsblin.units import M_PER_FT
+
+__all__ = ["TrimPoint", "trim", "TRIM_TOL_LINEAR_M_S2", "TRIM_TOL_ANGULAR_RAD_S2", "RESIDUAL_NAMES"]
+
+TRIM_TOL_LINEAR_M_S2 = 1e-6
+TRIM_TOL_ANGULAR_RAD_S2 = 1e-7
+RESIDUAL_NAMES = ("u_dot", "w_dot", "q_dot", "v_dot", "p_dot", "r_dot")
+_RESIDUAL_ROWS = np.array([0, 1, 2, 4, 5, 6])  # rows of xdot
+_RESIDUAL_UNITS = ("m/s^2", "m/s^2", "rad/s^2", "m/s^2", "rad/s^2", "rad/s^2")
+_TOL = np.array([TRIM_TOL_LINEAR_M_S2, TRIM_TOL_LINEAR_M_S2, TRIM_TOL_ANGULAR_RAD_S2,
+                 TRIM_TOL_LINEAR_M_S2, TRIM_TOL_ANGULAR_RAD_S2, TRIM_TOL_ANGULAR_RAD_S2])
+_MAX_ITER = 40
+
+
+@dataclass(frozen=True)
+class TrimPoint:
+    """A trimmed steady flight.
+
+    Attributes
+    ----------
+    condition : FlightCondition
+        What was asked for.
+    x : ndarray, shape (9,)
+        Body-axis states u, w, q, theta, v, p, r, phi, psi, SI.
+    u : ndarray, shape (m,)
+        Controls in ``control_names`` order, control units.
+    control_names, control_units : tuple of str
+    xdot : ndarray, shape (9,)
+        ``f(x, u)`` at the trim, SI.
+    residuals : dict
+        The six body accelerations left, SI (``u_dot`` ... ``r_dot``).
+    converged : bool
+        Every residual within 1e-6 m/s^2 and 1e-7 rad/s^2.
+    how : str
+        ``"level"``, ``"gamma"`` (the flight-path angle asked for) or
+        ``"descent_at_thrust_limit"`` (level flight needed more than full throttle).
+    gamma_deg : float
+        Flight-path angle flown, deg.
+    alpha_deg, beta_deg : float
+    vt_m_s, mach, vc_kt, altitude_m, qbar_pa : float
+        Air data achieved.
+    thrust_n : tuple of float
+        Thrust of each engine, N.
+    level_deficit_m_s2 : float or None
+        For a thrust-limited trim: the axial acceleration (u_dot) left in level flight
+        at full throttle, m/s^2 (negative: decelerating).
+    iterations : int
+        Newton iterations used.
+    jsbsim_trim : str
+        What JSBSim's own trim did (``"converged"`` or its failure).
+    mass : MassProperties
+        Read back from JSBSim.
+    properties : dict
+        JSBSim property values that recreate the trim point in plain JSBSim.
+    notes : tuple of str
+    """
+
+    condition: FlightCondition
+    x: np.ndarray
+    u: np.ndarray
+    control_names: tuple[str, ...]
+    control_units: tuple[str, ...]
+    xdot: np.ndarray
+    residuals: dict
+    converged: bool
+    how: str
+    gamma_deg: float
+    alpha_deg: float
+    beta_deg: float
+    vt_m_s: float
+    mach: float
+    vc_kt: float
+    altitude_m: float
+    qbar_pa: float
+    thrust_n: tuple[float, ...]
+    level_deficit_m_s2: float | None
+    iterations: int
+    jsbsim_trim: str
+    mass: MassProperties
+    properties: dict
+    notes: tuple[str, ...] = field(default_factory=tuple)
+
+    def to_dict(self) -> dict:
+        """The ``trim`` part of the result document (JSON-ready)."""
+        return {
+            "converged": self.converged,
+            "how": self.how,
+            "residuals": dict(self.residuals),
+            "residual_units": dict(zip(RESIDUAL_NAMES, _RESIDUAL_UNITS)),
+            "tolerances": {"linear_m_s2": TRIM_TOL_LINEAR_M_S2, "angular_rad_s2": TRIM_TOL_ANGULAR_RAD_S2},
+            "states": dict(zip(Session.states, self.x.tolist())),
+            "controls": dict(zip(self.control_names, self.u.tolist())),
+            "control_units": dict(zip(self.control_names, self.control_units)),
+            "alpha_deg": self.alpha_deg,
+            "beta_deg": self.beta_deg,
+            "gamma_deg": self.gamma_deg,
+            "vt_m_s": self.vt_m_s,
+            "mach": self.mach,
+            "vc_kt": self.vc_kt,
+            "altitude_m": self.altitude_m,
+            "qbar_pa": self.qbar_pa,
+            "thrust_per_engine_n": list(self.thrust_n),
+            "level_deficit_m_s2": self.level_deficit_m_s2,
+            "iterations": self.iterations,
+            "jsbsim_trim": self.jsbsim_trim,
+            "mass": self.mass.to_dict(),
+            "properties": dict(self.properties),
+            "notes": list(self.notes),
+        }
+
+
+class _Problem:
+    """The trim equations: unknowns -> (x, u) -> the six residuals."""
+
+    def __init__(self, session: Session, vt_m_s: float, gamma_rad: float):
+        self.s = session
+        self.vt = vt_m_s
+        self.gamma = gamma_rad
+        names = [c.name for c in session.controls]
+        self.i_thr = session.throttle_index
+        self.i_ele = names.index("elevator") if "elevator" in names else None
+        self.i_ail = names.index("aileron") if "aileron" in names else None
+        self.i_rud = names.index("rudder") if "rudder" in names else None
+        if self.i_ele is None:
+            raise TrimError(f"{session.config.name}: no elevator control to trim the pitch axis", "q_dot")
+        self.u_base = np.array([0.0 if c.min <= 0.0 <= c.max else c.min for c in session.controls])
+        self.free_gamma = False  # True: gamma is the unknown in the throttle's place
+        self.throttle_fixed = None
+
+    def state(self, alpha: float, beta: float, gamma: float) -> np.ndarray:
+        ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
+        # Wings level: sin(gamma) = cos(beta) sin(theta - alpha).
+        theta = alpha + math.asin(max(-1.0, min(1.0, math.sin(gamma) / cb)))
+        return np.array([self.vt * ca * cb, self.vt * sa * cb, 0.0, theta, self.vt * sb, 0.0, 0.0, 0.0, 0.0])
+
+    def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+        alpha, third, ele, beta, ail, rud = z
+        u = self.u_base.copy()
+        if self.free_gamma:
+            gamma = third
+            if self.i_thr is not None:
+                u[self.i_thr] = self.throttle_fixed
+        else:
+            gamma = self.gamma
+            if self.i_thr is not None:
+                u[self.i_thr] = third
+        u[self.i_ele] = ele
+        if self.i_ail is not None:
+            u[self.i_ail] = ail
+        if self.i_rud is not None:
+            u[self.i_rud] = rud
+        return self.state(alpha, beta, gamma), u, gamma
+
+    def residual(self, z: np.ndarray) -> np.ndarray:
+        x, u, _ = self.unpack(z)
+        return self.s.xdot(x, u)[_RESIDUAL_ROWS]
+
+    def active(self) -> np.ndarray:
+        """Which unknowns are solved for (a missing control stays fixed at its base)."""
+        act = np.ones(6, dtype=bool)
+        if self.i_thr is None and not self.free_gamma:
+            act[1] = False
+        if self.i_ail is None:
+            act[4] = False
+        if self.i_rud is None:
+            act[5] = False
+        return act
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        c = self.s.controls
+        lo = np.array([-math.radians(20), -math.radians(30) if self.free_gamma else (c[self.i_thr].min if self.i_thr is not None else 0),
+                       c[self.i_ele].min, -math.radians(20),
+                       c[self.i_ail].min if self.i_ail is not None else 0, c[self.i_rud].min if self.i_rud is not None else 0])
+        hi = np.array([math.radians(25), math.radians(30) if self.free_gamma else (c[self.i_thr].max if self.i_thr is not None else 0),
+                       c[self.i_ele].max, math.radians(20),
+                       c[self.i_ail].max if self.i_ail is not None else 0, c[self.i_rud].max if self.i_rud is not None else 0])
+        return lo, hi
+
+
+def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
+            fixed: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
+    """Damped Newton on the residual rows ``rows`` over the active unknowns.
+
+    Returns the unknowns, the full residual, the iterations and a mask of unknowns
+    that ended pinned at a bound.
+    """
+    act = problem.active()
+    if fixed is not None:
+        act &= ~fixed
+    rows = np.arange(6) if rows is None else rows
+    lo, hi = problem.bounds()
+    z = np.clip(z0.astype(float), lo, hi)
+    r = problem.residual(z)
+    scale = np.array([1e-4, 1e-4, 1e-5, 1e-4, 1e-5, 1e-5, ])
+    h = np.array([1e-5, 1e-5, 1e-5 * max(1.0, problem.s.controls[problem.i_ele].range), 1e-5,
+                  1e-5 * (problem.s.controls[problem.i_ail].range if problem.i_ail is not None else 1),
+                  1e-5 * (problem.s.controls[problem.i_rud].range if problem.i_rud is not None else 1)])
+    if problem.free_gamma:
+        h[1] = 1e-5
+    elif problem.i_thr is not None:
+        h[1] = 1e-5 * problem.s.controls[problem.i_thr].range
+    it = 0
+    idx = np.flatnonzero(act)
+    pinned = np.zeros(6, dtype=bool)
+    for it in range(1, _MAX_ITER + 1):
+        if np.all(np.abs(r[rows]) <= _TOL[rows] * 0.1):
+            break
+        J = np.empty((len(rows), len(idx)))
+        for k, j in enumerate(idx):
+            zp, zm = z.copy(), z.copy()
+            zp[j] += h[j]
+            zm[j] -= h[j]
+            J[:, k] = (problem.residual(zp)[rows] - problem.residual(zm)[rows]) / (2 * h[j])
+        step, *_ = np.linalg.lstsq(J / scale[rows, None], -r[rows] / scale[rows], rcond=None)
+        full = np.zeros(6)
+        full[idx] = step
+        lam = 1.0
+        merit = np.sum((r[rows] / scale[rows]) ** 2)
+        while True:
+            zt = np.clip(z + lam * full, lo, hi)
+            rt = problem.residual(zt)
+            if np.sum((rt[rows] / scale[rows]) ** 2) < merit or lam < 1e-3:
+                break
+            lam *= 0.5
+        z, r = zt, rt
+        pinned = (z <= lo) | (z >= hi)
+    return z, r, it, pinned & act
+
+
+def _jsbsim_seed(session: Session, condition: FlightCondition, vt_m_s: float, gamma_rad: float,
+                 problem: _Problem) -> tuple[np.ndarray | None, str]:
+    """JSBSim's full trim as a starting point, or None with the reason it failed."""
+    import jsbsim
+
+    s = session
+    s.set_property("ic/h-sl-ft", condition.altitude_m / M_PER_FT)
+    s.set_property("ic/vt-fps", vt_m_s / M_PER_FT)
+    s.set_property("ic/gamma-deg", math.degrees(gamma_rad))
+    for p in ("ic/phi-rad", "ic/beta-rad", "ic/psi-true-rad", "ic/p-rad_sec", "ic/q-rad_sec", "ic/r-rad_sec"):
+        s.set_property(p, 0.0)
+    s.set_controls(problem.u_base)
+    s.fdm.run_ic()
+    try:
+        # Through FGFDMExec.do_trim: a property write would let the C++ exception abort.
+        # FGTrim prints its verdicts on stdout, which --json output must not carry.
+        with _quiet_fds():
+            s.fdm.do_trim(1)
+    except jsbsim.TrimFailureError as exc:
+        return None, f"failed ({str(exc).strip() or 'TrimFailureError'})"
+    except Exception as exc:  # noqa: BLE001 - JSBSim raises its own BaseError
+        return None, f"failed ({exc})"
+    alpha = s.get_property("aero/alpha-rad")
+    beta = s.get_property("aero/beta-rad")
+    c = s.controls
+    thr = s.get_property(c[problem.i_thr].properties[0]) * c[problem.i_thr].per_property if problem.i_thr is not None else 0.0
+    # FGTrim moves pitch trim, which the FCS adds to the elevator command.
+    ele_norm = s.get_property(c[problem.i_ele].properties[0])
+    if s.has_property("fcs/pitch-trim-cmd-norm"):
+        ele_norm += s.get_property("fcs/pitch-trim-cmd-norm")
+        s.set_property("fcs/pitch-trim-cmd-norm", 0.0)
+    ele = ele_norm * c[problem.i_ele].per_property
+    ail = s.get_property(c[problem.i_ail].properties[0]) * c[problem.i_ail].per_property if problem.i_ail is not None else 0.0
+    rud = s.get_property(c[problem.i_rud].properties[0]) * c[problem.i_rud].per_property if problem.i_rud is not None else 0.0
+    for p in ("fcs/roll-trim-cmd-norm", "fcs/yaw-trim-cmd-norm"):
+        if s.has_property(p):
+            s.set_property(p, 0.0)
+    return np.array([alpha, thr, ele, beta, ail, rud]), "converged"
+
+
+def _worst(r: np.ndarray) -> tuple[str, float]:
+    ratio = np.abs(r) / _TOL
+    i = int(np.argmax(ratio))
+    return RESIDUAL_NAMES[i], float(r[i])
+
+
+def trim(session: Session, *, strict: bool = False) -> TrimPoint:
+    """Trim the session's aircraft in steady wings-level flight at its condition.
+
+    Parameters
+    ----------
+    session : Session
+        Loaded at the condition (weight, c.g., flaps, gear applied).
+    strict : bool
+        If level flight needs more than full throttle, raise instead of trimming the
+        steady descent at the thrust limit.
+
+    Returns
+    -------
+    TrimPoint
+
+    Raises
+    ------
+    TrimError
+        No trim within the tolerances; the message names the axis with the largest
+        residual, its value, and the control that ran out.
+    """
+    cond = session.condition
+    vt = session.true_airspeed_m_s(mach=cond.mach, vc_kt=cond.vc_kt if cond.mach is None else None)
+    gamma = math.radians(cond.gamma_deg)
+    problem = _Problem(session, vt, gamma)
+    seed, jsb = _jsbsim_seed(session, cond, vt, gamma, problem)
+    notes: list[str] = []
+    if seed is None:
+        seed = np.array([math.radians(3.0), 0.7 if problem.i_thr is not None else 0.0, 0.0, 0.0, 0.0, 0.0])
+        if problem.i_thr is not None:
+            seed[1] = problem.s.controls[problem.i_thr].min + 0.7 * problem.s.controls[problem.i_thr].range
+    z, r, iters, pinned = _newton(problem, seed)
+    how = "level" if gamma == 0.0 else "gamma"
+    deficit = None
+    ok = bool(np.all(np.abs(r) <= _TOL))
+    thr_pinned_hi = (problem.i_thr is not None and pinned[1]
+                     and z[1] >= problem.s.controls[problem.i_thr].max)
+    if not ok and thr_pinned_hi:
+        # Level flight needs more thrust than the engines give: how much short is it?
+        zl, rl, _, _ = _newton(problem, z, rows=np.array([1, 2, 3, 4, 5]), fixed=np.array([0, 1, 0, 0, 0, 0], bool))
+        deficit = float(rl[0])
+        message = (f"level flight at {cond.description or 'this condition'} needs more thrust than the engines give: "
+                   f"at full throttle u_dot is still {deficit:+.3f} m/s^2")
+        if strict:
+            raise TrimError(f"{message} (--strict: no descent trimmed)", "u_dot", deficit)
+        problem.free_gamma = True
+        problem.throttle_fixed = problem.s.controls[problem.i_thr].max
+        z0 = zl.copy()
+        z0[1] = gamma + math.asin(max(-0.5, min(0.5, deficit / 9.80665)))
+        z, r, more, pinned = _newton(problem, z0)
+        iters += more
+        how = "descent_at_thrust_limit"
+        notes.append(message + f"; trimmed the steady descent at full throttle instead "
+                               f"(gamma {math.degrees(z[1]):.2f} deg)")
+        ok = bool(np.all(np.abs(r) <= _TOL))
+    if not ok:
+        axis, value = _worst(r)
+        names = ["alpha", "throttle" if not problem.free_gamma else "gamma", "elevator", "beta", "aileron", "rudder"]
+        limits = [names[i] for i in np.flatnonzero(pinned)]
+        lim = f"; at its limit: {', '.join(limits)}" if limits else ""
+        unit = _RESIDUAL_UNITS[RESIDUAL_NAMES.index(axis)]
+        raise TrimError(f"no trim at {cond.description or 'this condition'}: {axis} residual {value:+.3g} {unit} "
+                        f"(allowed {_TOL[RESIDUAL_NAMES.index(axis)]:g}){lim}", axis, value)
+    x, u, gamma_flown = problem.unpack(z)
+    xdot = session.xdot(x, u)
+    air = session.air_data()
+    thrusts = tuple(session.engine_thrusts_n())
+    residuals = dict(zip(RESIDUAL_NAMES, xdot[_RESIDUAL_ROWS].tolist()))
+    props = _recreate_properties(session, x, u)
+    if cond.table_mach is not None and cond.table_vc_kt is not None:
+        notes.append(f"table: Mach {cond.table_mach:.3f}, {cond.table_vc_kt:.0f} kt; achieved: Mach {air['mach']:.3f}, "
+                     f"{air['vc_kt']:.1f} kt (held {'Mach' if cond.hold == 'mach' else 'airspeed'})")
+    return TrimPoint(
+        condition=cond, x=x, u=u, control_names=tuple(c.name for c in session.controls),
+        control_units=tuple(c.unit for c in session.controls), xdot=xdot, residuals=residuals,
+        converged=True, how=how, gamma_deg=math.degrees(gamma_flown), alpha_deg=math.degrees(air["alpha_rad"]),
+        beta_deg=math.degrees(air["beta_rad"]), vt_m_s=air["vt_m_s"], mach=air["mach"], vc_kt=air["vc_kt"],
+        altitude_m=session.alt_m, qbar_pa=air["qbar_pa"], thrust_n=thrusts, level_deficit_m_s2=deficit,
+        iterations=iters, jsbsim_trim=jsb, mass=session.mass_properties(), properties=props, notes=tuple(notes),
+    )
+
+
+def _recreate_properties(session: Session, x: np.ndarray, u: np.ndarray) -> dict:
+    from jsblin.session import _IC_STATE, _SI
+
+    props = {"ic/lat-geod-rad": 0.0, "ic/long-gc-rad": 0.0, "ic/h-sl-ft": session.alt_m / M_PER_FT}
+    for name, value in zip(_IC_STATE, x / _SI):
+        props[name] = float(value)
+    for c, value in zip(session.controls, u):
+        for p in c.properties:
+            props[p] = float(value) / c.per_property
+    if session.condition.flap_deg is not None and session.config.flap_property:
+        props[session.config.flap_property] = session.get_property(session.config.flap_property)
+    if session.condition.gear_down is not None and session.config.gear_property:
+        props[session.config.gear_property] = session.get_property(session.config.gear_property)
+    return props
