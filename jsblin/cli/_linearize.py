@@ -1,0 +1,112 @@
+"""``jsblin trim-and-linearize AIRCRAFT CONDITION-FLAGS``: the project's main job."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from jsblin.cli._common import add_condition_flags, add_output_dir, format_table
+
+_FORMATS = ("json", "npz", "mat")
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "trim-and-linearize", help="trim, then the 9-state A and B by JACMAT",
+        description="Trim steady flight, then the body-axis A (9x9) and B (9 x controls) by the Lagrange "
+                    "3/5/7-point formulas of NASA TM-78710 with Appendix B perturbation sizes; every entry "
+                    "carries an error estimate (the spread between two formulas) and entries whose estimate "
+                    "passes 1 %% of their size are named in a warning.")
+    add_condition_flags(p)
+    p.add_argument("--points", type=int, choices=(3, 5, 7), default=5, help="Lagrange formula (default 5)")
+    p.add_argument("--axes", choices=("body", "stability", "wind"), default="body",
+                   help="axes of the model (default body)")
+    p.add_argument("--step-scale", type=float, default=1.0, metavar="K",
+                   help="multiply every Appendix B perturbation by K (default 1)")
+    add_output_dir(p)
+    p.add_argument("--format", default="json", metavar="LIST",
+                   help="with -o: comma-separated formats among json,npz,mat (default json)")
+    p.add_argument("--json", action="store_true", help="print the linear_model.json document on stdout")
+    p.set_defaults(func=_run)
+
+
+def _formats(text: str) -> list[str]:
+    from jsblin.errors import UsageError
+
+    asked = [f.strip().lower() for f in text.split(",") if f.strip()]
+    bad = [f for f in asked if f not in _FORMATS]
+    if bad or not asked:
+        raise UsageError(f"--format takes a comma-separated list of {', '.join(_FORMATS)}; got {text!r}")
+    return asked
+
+
+def format_matrix(name: str, matrix, rows, cols, units_rows=None) -> str:
+    """A matrix with row and column labels, as aligned text."""
+    body = [[r] + [f"{v:.6g}" for v in line] for r, line in zip(rows, matrix)]
+    return f"{name}:\n" + format_table([""] + list(cols), body, "l" + "r" * len(cols))
+
+
+def model_extra(model) -> dict:
+    """What the document holds beside the model itself: the mode table."""
+    from jsblin.modes import modes
+
+    return {"modes": modes(model).to_records()}
+
+
+def _run(args: argparse.Namespace) -> int:
+    from jsblin.cli._common import load_trimmed
+    from jsblin.cli._trim import format_trim
+    from jsblin.errors import UsageError
+    from jsblin.linearize import error_flags, linearize
+
+    formats = _formats(args.format)
+    if args.output is None and args.format != "json":
+        raise UsageError("--format needs -o DIR")
+    if not (args.step_scale > 0 and args.step_scale < 100):
+        raise UsageError(f"--step-scale must be between 0 and 100, got {args.step_scale:g}")
+    if args.output is not None and os.path.exists(args.output) and not os.path.isdir(args.output):
+        raise UsageError(f"-o {args.output}: exists and is not a directory")
+    session, tp = load_trimmed(args)
+    model = linearize(session, tp, points=args.points, step_scale=args.step_scale, axes=args.axes)
+    from jsblin.modes import format_mode_table, modes
+
+    table = modes(model)
+    extra = {"modes": table.to_records()}
+    warnings = error_flags(model)
+    extra["error_warnings"] = warnings
+    if args.json:
+        import json
+
+        from jsblin.linear import model_to_dict
+
+        print(json.dumps(model_to_dict(model, extra), indent=2))
+    else:
+        print(format_trim(session, tp))
+        print()
+        rows = [f"{s}_dot" for s in model.states]
+        print(f"linear model: {model.axes} axes, {model.points}-point Lagrange formula (TM-78710 Eq. "
+              f"{ {3: 8, 5: 9, 7: 10}[model.points] }), Appendix B steps x {args.step_scale:g}")
+        print("states: " + ", ".join(f"{s} [{u}]" for s, u in zip(model.states, model.state_units)))
+        print("inputs: " + ", ".join(f"{s} [{u}]" for s, u in zip(model.inputs, model.input_units)))
+        print()
+        print(format_matrix("A", model.A, rows, model.states))
+        print()
+        print(format_matrix("B", model.B, rows, model.inputs))
+        print()
+        print("modes:")
+        print(format_mode_table(table))
+    for w in warnings:
+        print(f"warning: {w} (the linear model is not exact there: TM-78710 p. 9)", file=sys.stderr)
+    if args.output is not None:
+        from jsblin.linear import save_json, save_mat, save_npz
+
+        os.makedirs(args.output, exist_ok=True)
+        written = []
+        for fmt in formats:
+            path = os.path.join(args.output, f"linear_model.{fmt}")
+            {"json": lambda p: save_json(model, p, extra), "npz": lambda p: save_npz(model, p),
+             "mat": lambda p: save_mat(model, p)}[fmt](path)
+            written.append(path)
+        print("wrote " + ", ".join(written), file=sys.stderr if args.json else sys.stdout)
+    return 0

@@ -1,0 +1,181 @@
+"""Linearize a trimmed JSBSim aircraft: JACMAT over the 9 states and the controls.
+
+This is TM-78710's procedure (Fig. 1): trim, then the state Jacobian A and the control
+Jacobian B by the Lagrange 3/5/7-point formulas (:func:`jsblin.jacobian.jacmat`) with
+Appendix B's perturbation sizes (:mod:`jsblin.perturbation`). Every evaluation also
+returns the total thrust, so the throttle's column of B is turned into a thrust column
+(Table III's THRUST, in N) by dividing by dT/d(throttle) from the same evaluations.
+
+A control sitting at an end of its travel (the throttle of a thrust-limited trim, a
+retracted speedbrake) cannot be perturbed both ways: JSBSim clips it, and a central
+formula would return half the one-sided slope. Those columns use the one-sided
+three-point Lagrange formula into the travel instead, and say so in the model's
+provenance.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from jsblin.jacobian import flag_large_errors, jacobian_with_error
+from jsblin.linear import BODY_STATE_UNITS, BODY_STATES, LinearModel
+from jsblin.perturbation import appendix_b_state_steps, control_steps
+
+__all__ = ["linearize", "error_flags"]
+
+
+def _one_sided(f, z0: np.ndarray, j: int, h: float, direction: int) -> tuple[np.ndarray, np.ndarray]:
+    """Three-point one-sided derivative of ``f`` along ``z_j`` and its error estimate.
+
+    ``f'(0) = (-3 f0 + 4 f1 - f2) / (2 h)`` (exact for quadratics); the error estimate is
+    its difference from the two-point slope ``(f1 - f0) / h``, as the central columns'
+    estimate is the spread between two orders.
+    """
+    zs = []
+    for k in range(3):
+        z = z0.copy()
+        z[j] += direction * k * h
+        zs.append(f(z))
+    f0, f1, f2 = zs
+    d3 = direction * (-3 * f0 + 4 * f1 - f2) / (2 * h)
+    d2 = direction * (f1 - f0) / h
+    return d3, np.abs(d3 - d2)
+
+
+def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
+              axes: str = "body") -> LinearModel:
+    """The linear model of the session's aircraft about ``trim_point``.
+
+    Parameters
+    ----------
+    session : jsblin.session.Session
+        The session the trim was made in.
+    trim_point : jsblin.trim.TrimPoint
+    points : {3, 5, 7}
+        Lagrange formula (TM-78710 Eq. 8, 9, 10).
+    step_scale : float
+        Multiplies every Appendix B step (``--step-scale``).
+    axes : {"body", "stability", "wind"}
+        Axes of the returned model (TM-78710's similarity transform).
+
+    Returns
+    -------
+    LinearModel
+        States u, w, q, theta, v, p, r, phi, psi (or their transformed set), SI;
+        inputs the aircraft's controls in their units, the throttle as ``thrust`` in N.
+    """
+    from jsblin import __version__
+    from jsblin.linear import to_axes
+
+    x0 = np.asarray(trim_point.x, dtype=float)
+    u0 = np.asarray(trim_point.u, dtype=float)
+    n, m = x0.size, u0.size
+    sx = appendix_b_state_steps(*x0, scale=step_scale)
+    su = control_steps([(c.min, c.max) for c in session.controls], scale=step_scale)
+    z0 = np.concatenate([x0, u0])
+    steps = np.concatenate([sx.as_array(), su])
+
+    def f(z: np.ndarray) -> np.ndarray:
+        return session.evaluate(z[:n], z[n:])
+
+    est = jacobian_with_error(f, z0, steps, points)
+    J, E = est.value.copy(), est.error.copy()
+    reach = (points - 1) // 2
+    one_sided = {}
+    for k, c in enumerate(session.controls):
+        j = n + k
+        h = steps[j]
+        if u0[k] - reach * h < c.min - 1e-12:
+            direction = +1
+        elif u0[k] + reach * h > c.max + 1e-12:
+            direction = -1
+        else:
+            continue
+        J[:, j], E[:, j] = _one_sided(f, z0, j, h, direction)
+        one_sided[c.name] = "forward" if direction > 0 else "backward"
+    A, A_err = J[:n, :n], E[:n, :n]
+    B, B_err = J[:n, n:], E[:n, n:]
+    inputs = [c.name for c in session.controls]
+    units = [c.unit for c in session.controls]
+    u0_model = u0.copy()
+    input_map = {c.name: {"control": c.name, "per_control_unit": 1.0} for c in session.controls}
+    input_steps = dict(zip(inputs, su.tolist()))
+    k = session.throttle_index
+    if k is not None:
+        dT = J[n, n + k]  # N per unit throttle
+        dT_err = E[n, n + k]
+        if not (math.isfinite(dT) and abs(dT) > 1e-9):
+            raise RuntimeError("thrust does not respond to the throttle at the trim point")
+        B = B.copy()
+        B_err = B_err.copy()
+        col = B[:, k] / dT
+        B_err[:, k] = B_err[:, k] / abs(dT) + np.abs(col) * dT_err / abs(dT)
+        B[:, k] = col
+        inputs[k], units[k] = "thrust", "N"
+        u0_model[k] = float(np.sum(trim_point.thrust_n))
+        input_map = {("thrust" if name == session.controls[k].name else name): v for name, v in input_map.items()}
+        input_map["thrust"] = {"control": session.controls[k].name, "per_control_unit": float(dT)}
+        input_steps = {("thrust" if name == session.controls[k].name else name): v for name, v in input_steps.items()}
+        input_steps["thrust"] = float(su[k] * abs(dT))
+    step_doc = dict(sx.as_dict())
+    step_doc.update(input_steps)
+    model = LinearModel(
+        aircraft=session.config.name,
+        states=BODY_STATES,
+        state_units=BODY_STATE_UNITS,
+        inputs=tuple(inputs),
+        input_units=tuple(units),
+        x0=x0.copy(),
+        u0=u0_model,
+        xdot0=np.asarray(trim_point.xdot, dtype=float).copy(),
+        A=A.copy(),
+        B=B,
+        A_error=A_err.copy(),
+        B_error=B_err,
+        axes="body",
+        points=points,
+        steps=step_doc,
+        condition=_condition_doc(trim_point),
+        trim=trim_point.to_dict(),
+        provenance={
+            "jsblin": __version__,
+            "jsbsim": session.jsbsim_version,
+            "fcs": session.fcs,
+            "step_scale": step_scale,
+            "appendix_b": {"phi_used_rad": sx.phi_used_rad, "guards": list(sx.guards),
+                           "delta_vt_m_s": sx.delta_vt_m_s, "delta_alpha_rad": sx.delta_alpha_rad,
+                           "delta_beta_rad": sx.delta_beta_rad},
+            "control_steps": dict(zip([c.name for c in session.controls], su.tolist())),
+            "one_sided_controls": one_sided,
+            "input_map": input_map,
+            "controls_u0": dict(zip([c.name for c in session.controls], u0.tolist())),
+            "evaluations": est.evaluations + 3 * len(one_sided),
+            "error_estimate": f"|D{points} - D{ {3: 5, 5: 3, 7: 5}[points] }| from the same stencil",
+            "runtime_model": {"root": str(session.runtime.root), "patch": session.runtime.patch},
+        },
+    )
+    return model if axes == "body" else to_axes(model, axes)
+
+
+def _condition_doc(tp) -> dict:
+    doc = tp.condition.to_dict()
+    doc["achieved"] = {"altitude_m": tp.altitude_m, "mach": tp.mach, "vc_kt": tp.vc_kt, "vt_m_s": tp.vt_m_s,
+                       "gamma_deg": tp.gamma_deg, "alpha_deg": tp.alpha_deg, "weight_kg": tp.mass.weight_kg,
+                       "cg_mac": tp.mass.cg_mac}
+    return doc
+
+
+def error_flags(model: LinearModel, rel_tol: float = 0.01) -> list[str]:
+    """One line per entry of A or B whose error estimate passes ``rel_tol`` of its size."""
+    from jsblin.jacobian import JacobianEstimate
+
+    rows = [f"{s}_dot" for s in model.states]
+    out = []
+    for name, value, error, cols in (("A", model.A, model.A_error, model.states),
+                                     ("B", model.B, model.B_error, model.inputs)):
+        est = JacobianEstimate(value=value, error=error, points=model.points, steps=np.zeros(value.shape[1]),
+                               evaluations=0)
+        out += [flag.text(name) for flag in flag_large_errors(est, rows, cols, rel_tol=rel_tol)]
+    return out
