@@ -23,6 +23,8 @@ __all__ = ["main", "build_parser"]
 _COMMAND_MODULES = (
     "jsblin.cli._conditions",
     "jsblin.cli._trim",
+    "jsblin.cli._linearize",
+    "jsblin.cli._response",
 )
 
 
