@@ -1,0 +1,9 @@
+"""Every matplotlib figure jsblin draws.
+
+Importing this package does not import matplotlib; each ``plot_*`` function does, when
+called.
+"""
+
+from jsblin.plots._response import plot_envelope, plot_response
+
+__all__ = ["plot_envelope", "plot_response"]
