@@ -1,0 +1,84 @@
+"""``jsblin compare 737 --reference boeing|langley``: jsblin's modes beside TM-78710's tables."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+
+from jsblin.cli._common import add_output_dir
+
+# Tables VII and VIII give every condition at these two c.g. positions (fractions of MAC).
+_CGS = (0.10, 0.30)
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "compare", help="modes at Table VI's conditions beside TM-78710 Table VII or VIII",
+        description="Trim and linearize every named condition at c.g. 0.10 and 0.30 MAC and set the mode "
+                    "figures beside the reference: boeing (TM-78710 Table VII, Boeing data) or langley "
+                    "(Table VIII, Langley's linear models). The differences measure the JSBSim model against "
+                    "the airplane, not jsblin.")
+    p.add_argument("aircraft", metavar="AIRCRAFT")
+    p.add_argument("--reference", required=True, metavar="NAME", help="boeing (Table VII) or langley (Table VIII)")
+    p.add_argument("--points", type=int, choices=(3, 5, 7), default=5, help="Lagrange formula (default 5)")
+    p.add_argument("--fcs", choices=("on", "off"), default=None,
+                   help="default: the aircraft's own (off for the 737: the tables are bare-airframe data)")
+    p.add_argument("--csv", action="store_true", help="print the comparison as CSV")
+    add_output_dir(p)
+    p.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    from jsblin.aircraft import load_config, named_condition, resolve_config
+    from jsblin.errors import JsblinError
+    from jsblin.linearize import linearize
+    from jsblin.modes import modes
+    from jsblin.reference import compare_modes, comparison_csv, format_comparison, load_reference
+    from jsblin.session import Session
+    from jsblin.trim import trim
+
+    reference = load_reference(args.reference)
+    config = load_config(args.aircraft)
+    config, root = resolve_config(config.name)
+    fcs = args.fcs or config.default_fcs
+    tables = {}
+    failures = []
+    ids = config.condition_ids()
+    for n, cid in enumerate(ids):
+        for cg in _CGS:
+            print(f"\r[{n * len(_CGS) + _CGS.index(cg) + 1}/{len(ids) * len(_CGS)}] condition {cid} c.g. {cg:.2f}",
+                  end="", file=sys.stderr, flush=True)
+            condition = named_condition(config, cid, cg=f"{cg}")
+            try:
+                session = Session(config, root, condition, fcs)
+                model = linearize(session, trim(session), points=args.points)
+            except JsblinError as exc:
+                failures.append(f"{cid} c.g. {cg:.2f}: {exc}")
+                tables[(cid, cg)] = None
+                continue
+            tables[(cid, cg)] = modes(model)
+    print("\r" + " " * 40 + "\r", end="", file=sys.stderr, flush=True)
+    comparison = compare_modes(tables, reference)
+    print(comparison_csv(comparison) if args.csv else format_comparison(comparison), end="")
+    for f in failures:
+        print(f"failed: {f}", file=sys.stderr)
+    if args.output is not None:
+        from jsblin._io import write_atomic, write_text_atomic
+        from jsblin.plots import plot_mode_comparison
+
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        os.makedirs(args.output, exist_ok=True)
+        write_text_atomic(os.path.join(args.output, f"compare_{reference.name}.csv"), comparison_csv(comparison))
+        artists = plot_mode_comparison(comparison)
+        fig = artists["figure"][0] if isinstance(artists, dict) and "figure" in artists else plt.gcf()
+        for ext in ("png", "svg"):
+            write_atomic(os.path.join(args.output, f"compare_{reference.name}.{ext}"),
+                         lambda p, ext=ext: fig.savefig(p, format=ext, dpi=120, bbox_inches="tight"))
+        plt.close(fig)
+        print(f"wrote {args.output}/compare_{reference.name}.csv, .png, .svg", file=sys.stderr)
+    return 1 if failures and len(failures) == len(tables) else 0
