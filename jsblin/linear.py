@@ -3,19 +3,55 @@
 States are ordered as TM-78710 Table II (``u, w, q, theta, v, p, r, phi, psi``) in
 body axes; :func:`to_axes` gives the stability-axis and (V, alpha, beta) wind forms by
 the similarity transform of TM-78710 (``A_D = S^-1 A S``, ``B_D = S^-1 B``).
+
+Files: :func:`save_json` / :func:`load_json` (the ``linear_model.json`` of the CLI
+contract), :func:`save_npz` / :func:`load_npz` and :func:`save_mat` / :func:`load_mat`
+(MATLAB, via scipy.io). Every format round-trips the matrices bit for bit. Only
+numpy is imported here at module level; scipy.io and python-control are imported by
+the functions that need them.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import json
+import math
+import os
+from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["LinearModel", "BODY_STATES", "BODY_STATE_UNITS"]
+from jsblin._io import write_atomic, write_json_atomic
+from jsblin.errors import UsageError
+
+__all__ = [
+    "LinearModel",
+    "BODY_STATES",
+    "BODY_STATE_UNITS",
+    "AXES",
+    "SCHEMA",
+    "axes_transform",
+    "to_axes",
+    "to_control",
+    "model_to_dict",
+    "model_from_dict",
+    "save_json",
+    "load_json",
+    "save_npz",
+    "load_npz",
+    "save_mat",
+    "load_mat",
+]
 
 BODY_STATES = ("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")
 BODY_STATE_UNITS = ("m/s", "m/s", "rad/s", "rad", "m/s", "rad/s", "rad/s", "rad", "rad")
+
+AXES = ("body", "stability", "wind")
+"""Axis systems :func:`to_axes` knows."""
+
+SCHEMA = "jsblin.linear_model/1"
+"""Value of the ``schema`` key written into every model file."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,3 +111,542 @@ class LinearModel:
     condition: dict[str, Any] = field(default_factory=dict)
     trim: dict[str, Any] = field(default_factory=dict)
     provenance: dict[str, Any] = field(default_factory=dict)
+
+    def to_axes(self, axes: str) -> "LinearModel":
+        """This model in ``"body"``, ``"stability"`` or ``"wind"`` axes (:func:`to_axes`)."""
+        return to_axes(self, axes)
+
+    def to_control(self):
+        """A python-control ``StateSpace`` with named signals (:func:`to_control`)."""
+        return to_control(self)
+
+
+# --------------------------------------------------------------------------- axes
+
+_STABILITY_NAMES = {"u": ("u_s", "m/s"), "w": ("w_s", "m/s"), "p": ("p_s", "rad/s"), "r": ("r_s", "rad/s")}
+_WIND_NAMES = {"u": ("V", "m/s"), "w": ("alpha", "rad"), "v": ("beta", "rad")}
+
+
+def _index(states: tuple[str, ...], name: str, axes: str) -> int:
+    try:
+        return states.index(name)
+    except ValueError:
+        raise UsageError(f"the {axes}-axis transform needs body state {name!r}; "
+                         f"the model has states {', '.join(states)}") from None
+
+
+def _check_axes(axes: str) -> str:
+    if axes not in AXES:
+        raise UsageError(f"axes must be one of {', '.join(AXES)}; got {axes!r}")
+    return axes
+
+
+def axes_transform(states: tuple[str, ...] | list[str], x0_body: np.ndarray, axes: str
+                   ) -> tuple[np.ndarray, np.ndarray, tuple[str, ...], dict[int, str]]:
+    """The similarity transform ``x_b = S x_D`` of TM-78710 at a body-axis trim state.
+
+    Parameters
+    ----------
+    states : sequence of str
+        Body-axis state names (must contain ``u, w`` and ``p, r`` for stability axes,
+        ``u, w, v`` for wind axes; other states map to themselves).
+    x0_body : ndarray, shape (n,)
+        Trim state in body axes, SI.
+    axes : {"body", "stability", "wind"}
+        Target axes.
+
+    Returns
+    -------
+    S : ndarray, shape (n, n)
+        ``delta x_b = S delta x_D``.
+    x0_d : ndarray, shape (n,)
+        The trim state in the new variables.
+    names : tuple of str
+        New state names, in the same positions.
+    units : dict of int to str
+        New units of the positions whose unit changes.
+
+    Notes
+    -----
+    Stability axes: body x rotated by the trim angle of attack ``alpha0 =
+    atan2(w0, u0)`` about y, so ``u_b = cos(alpha0) u_s - sin(alpha0) w_s`` and
+    ``w_b = sin(alpha0) u_s + cos(alpha0) w_s``, and the same for ``(p_b, r_b)`` in
+    ``(p_s, r_s)``. S is a rotation (``S^-1 = S^T``); ``x0_d = S^T x0``, so
+    ``w_s0 = 0``.
+
+    Wind form: ``(u, w, v)`` replaced by ``(V, alpha, beta)`` with
+    ``u = V cos(alpha) cos(beta)``, ``w = V sin(alpha) cos(beta)``, ``v = V sin(beta)``;
+    S is the Jacobian of that map at the trim values (the only linear change of
+    variables consistent with the nonlinear one to first order); the rates stay body
+    axis. ``x0_d`` holds the trim ``V0, alpha0, beta0`` (the nonlinear map of
+    ``x0``, not ``S^-1 x0``).
+    """
+    states = tuple(states)
+    _check_axes(axes)
+    x0 = np.asarray(x0_body, dtype=float)
+    n = len(states)
+    S = np.eye(n)
+    names = list(states)
+    units: dict[int, str] = {}
+    x0_d = x0.copy()
+    if axes == "stability":
+        iu, iw, ip, ir = (_index(states, s, axes) for s in ("u", "w", "p", "r"))
+        alpha0 = math.atan2(x0[iw], x0[iu])
+        c, s = math.cos(alpha0), math.sin(alpha0)
+        for i, k in ((iu, iw), (ip, ir)):
+            S[i, i], S[i, k], S[k, i], S[k, k] = c, -s, s, c
+        x0_d = S.T @ x0
+        x0_d[iw] = 0.0  # by definition of the stability axes; S.T @ x0 leaves ~1e-16
+        for name, (new, unit) in _STABILITY_NAMES.items():
+            i = states.index(name)
+            names[i], units[i] = new, unit
+    elif axes == "wind":
+        iu, iw, iv = (_index(states, s, axes) for s in ("u", "w", "v"))
+        u, w, v = x0[iu], x0[iw], x0[iv]
+        vt = math.sqrt(u * u + v * v + w * w)
+        if vt <= 0.0:
+            raise UsageError("the wind-axis transform needs a trim speed V > 0 m/s; got 0")
+        alpha = math.atan2(w, u)
+        beta = math.asin(max(-1.0, min(1.0, v / vt)))
+        ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
+        # Columns: d(u, w, v)/dV, d/dalpha, d/dbeta, placed at the u, w, v positions.
+        S[iu, iu], S[iu, iw], S[iu, iv] = ca * cb, -vt * sa * cb, -vt * ca * sb
+        S[iw, iu], S[iw, iw], S[iw, iv] = sa * cb, vt * ca * cb, -vt * sa * sb
+        S[iv, iu], S[iv, iw], S[iv, iv] = sb, 0.0, vt * cb
+        x0_d[iu], x0_d[iw], x0_d[iv] = vt, alpha, beta
+        for name, (new, unit) in _WIND_NAMES.items():
+            i = states.index(name)
+            names[i], units[i] = new, unit
+    return S, x0_d, tuple(names), units
+
+
+def _to_body(model: LinearModel) -> LinearModel:
+    """Undo a stored transform: ``A_b = S A_D S^-1``, from the record :func:`to_axes` keeps."""
+    rec = model.provenance.get("axes_transform")
+    if not isinstance(rec, dict) or rec.get("from") != "body" or "S" not in rec:
+        raise UsageError(f"this {model.axes}-axis model does not record the transform from body axes "
+                         "(provenance['axes_transform']); convert from the body-axis model instead")
+    S = np.asarray(rec["S"], dtype=float)
+    S_inv = np.linalg.inv(S)
+    prov = {k: v for k, v in model.provenance.items() if k != "axes_transform"}
+    return replace(
+        model,
+        states=tuple(rec["body_states"]), state_units=tuple(rec["body_state_units"]),
+        x0=np.asarray(rec["body_x0"], dtype=float), xdot0=S @ model.xdot0,
+        A=S @ model.A @ S_inv, B=S @ model.B,
+        A_error=np.abs(S) @ model.A_error @ np.abs(S_inv), B_error=np.abs(S) @ model.B_error,
+        axes="body", provenance=prov,
+    )
+
+
+def to_axes(model: LinearModel, axes: str) -> LinearModel:
+    """The model in another axis system by TM-78710's similarity transform.
+
+    ``A_D = S^-1 A S``, ``B_D = S^-1 B``, ``xdot0_D = S^-1 xdot0`` with S from
+    :func:`axes_transform` at the body-axis trim state. The error estimates are
+    propagated conservatively, entry by entry, as ``|S^-1| |A_error| |S|`` and
+    ``|S^-1| |B_error|`` (absolute values taken elementwise): a bound on
+    ``|S^-1 dA S|`` for any ``dA`` within the body-axis estimates. Eigenvalues are
+    unchanged. ``steps`` stay those of the body-axis differentiation. The result
+    records ``S`` and the body-axis names and trim state in
+    ``provenance["axes_transform"]``, so it can be converted back or onward.
+
+    Parameters
+    ----------
+    model : LinearModel
+        A body-axis model, or one this function produced.
+    axes : {"body", "stability", "wind"}
+
+    Returns
+    -------
+    LinearModel
+
+    Raises
+    ------
+    UsageError
+        Unknown ``axes``, or a model lacking the states the transform needs.
+    """
+    _check_axes(axes)
+    if model.axes == axes:
+        return model
+    if model.axes != "body":
+        body = _to_body(model)
+        return body if axes == "body" else to_axes(body, axes)
+    states = tuple(model.states)
+    x0 = np.asarray(model.x0, dtype=float)
+    S, x0_d, names, new_units = axes_transform(states, x0, axes)
+    S_inv = np.linalg.inv(S)
+    units = [new_units.get(i, u) for i, u in enumerate(model.state_units)]
+    record = {
+        "from": "body", "to": axes, "S": S.tolist(),
+        "body_states": list(states), "body_state_units": list(model.state_units),
+        "body_x0": x0.tolist(),
+    }
+    A = np.asarray(model.A, dtype=float)
+    B = np.asarray(model.B, dtype=float)
+    return replace(
+        model,
+        states=names, state_units=tuple(units), x0=x0_d,
+        xdot0=S_inv @ np.asarray(model.xdot0, dtype=float),
+        A=S_inv @ A @ S, B=S_inv @ B,
+        A_error=np.abs(S_inv) @ np.asarray(model.A_error, dtype=float) @ np.abs(S),
+        B_error=np.abs(S_inv) @ np.asarray(model.B_error, dtype=float),
+        axes=axes, provenance={**model.provenance, "axes_transform": record},
+    )
+
+
+# ------------------------------------------------------------------ python-control
+
+def to_control(model: LinearModel):
+    """The model as a python-control ``StateSpace`` with named signals.
+
+    Outputs are the states themselves (``C = I``, ``D = 0``), named like them.
+
+    Parameters
+    ----------
+    model : LinearModel
+
+    Returns
+    -------
+    control.StateSpace
+        Continuous time, ``inputs=model.inputs``, ``outputs=model.states``,
+        ``states=model.states``, named after the aircraft and axes.
+    """
+    import control  # ~1 s to import: only when asked for
+
+    A = np.asarray(model.A, dtype=float)
+    B = np.asarray(model.B, dtype=float)
+    n, m = A.shape[0], B.shape[1]
+    return control.ss(A, B, np.eye(n), np.zeros((n, m)),
+                      inputs=list(model.inputs), outputs=list(model.states),
+                      states=list(model.states), name=f"{model.aircraft}_{model.axes}")
+
+
+# ------------------------------------------------------------------------- JSON
+
+_REQUIRED = ("aircraft", "states", "state_units", "inputs", "input_units",
+             "x0", "u0", "xdot0", "A", "B", "axes", "jacobian")
+_MODEL_KEYS = frozenset(_REQUIRED) | {"schema", "condition", "trim", "A_error", "B_error", "provenance"}
+
+
+def _jsonable(obj: Any) -> Any:
+    """Plain JSON types: numpy scalars and arrays to Python ones, non-finite floats to None."""
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        x = float(obj)
+        return x if math.isfinite(x) else None  # strict JSON has no NaN or Infinity
+    if isinstance(obj, (os.PathLike,)):
+        return os.fspath(obj)
+    return obj
+
+
+def _matrix_list(a: np.ndarray) -> list:
+    return _jsonable(np.asarray(a, dtype=float))
+
+
+def model_to_dict(model: LinearModel, extra: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The JSON document of a model (DESIGN.md's ``linear_model.json``).
+
+    Keys: ``schema``, ``aircraft``, ``condition``, ``trim``, ``axes``, ``states``,
+    ``state_units``, ``inputs``, ``input_units``, ``x0``, ``u0``, ``xdot0``, ``A``,
+    ``B``, ``A_error``, ``B_error`` (rows of lists), ``jacobian`` (``points``,
+    ``steps``), ``provenance``, then the keys of ``extra`` (e.g. ``modes``).
+    Floats are Python floats (``json`` writes their shortest round-trip repr, so they
+    load back bit for bit); NaN and infinities become ``null``.
+
+    Parameters
+    ----------
+    model : LinearModel
+    extra : dict, optional
+        More top-level keys; they may not reuse a model key.
+
+    Raises
+    ------
+    UsageError
+        An ``extra`` key that is a model key.
+    """
+    extra = extra or {}
+    clash = sorted(set(extra) & _MODEL_KEYS)
+    if clash:
+        raise UsageError(f"extra keys must not replace model keys; got {', '.join(clash)}")
+    doc: dict[str, Any] = {
+        "schema": SCHEMA,
+        "aircraft": str(model.aircraft),
+        "condition": _jsonable(model.condition),
+        "trim": _jsonable(model.trim),
+        "axes": str(model.axes),
+        "states": [str(s) for s in model.states],
+        "state_units": [str(s) for s in model.state_units],
+        "inputs": [str(s) for s in model.inputs],
+        "input_units": [str(s) for s in model.input_units],
+        "x0": _matrix_list(model.x0),
+        "u0": _matrix_list(model.u0),
+        "xdot0": _matrix_list(model.xdot0),
+        "A": _matrix_list(model.A),
+        "B": _matrix_list(model.B),
+        "A_error": _matrix_list(model.A_error),
+        "B_error": _matrix_list(model.B_error),
+        "jacobian": {"points": int(model.points), "steps": _jsonable(dict(model.steps))},
+        "provenance": _jsonable(model.provenance),
+    }
+    doc.update(_jsonable(extra))
+    return doc
+
+
+def _array(doc: dict, key: str, shape: tuple[int, ...], source: str) -> np.ndarray:
+    raw = doc[key]
+    try:
+        a = np.array(raw, dtype=float)  # null -> NaN
+    except (TypeError, ValueError):
+        raise UsageError(f"{source}: {key!r} must be numbers; got {str(raw)[:60]}") from None
+    if a.size == 0 and np.prod(shape) == 0:
+        a = a.reshape(shape)
+    if a.shape != shape:
+        raise UsageError(f"{source}: {key!r} must have shape {shape}; got {a.shape}")
+    return a
+
+
+def model_from_dict(doc: dict[str, Any], source: str = "<dict>") -> LinearModel:
+    """Rebuild a :class:`LinearModel` from :func:`model_to_dict`'s document.
+
+    Keys outside the model (``schema``, ``modes``, ...) are ignored. ``A_error`` and
+    ``B_error`` may be absent (older or foreign files): they load as NaN.
+
+    Parameters
+    ----------
+    doc : dict
+    source : str
+        Where the document came from, for error messages (a file name).
+
+    Raises
+    ------
+    UsageError
+        A missing key (named), or arrays of inconsistent shapes.
+    """
+    if not isinstance(doc, dict):
+        raise UsageError(f"{source}: not a jsblin linear model (expected a JSON object; got {type(doc).__name__})")
+    for key in _REQUIRED:
+        if key not in doc:
+            raise UsageError(f"{source}: not a jsblin linear model (missing key {key!r})")
+    jac = doc["jacobian"]
+    if not isinstance(jac, dict) or "points" not in jac:
+        raise UsageError(f"{source}: not a jsblin linear model (missing key 'jacobian.points')")
+    states = tuple(str(s) for s in doc["states"])
+    inputs = tuple(str(s) for s in doc["inputs"])
+    n, m = len(states), len(inputs)
+    if len(doc["state_units"]) != n or len(doc["input_units"]) != m:
+        raise UsageError(f"{source}: {n} states and {m} inputs need as many units; got "
+                         f"{len(doc['state_units'])} and {len(doc['input_units'])}")
+    nan_n, nan_b = np.full((n, n), np.nan), np.full((n, m), np.nan)
+    return LinearModel(
+        aircraft=str(doc["aircraft"]),
+        states=states, state_units=tuple(str(s) for s in doc["state_units"]),
+        inputs=inputs, input_units=tuple(str(s) for s in doc["input_units"]),
+        x0=_array(doc, "x0", (n,), source), u0=_array(doc, "u0", (m,), source),
+        xdot0=_array(doc, "xdot0", (n,), source),
+        A=_array(doc, "A", (n, n), source), B=_array(doc, "B", (n, m), source),
+        A_error=_array(doc, "A_error", (n, n), source) if "A_error" in doc else nan_n,
+        B_error=_array(doc, "B_error", (n, m), source) if "B_error" in doc else nan_b,
+        axes=str(doc["axes"]), points=int(jac["points"]),
+        steps={str(k): (math.nan if v is None else float(v)) for k, v in (jac.get("steps") or {}).items()},
+        condition=dict(doc.get("condition") or {}), trim=dict(doc.get("trim") or {}),
+        provenance=dict(doc.get("provenance") or {}),
+    )
+
+
+def save_json(model: LinearModel, path: str | os.PathLike, extra: dict[str, Any] | None = None) -> Path:
+    """Write ``model`` (plus ``extra`` keys) as ``linear_model.json``, atomically.
+
+    See :func:`model_to_dict` for the document. Returns the path written.
+    """
+    return write_json_atomic(path, model_to_dict(model, extra))
+
+
+def _read_error(path: str | os.PathLike, exc: Exception, what: str) -> UsageError:
+    if isinstance(exc, OSError) and exc.strerror:
+        return UsageError(f"{os.fspath(path)}: cannot read ({exc.strerror})")
+    return UsageError(f"{os.fspath(path)}: cannot read as {what} ({type(exc).__name__}: {exc})")
+
+
+def load_json(path: str | os.PathLike) -> LinearModel:
+    """Read a model written by :func:`save_json`.
+
+    Raises
+    ------
+    UsageError
+        The file is missing, is not JSON, or is not a jsblin model (the message names
+        the file and the missing key).
+    """
+    try:
+        with open(path, encoding="utf-8") as fh:
+            doc = json.load(fh)
+    except (OSError, ValueError) as exc:
+        raise _read_error(path, exc, "JSON") from None
+    return model_from_dict(doc, source=os.fspath(path))
+
+
+# -------------------------------------------------------------------------- NPZ
+
+def _metadata(model: LinearModel) -> str:
+    return json.dumps({
+        "schema": SCHEMA, "aircraft": str(model.aircraft), "axes": str(model.axes),
+        "jacobian": {"points": int(model.points), "steps": _jsonable(dict(model.steps))},
+        "condition": _jsonable(model.condition), "trim": _jsonable(model.trim),
+        "provenance": _jsonable(model.provenance),
+    })
+
+
+def _arrays(model: LinearModel) -> dict[str, np.ndarray]:
+    return {
+        "A": np.asarray(model.A, dtype=float), "B": np.asarray(model.B, dtype=float),
+        "A_error": np.asarray(model.A_error, dtype=float), "B_error": np.asarray(model.B_error, dtype=float),
+        "x0": np.asarray(model.x0, dtype=float), "u0": np.asarray(model.u0, dtype=float),
+        "xdot0": np.asarray(model.xdot0, dtype=float),
+    }
+
+
+_ARRAY_KEYS = ("A", "B", "A_error", "B_error", "x0", "u0", "xdot0")
+_NAME_KEYS = ("states", "state_units", "inputs", "input_units")
+
+
+def save_npz(model: LinearModel, path: str | os.PathLike) -> Path:
+    """Write ``model`` as a NumPy ``.npz`` archive, atomically.
+
+    Arrays ``A, B, A_error, B_error, x0, u0, xdot0`` (float64); ``states,
+    state_units, inputs, input_units`` (unicode arrays); ``metadata``: a JSON string
+    with ``schema, aircraft, axes, jacobian, condition, trim, provenance``. Readable
+    with ``np.load(path, allow_pickle=False)``.
+    """
+    arrays = _arrays(model)
+    for key in _NAME_KEYS:
+        arrays[key] = np.array([str(s) for s in getattr(model, key)], dtype=str)
+    arrays["metadata"] = np.array(_metadata(model))
+
+    def _write(tmp: str) -> None:
+        with open(tmp, "wb") as fh:  # a file object: np.savez adds no ".npz" to it
+            np.savez(fh, **arrays)
+
+    return write_atomic(path, _write)
+
+
+def _from_parts(arrays: dict[str, np.ndarray], names: dict[str, list[str]], meta_json: str,
+                source: str) -> LinearModel:
+    try:
+        meta = json.loads(meta_json)
+    except ValueError as exc:
+        raise UsageError(f"{source}: not a jsblin linear model (bad metadata: {exc})") from None
+    doc = {**meta, **names, **arrays}
+    return model_from_dict(doc, source=source)
+
+
+def load_npz(path: str | os.PathLike) -> LinearModel:
+    """Read a model written by :func:`save_npz`.
+
+    Raises
+    ------
+    UsageError
+        The file is missing, not an ``.npz``, or not a jsblin model (missing key named).
+    """
+    source = os.fspath(path)
+    try:
+        loaded = np.load(path, allow_pickle=False)
+        if not isinstance(loaded, np.lib.npyio.NpzFile):
+            raise UsageError(f"{source}: not a jsblin linear model (a single .npy array, not an .npz archive)")
+        with loaded as z:
+            files = set(z.files)
+            for key in (*_ARRAY_KEYS, *_NAME_KEYS, "metadata"):
+                if key not in files:
+                    raise UsageError(f"{source}: not a jsblin linear model (missing key {key!r})")
+            arrays = {k: z[k] for k in _ARRAY_KEYS}
+            names = {k: [str(s) for s in z[k].tolist()] for k in _NAME_KEYS}
+            meta = str(z["metadata"])
+    except UsageError:
+        raise
+    except (OSError, ValueError) as exc:
+        raise _read_error(path, exc, "NPZ") from None
+    return _from_parts(arrays, names, meta, source)
+
+
+# -------------------------------------------------------------------------- MAT
+
+def save_mat(model: LinearModel, path: str | os.PathLike) -> Path:
+    """Write ``model`` as a MATLAB ``.mat`` (v5) file via scipy.io, atomically.
+
+    Variables: ``A, B, A_error, B_error`` (double matrices), ``x0, u0, xdot0``
+    (double row vectors), ``states, state_units, inputs, input_units`` (cell arrays of
+    char), ``aircraft``, ``axes`` (char), ``points`` (double), ``step_names`` (cell),
+    ``step_values`` (double row) and ``metadata_json`` (char: the JSON of
+    ``schema, aircraft, axes, jacobian, condition, trim, provenance``).
+    """
+    import scipy.io
+
+    mdict: dict[str, Any] = dict(_arrays(model))
+    for key in ("x0", "u0", "xdot0"):
+        mdict[key] = mdict[key].reshape(1, -1)
+    for key in _NAME_KEYS:
+        mdict[key] = _cell([str(s) for s in getattr(model, key)])
+    mdict["aircraft"] = str(model.aircraft)
+    mdict["axes"] = str(model.axes)
+    mdict["points"] = float(model.points)
+    mdict["step_names"] = _cell([str(k) for k in model.steps])
+    mdict["step_values"] = np.array([float(v) for v in model.steps.values()], dtype=float).reshape(1, -1)
+    mdict["metadata_json"] = _metadata(model)
+
+    def _write(tmp: str) -> None:
+        with open(tmp, "wb") as fh:
+            scipy.io.savemat(fh, mdict, format="5", do_compression=False, oned_as="row")
+
+    return write_atomic(path, _write)
+
+
+def _cell(items: list[str]) -> np.ndarray:
+    cell = np.empty((1, len(items)), dtype=object)
+    for k, s in enumerate(items):
+        cell[0, k] = s
+    return cell
+
+
+def _mat_str(x: Any) -> str:
+    a = np.asarray(x)
+    return "".join(str(c) for c in a.ravel()) if a.size else ""
+
+
+def load_mat(path: str | os.PathLike) -> LinearModel:
+    """Read a model written by :func:`save_mat`.
+
+    Raises
+    ------
+    UsageError
+        The file is missing, not a MAT file, or not a jsblin model (missing key named).
+    """
+    import scipy.io
+
+    source = os.fspath(path)
+    try:
+        with open(path, "rb") as fh:
+            d = scipy.io.loadmat(fh, squeeze_me=False, chars_as_strings=True)
+    except (OSError, ValueError, TypeError, scipy.io.matlab.MatReadError) as exc:
+        raise _read_error(path, exc, "MAT") from None
+    for key in (*_ARRAY_KEYS, *_NAME_KEYS, "metadata_json"):
+        if key not in d:
+            raise UsageError(f"{source}: not a jsblin linear model (missing key {key!r})")
+    names = {k: [_mat_str(c) for c in np.asarray(d[k]).ravel()] for k in _NAME_KEYS}
+    n, m = len(names["states"]), len(names["inputs"])
+    shapes = {"A": (n, n), "B": (n, m), "A_error": (n, n), "B_error": (n, m),
+              "x0": (n,), "u0": (m,), "xdot0": (n,)}
+    arrays = {}
+    for key, shape in shapes.items():
+        a = np.asarray(d[key], dtype=float)
+        if a.size != int(np.prod(shape)):
+            raise UsageError(f"{source}: {key!r} must have shape {shape}; got {a.shape}")
+        arrays[key] = a.reshape(shape)
+    return _from_parts(arrays, names, _mat_str(d["metadata_json"]), source)
