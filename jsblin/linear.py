@@ -124,7 +124,7 @@ class LinearModel:
 # --------------------------------------------------------------------------- axes
 
 _STABILITY_NAMES = {"u": ("u_s", "m/s"), "w": ("w_s", "m/s"), "p": ("p_s", "rad/s"), "r": ("r_s", "rad/s")}
-_WIND_NAMES = {"u": ("V", "m/s"), "w": ("alpha", "rad"), "v": ("beta", "rad")}
+_WIND_NAMES = {"u": ("vt", "m/s"), "w": ("alpha", "rad"), "v": ("beta", "rad")}
 
 
 def _index(states: tuple[str, ...], name: str, axes: str) -> int:
@@ -174,12 +174,13 @@ def axes_transform(states: tuple[str, ...] | list[str], x0_body: np.ndarray, axe
     ``(p_s, r_s)``. S is a rotation (``S^-1 = S^T``); ``x0_d = S^T x0``, so
     ``w_s0 = 0``.
 
-    Wind form: ``(u, w, v)`` replaced by ``(V, alpha, beta)`` with
-    ``u = V cos(alpha) cos(beta)``, ``w = V sin(alpha) cos(beta)``, ``v = V sin(beta)``;
-    S is the Jacobian of that map at the trim values (the only linear change of
-    variables consistent with the nonlinear one to first order); the rates stay body
-    axis. ``x0_d`` holds the trim ``V0, alpha0, beta0`` (the nonlinear map of
-    ``x0``, not ``S^-1 x0``).
+    Wind form: ``(u, w, v)`` replaced, in place, by ``(vt, alpha, beta)`` (m/s, rad,
+    rad) with ``u = vt cos(alpha) cos(beta)``, ``w = vt sin(alpha) cos(beta)``,
+    ``v = vt sin(beta)``; S is the Jacobian of that map at the trim values (the
+    only linear change of variables consistent with the nonlinear one to first
+    order); the rates stay body axis. ``x0_d`` holds the trim ``vt0, alpha0, beta0``
+    (the nonlinear map of ``x0``, not ``S^-1 x0``). The speed is named ``vt``, not
+    ``V``, so that no case-insensitive reader confuses it with the side velocity ``v``.
     """
     states = tuple(states)
     _check_axes(axes)

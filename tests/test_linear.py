@@ -186,7 +186,7 @@ def test_wind_form_is_the_jacobian_in_v_alpha_beta():
     B_num = jacmat(fdu, u0, np.full(2, 1e-3), 7)
     np.testing.assert_allclose(d.A, A_num, rtol=1e-7, atol=1e-9)
     np.testing.assert_allclose(d.B, B_num, rtol=1e-7, atol=1e-9)
-    assert d.states == ("V", "alpha", "q", "theta", "beta", "p", "r", "phi", "psi")
+    assert d.states == ("vt", "alpha", "q", "theta", "beta", "p", "r", "phi", "psi")
     assert d.state_units[IU] == "m/s" and d.state_units[IW] == "rad" and d.state_units[IV] == "rad"
 
 
@@ -381,7 +381,7 @@ def test_to_control_names_and_matrices():
     np.testing.assert_array_equal(sys_.D, np.zeros((9, 7)))
     np.testing.assert_allclose(np.sort_complex(sys_.poles()), _eig(m.A), atol=1e-12)
     w = m.to_axes("wind").to_control()
-    assert list(w.state_labels)[:2] == ["V", "alpha"]
+    assert list(w.state_labels)[:2] == ["vt", "alpha"]
 
 
 def test_import_is_light():
