@@ -578,11 +578,21 @@ def _apply_fcs_off(root: ET.Element, removals: tuple[tuple[str, str], ...], xml:
 
 
 def _extra_xml(root: ET.Element, extra_functions: tuple[tuple[str, str], ...]) -> None:
-    """Append ``(axis, xml_text)`` aerodynamic functions (derivative increments)."""
+    """Append ``(axis, xml_text)`` aerodynamic functions (derivative increments).
+
+    An empty axis name puts the element directly into ``<aerodynamics>`` (first): that is
+    where ``<property value="0">name</property>`` declares a property the functions use
+    (JSBSim 1.3.3 reads it there before the axes).
+    """
     aero = root.find("aerodynamics")
     if aero is None:
         raise ModelLoadError("model has no <aerodynamics> to extend")
+    declarations = 0
     for axis_name, text in extra_functions:
+        if not axis_name:
+            aero.insert(declarations, ET.fromstring(text))
+            declarations += 1
+            continue
         axis = aero.find(f"axis[@name='{axis_name}']")
         if axis is None:
             axis = ET.SubElement(aero, "axis", name=axis_name)
