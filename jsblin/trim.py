@@ -278,6 +278,11 @@ def _jsbsim_seed(session: Session, condition: FlightCondition, vt_m_s: float, ga
         return None, f"failed ({str(exc).strip() or 'TrimFailureError'})"
     except Exception as exc:  # noqa: BLE001 - JSBSim raises its own BaseError
         return None, f"failed ({exc})"
+    finally:
+        # FGTrim ends by switching trim status off; the session's evaluations need it on,
+        # or kinematic parts (the speedbrake) move one frame per f(x, u) and every
+        # evaluation depends on the one before.
+        s.fdm.set_trim_status(True)
     alpha = s.get_property("aero/alpha-rad")
     beta = s.get_property("aero/beta-rad")
     c = s.controls
