@@ -1,0 +1,241 @@
+"""Measured lateral derivatives, the increment patch and the affine lateral model.
+
+Sources and independent computations:
+
+- the stock JSBSim 737 (``aircraft/737/737.xml`` of the jsbsim wheel): its constant
+  coefficients CYb = -1, Clb = -0.09, Cnb = 0.26 per rad about the aerodynamic
+  reference point, moved to the c.g. by ``M = r x F`` with the geometry read from the
+  same XML, written out here;
+- the 9-state linear model of :func:`jsblin.linearize.linearize` (TM-78710 JACMAT) for
+  the lateral eigenvalues, and re-linearizations of the patched nonlinear model for the
+  increment columns;
+- AEDC-TR-75 Appendix A's coupling ``[Ix -Ixz; -Ixz Iz][p_dot r_dot] = [L N]`` and the
+  definitions beta = atan2(v, sqrt(u^2 + w^2)), qbar = rho V^2 / 2 for the property tests.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from jsblin import derivatives as D
+from jsblin.errors import PropertyError, UnknownNameError, UsageError
+from jsblin.linear import BODY_STATES
+
+
+@pytest.fixture(scope="module")
+def patched():
+    """The 737 at Table VI condition VI (bare airframe), with the increment patch, trimmed."""
+    from jsblin.aircraft import named_condition, resolve_config
+    from jsblin.linearize import linearize
+    from jsblin.session import Session
+    from jsblin.trim import trim
+
+    config, root = resolve_config("737")
+    cond = named_condition(config, "VI")
+    s = Session(config, root, cond, "off", D.increment_patch())
+    tp = trim(s)
+    model = linearize(s, tp)
+    d = D.measure_lateral_derivatives(s, tp)
+    return dict(config=config, root=root, condition=cond, session=s, trim=tp, model=model, derivs=d,
+                problem=D.lateral_problem(model, d))
+
+
+def _xml_constant(aero: ET.Element, name: str) -> float:
+    f = aero.find(f".//function[@name='aero/coefficient/{name}']")
+    return float(f.find("product/value").text)
+
+
+def test_zero_increment_roots_equal_lateral_eigenvalues(patched):
+    """At zero increments the lateral characteristic equation's roots are the 9-state model's
+    lateral eigenvalues (dutch_roll, roll, spiral as named by jsblin.modes).
+
+    Tolerance 1e-6 1/s: the lateral block neglects the lateral-longitudinal coupling of the
+    9-state model (entries below 2e-4 with velocities scaled by V at this symmetric trim),
+    which moves the roots by about 1e-7 1/s.
+    """
+    prob = patched["problem"]
+    eq = D.lateral_characteristic_equation(prob, ("Cnb", "Clb"))
+    assert np.allclose(eq.base_values, [patched["derivs"].values["Cnb"], patched["derivs"].values["Clb"]])
+    ref = np.sort_complex(np.array(prob.lateral_eigenvalues))
+    assert ref.size == 4
+    assert prob.coupling < 2e-4
+    got = np.sort_complex(eq.roots(eq.base_values))
+    assert np.max(np.abs(got - ref)) < 1e-6
+    # The polynomial's own roots (companion matrix of F_i), not the matrix eigenvalues.
+    poly = np.sort_complex(np.roots(eq.coefficients(eq.base_values)[::-1]))
+    assert np.max(np.abs(poly - ref)) < 1e-6
+
+
+def test_measured_derivatives_match_the_xml_moved_to_the_cg(patched):
+    """The 737's effective body-axis derivatives about the c.g. against its XML constants.
+
+    Independent computation: 737.xml's CYb, Clb, Cnb about AERORP (x 625 in, z 24 in),
+    the side force turned into body axes (``CY_body = CYb - CD`` per rad, CD the trim drag
+    coefficient), and the moment of the side force about the c.g.
+    ``L = -r_z F_y``, ``N = r_x F_y`` with r = AERORP - c.g. in body axes. Tolerance 5e-4
+    per rad: the model's CD rises with |beta| (CDbeta table), so the 5-point slope
+    differs from the linear transfer by its 5/3-point spread (1e-4).
+
+    Against the bare XML constants (``|Cnb - 0.26| < 0.03``, ``|Clb + 0.09| < 0.07``): the
+    XML's terms are linear in beta, but they are about a reference point 1.85 ft behind
+    and 5.3 ft above this c.g., which adds +0.020 to Cnb and -0.058 to Clb.
+    """
+    d, s = patched["derivs"], patched["session"]
+    aero = ET.parse(Path(s.runtime.root) / "aircraft" / "737" / "737.xml").getroot().find("aerodynamics")
+    cyb, clb, cnb = (_xml_constant(aero, n) for n in ("CYb", "Clb", "Cnb"))
+    assert (cyb, clb, cnb) == (-1.0, -0.09, 0.26)
+    rp = ET.parse(Path(s.runtime.root) / "aircraft" / "737" / "737.xml").getroot().find(
+        "metrics/location[@name='AERORP']")
+    x_rp, z_rp = float(rp.find("x").text), float(rp.find("z").text)
+    mp = s.mass_properties()
+    r_x_ft = -(x_rp - mp.cg_x_in) / 12.0
+    r_z_ft = -(z_rp - mp.cg_z_in) / 12.0
+    b_ft = s.get_property("metrics/bw-ft")
+    s.xdot(patched["trim"].x, patched["trim"].u)
+    cd = s.get_property("forces/fwx-aero-lbs") / (s.get_property("aero/qbar-psf") * s.get_property("metrics/Sw-sqft"))
+    assert 0.01 < cd < 0.05
+    cy_body = cyb - cd
+    expect = {"CYb": cy_body, "Clb": clb - r_z_ft / b_ft * cy_body, "Cnb": cnb + r_x_ft / b_ft * cy_body,
+              "Clp": -0.4, "Clr": 0.09, "Cnr": -0.35, "CYp": 0.0, "CYr": 0.0, "Cnp": 0.0}
+    for name, value in expect.items():
+        assert abs(d.values[name] - value) < 5e-4, (name, d.values[name], value)
+    assert abs(d.values["Cnb"] - cnb) < 0.03
+    assert abs(d.values["Clb"] - clb) < 0.07
+
+
+def test_patch_reproduces_predicted_change_of_A(patched):
+    """Re-linearizing the patched nonlinear model with one increment set moves A by dA * X.
+
+    Independent computation: the 9-state Jacobian of the patched JSBSim model (JACMAT,
+    5 points) against the analytic columns of :func:`increment_matrices`; tolerance 1e-3
+    of the largest predicted change (measured: 1e-7). A wrong sign of the product of
+    inertia gives 0.13 here.
+    """
+    from jsblin.linearize import linearize
+    from jsblin.trim import trim
+
+    s, a0 = patched["session"], patched["model"].A
+    dA = D.increment_matrices(patched["derivs"].geometry)
+    try:
+        for k, name in enumerate(D.LATERAL_DERIVATIVES):
+            x = 0.05 if name[-1] == "b" else 0.2
+            D.set_increments(s, {name: x})
+            a1 = linearize(s, trim(s)).A
+            D.set_increments(s, {name: 0.0})
+            pred = dA[k] * x
+            assert np.max(np.abs(a1 - a0 - pred)) < 1e-3 * np.max(np.abs(pred)), name
+    finally:
+        D.set_increments(s, {n: 0.0 for n in D.LATERAL_DERIVATIVES})
+
+
+def test_zero_increments_fly_as_the_stock_model(patched):
+    """The patched copy with every increment zero linearizes as the unpatched one (1e-12 of A)."""
+    from jsblin.linearize import linearize
+    from jsblin.session import Session
+    from jsblin.trim import trim
+
+    stock = Session(patched["config"], patched["root"], patched["condition"], "off")
+    a_stock = linearize(stock, trim(stock)).A
+    assert np.max(np.abs(a_stock - patched["model"].A)) <= 1e-12 * np.max(np.abs(a_stock))
+    assert D.get_increments(patched["session"]) == {n: 0.0 for n in D.LATERAL_DERIVATIVES}
+    with pytest.raises(PropertyError):
+        D.set_increments(stock, {"Cnb": 0.1})
+
+
+def test_names_are_checked(patched):
+    with pytest.raises(UnknownNameError, match="allowed: CYb"):
+        D.increment_property("Cnbeta")
+    with pytest.raises(UnknownNameError):
+        D.lateral_characteristic_equation(patched["problem"], ("Cnb", "Clbeta"))
+    with pytest.raises(UsageError, match="distinct"):
+        D.lateral_characteristic_equation(patched["problem"], ("Cnb", "Cnb"))
+    with pytest.raises(UsageError, match="finite"):
+        D.set_increments(patched["session"], {"Cnb": float("nan")})
+
+
+def _geometry(**kw) -> D.LateralGeometry:
+    base = dict(wing_area_m2=108.8, span_m=28.9, qbar_pa=17600.0, vt_m_s=232.3, rho_kg_m3=0.65,
+                mass_kg=40816.0, ixx_kg_m2=5.08e5, izz_kg_m2=1.627e6, ixz_kg_m2=1.06e5, alpha_rad=0.003,
+                beta_rad=0.0, theta_rad=0.003, u_m_s=232.3, v_m_s=0.0, w_m_s=0.69, p_rad_s=0.0, r_rad_s=0.0)
+    base.update(kw)
+    # consistent air data: V from the velocities, rho from qbar
+    base["vt_m_s"] = math.sqrt(base["u_m_s"] ** 2 + base["v_m_s"] ** 2 + base["w_m_s"] ** 2)
+    base["rho_kg_m3"] = 2 * base["qbar_pa"] / base["vt_m_s"] ** 2
+    return D.LateralGeometry(**base)
+
+
+@settings(max_examples=40, deadline=None)
+@given(ixx=st.floats(1e4, 1e7), izz=st.floats(1e4, 1e7), frac=st.floats(-0.9, 0.9),
+       name=st.sampled_from(D.LATERAL_DERIVATIVES))
+def test_moment_columns_satisfy_the_inertia_coupling(ixx, izz, frac, name):
+    """[Ixx -Ixz; -Ixz Izz] applied to the p_dot, r_dot rows gives the bare moment rows
+    (qbar S b per unit derivative in the one axis, zero in the other); side-force
+    increments touch only v_dot, by qbar S / m per unit of beta."""
+    ixz = frac * math.sqrt(ixx * izz)
+    g = _geometry(ixx_kg_m2=ixx, izz_kg_m2=izz, ixz_kg_m2=ixz)
+    dA = D.increment_matrices(g, (name,))[0]
+    iv, ip, ir = (BODY_STATES.index(s) for s in ("v", "p", "r"))
+    L = ixx * dA[ip] - ixz * dA[ir]
+    N = izz * dA[ir] - ixz * dA[ip]
+    qsb = g.qbar_pa * g.wing_area_m2 * g.span_m
+    col = {"b": iv, "p": ip, "r": ir}[name[-1]]
+    per = 1.0 / g.vt_m_s if name[-1] == "b" else g.span_m / (2 * g.vt_m_s)
+    if name.startswith("CY"):
+        assert np.allclose(L, 0.0) and np.allclose(N, 0.0)
+        assert math.isclose(dA[iv, col], g.qbar_pa * g.wing_area_m2 * per / g.mass_kg, rel_tol=1e-9)
+        assert np.count_nonzero(np.delete(dA, iv, axis=0)) == 0
+    else:
+        own, other = (L, N) if name.startswith("Cl") else (N, L)
+        assert math.isclose(own[col], qsb * per, rel_tol=1e-9)
+        assert np.max(np.abs(other)) <= 1e-9 * qsb * per
+        assert np.count_nonzero(dA[iv]) == 0
+
+
+@settings(max_examples=40, deadline=None)
+@given(u=st.floats(50, 300), v=st.floats(-30, 30), w=st.floats(-30, 30), p=st.floats(-0.5, 0.5),
+       r=st.floats(-0.5, 0.5), var=st.sampled_from("bpr"))
+def test_variable_gradient_matches_finite_differences(u, v, w, p, r, var):
+    """The columns' chain rule against central differences of qbar(V) * s(u, v, w, p, r),
+    s = atan2(v, sqrt(u^2+w^2)) (JSBSim's beta) or p b/2V, r b/2V; rho held. 1e-6 relative."""
+    rho, b = 0.65, 28.9
+    vt = math.sqrt(u * u + v * v + w * w)
+    g = _geometry(u_m_s=u, v_m_s=v, w_m_s=w, p_rad_s=p, r_rad_s=r, qbar_pa=0.5 * rho * vt * vt)
+
+    def f(x):
+        uu, ww, vv, pp, rr = x[0], x[1], x[4], x[5], x[6]
+        V = math.sqrt(uu * uu + vv * vv + ww * ww)
+        s = {"b": math.atan2(vv, math.hypot(uu, ww)), "p": pp * b / (2 * V), "r": rr * b / (2 * V)}[var]
+        return 0.5 * rho * V * V * s
+
+    x0 = np.array([u, w, 0.0, 0.0, v, p, r, 0.0, 0.0])
+    num = np.zeros(9)
+    for i in range(9):
+        h = 1e-4 * (1.0 if i in (0, 1, 4) else 0.01)
+        e = np.zeros(9)
+        e[i] = h
+        num[i] = (f(x0 + e) - f(x0 - e)) / (2 * h)
+    got = D._variable_gradient(g, var)
+    scale = 0.5 * rho * vt * vt * (1.0 / vt if var == "b" else b / (2 * vt))
+    assert np.max(np.abs(got - num)) < 1e-6 * scale + 1e-9
+
+
+def test_problem_matrix_is_affine_in_absolute_coordinates(patched):
+    """LateralProblem.matrix at absolute values X equals A0 + sum (X - X0) dA, and the
+    characteristic equation's roots there equal its eigenvalues."""
+    prob = patched["problem"]
+    x0 = prob.derivatives.values
+    vals = {"Cnb": x0["Cnb"] - 0.1, "Clb": x0["Clb"] + 0.05, "Cnr": x0["Cnr"] * 2}
+    a = prob.matrix(vals)
+    dA = D.increment_matrices(prob.derivatives.geometry, tuple(vals), D.LATERAL_STATES)
+    pred = prob.A + sum((vals[n] - x0[n]) * dA[k] for k, n in enumerate(vals))
+    assert np.allclose(a, pred, rtol=0, atol=1e-14)
+    eq = D.lateral_characteristic_equation(prob, tuple(vals))
+    got = np.sort_complex(eq.roots(np.array(list(vals.values()))))
+    assert np.allclose(got, np.sort_complex(np.linalg.eigvals(a)), atol=1e-10)
