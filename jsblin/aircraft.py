@@ -4,7 +4,9 @@ An aircraft folder (``aircraft/<name>/aircraft.toml``, installed as
 ``jsblin.aircraft_data``) says which JSBSim model the aircraft is, its controls, its
 flight conditions and mass properties, and how to make its bare airframe. Any other
 JSBSim aircraft (in the jsbsim wheel or under ``--root DIR``) is used with its stock
-mass properties and a generic control set.
+mass properties and a generic control set. The environment variable
+``JSBLIN_AIRCRAFT_PATH`` (folders separated by ``os.pathsep``) names more folders of
+``<name>/aircraft.toml``, searched before jsblin's own.
 
 jsblin never loads an installed aircraft file: :func:`build_runtime` writes a copy into
 a cache directory keyed by the content of the source file and of the patch, with every
@@ -33,6 +35,7 @@ from jsblin.errors import AircraftFileError, ModelLoadError, UnknownNameError, U
 from jsblin.units import KG_M2_PER_SLUG_FT2, M_PER_IN, kg_to_lb
 
 __all__ = [
+    "AIRCRAFT_PATH_ENV",
     "Control",
     "AircraftConfig",
     "RuntimeModel",
@@ -151,14 +154,27 @@ class AircraftConfig:
         return [c["id"] for c in self.conditions]
 
 
+AIRCRAFT_PATH_ENV = "JSBLIN_AIRCRAFT_PATH"
+
+
 def _data_root() -> Path:
     return Path(str(resources.files("jsblin.aircraft_data")))
 
 
+def _data_roots() -> list[Path]:
+    """Folders searched for ``<name>/aircraft.toml``: those of ``$JSBLIN_AIRCRAFT_PATH``
+    (``os.pathsep``-separated, searched first, so a user's folder can add an aircraft or
+    stand in for a shipped one), then the folders shipped with jsblin."""
+    extra = [Path(p).expanduser() for p in os.environ.get(AIRCRAFT_PATH_ENV, "").split(os.pathsep) if p]
+    for path in extra:
+        if not path.is_dir():
+            raise UsageError(f"{AIRCRAFT_PATH_ENV} names {path}, which is not a directory")
+    return extra + [_data_root()]
+
+
 def known_aircraft() -> list[str]:
-    """Names of the aircraft that have a jsblin folder."""
-    root = _data_root()
-    return sorted(p.parent.name for p in root.glob("*/aircraft.toml"))
+    """Names of the aircraft that have a jsblin folder (see :func:`_data_roots`)."""
+    return sorted({p.parent.name for root in _data_roots() for p in root.glob("*/aircraft.toml")})
 
 
 def jsbsim_root(root: str | os.PathLike | None = None) -> Path:
@@ -249,7 +265,7 @@ def _parse_conditions(doc: dict, where: str) -> tuple[dict, ...]:
 
 
 def load_config(name: str) -> AircraftConfig:
-    """Read ``aircraft/<name>/aircraft.toml``.
+    """Read ``<name>/aircraft.toml`` from ``$JSBLIN_AIRCRAFT_PATH``'s folders or jsblin's own.
 
     Raises
     ------
@@ -258,7 +274,8 @@ def load_config(name: str) -> AircraftConfig:
     AircraftFileError
         The TOML is broken (file and line) or lacks what jsblin needs.
     """
-    path = _data_root() / name / "aircraft.toml"
+    path = next((r / name / "aircraft.toml" for r in _data_roots() if (r / name / "aircraft.toml").is_file()),
+                _data_root() / name / "aircraft.toml")
     if not path.is_file():
         raise UnknownNameError(f"unknown aircraft {name!r}; jsblin folders: {', '.join(known_aircraft())}")
     return parse_config_file(path)

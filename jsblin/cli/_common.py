@@ -46,8 +46,8 @@ def add_condition_flags(parser: argparse.ArgumentParser, *, fcs_default: str | N
     ``--altitude-ft H (--mach M | --vc-kts V) [--gamma-deg G]`` for any JSBSim aircraft.
     """
     parser.add_argument("aircraft", metavar="AIRCRAFT",
-                        help="aircraft name: one with a jsblin folder (see `jsblin conditions`) "
-                             "or any JSBSim model in the wheel or under --root")
+                        help="aircraft name: one with a jsblin folder (see `jsblin conditions`; "
+                             "$JSBLIN_AIRCRAFT_PATH adds folders) or any JSBSim model in the wheel or under --root")
     g = parser.add_argument_group("flight condition")
     g.add_argument("--condition", metavar="ID", help="a named flight condition of the aircraft (e.g. V)")
     g.add_argument("--cg", metavar="fwd|aft|FRACTION",
