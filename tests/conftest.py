@@ -1,0 +1,100 @@
+"""Fixtures shared by the test suite.
+
+- Every test run gets its own runtime-copy cache: ``JSBLIN_CACHE`` points at a
+  session-scoped temporary directory (subprocesses inherit it), so no test reads or
+  writes ``~/.cache/jsblin``.
+- ``trimmed(...)`` loads and trims an aircraft once per test session and hands the same
+  ``(session, trim_point)`` to every test that asks for the same flags. Tests may call
+  ``session.xdot`` / ``evaluate`` on it (evaluations do not depend on each other) but
+  must not change its configuration or run ``simulate`` (that burns fuel): use
+  ``fresh_trimmed`` for those.
+- ``plain_fdm(runtime)`` is a bare ``jsbsim.FGFDMExec`` on a runtime copy, for checks
+  against JSBSim's own tools.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+REFERENCE_DIR = Path(__file__).resolve().parents[2] / "shared" / "reference"
+
+
+@pytest.fixture(scope="session", autouse=True)
+def jsblin_cache(tmp_path_factory):
+    """A private runtime-copy cache for the whole test session (``$JSBLIN_CACHE``)."""
+    path = tmp_path_factory.mktemp("jsblin-cache")
+    old = os.environ.get("JSBLIN_CACHE")
+    os.environ["JSBLIN_CACHE"] = str(path)
+    yield path
+    if old is None:
+        os.environ.pop("JSBLIN_CACHE", None)
+    else:
+        os.environ["JSBLIN_CACHE"] = old
+
+
+@pytest.fixture(scope="session")
+def reference_dir() -> Path:
+    """``../shared/reference`` (the transcribed seed tables)."""
+    if not REFERENCE_DIR.is_dir():
+        pytest.skip(f"reference tables not found at {REFERENCE_DIR}")
+    return REFERENCE_DIR
+
+
+def _load_and_trim(aircraft: str, *, condition: str | None = None, cg: str | None = None,
+                   hold: str = "mach", fcs: str | None = None, altitude_ft: float | None = None,
+                   mach: float | None = None, vc_kt: float | None = None,
+                   gamma_deg: float | None = None, strict: bool = False):
+    from jsblin.aircraft import named_condition, resolve_config
+    from jsblin.conditions import explicit_condition
+    from jsblin.session import Session
+    from jsblin.trim import trim
+
+    config, root = resolve_config(aircraft)
+    if condition is not None:
+        cond = named_condition(config, condition, cg=cg, hold=hold)
+    else:
+        cond = explicit_condition(config.name, altitude_ft=altitude_ft, mach=mach, vc_kt=vc_kt,
+                                  gamma_deg=gamma_deg)
+    session = Session(config, root, cond, fcs or config.default_fcs)
+    return session, trim(session, strict=strict)
+
+
+@pytest.fixture(scope="session")
+def trimmed(jsblin_cache):
+    """``trimmed(aircraft, **flags) -> (session, trim_point)``, loaded once per flag set.
+
+    Flags: ``condition``, ``cg``, ``hold``, ``fcs``, ``altitude_ft``, ``mach``, ``vc_kt``,
+    ``gamma_deg`` (as the CLI's CONDITION-FLAGS). Shared: do not reconfigure it.
+    """
+    cache: dict = {}
+
+    def get(aircraft: str = "737", **flags):
+        key = (aircraft, tuple(sorted(flags.items())))
+        if key not in cache:
+            cache[key] = _load_and_trim(aircraft, **flags)
+        return cache[key]
+
+    return get
+
+
+@pytest.fixture
+def fresh_trimmed(jsblin_cache):
+    """Like ``trimmed`` but a new session each call (for tests that change it)."""
+    return lambda aircraft="737", **flags: _load_and_trim(aircraft, **flags)
+
+
+@pytest.fixture(scope="session")
+def plain_fdm(jsblin_cache):
+    """``plain_fdm(runtime) -> jsbsim.FGFDMExec`` with the runtime copy's model loaded."""
+    import jsbsim
+
+    def make(runtime):
+        fdm = jsbsim.FGFDMExec(str(runtime.root))
+        fdm.set_debug_level(0)
+        assert fdm.load_model(runtime.model), f"JSBSim could not load {runtime.model} from {runtime.root}"
+        return fdm
+
+    return make
