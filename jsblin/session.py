@@ -185,6 +185,12 @@ class Session:
         self._thrust_nodes = [[self._node(p) for p in c.thrust_properties] for c in self.controls]
         self.throttle_index = next((i for i, c in enumerate(self.controls) if c.thrust_properties), None)
         self._lat_rad, self._lon_rad = 0.0, 0.0
+        self._place(condition)
+
+    def _place(self, condition: FlightCondition) -> None:
+        """Start the engines and apply the condition's altitude, flaps and gear (not its mass)."""
+        config = self.config
+        self.condition = condition
         self.alt_m = condition.altitude_m
         for i in range(self.n_engines):
             self.set_property(f"propulsion/engine[{i}]/set-running", 1)
@@ -199,6 +205,66 @@ class Session:
         self.set_property("ic/h-sl-ft", self.alt_m / M_PER_FT)
         self._fdm.set_trim_status(True)
         self._fdm.run_ic()
+
+    def retarget(self, condition: FlightCondition) -> None:
+        """Move the loaded aircraft to another condition of the same mass, without reloading.
+
+        The runtime copy holds the mass properties, so only a condition with the same
+        weight, c.g. and inertias can reuse it: a sweep then loads JSBSim once per mass
+        case instead of once per point (loading costs about 6 ms, a retarget under 1 ms).
+
+        JSBSim is first returned to its state just after loading, then the condition is
+        applied exactly as on loading, so ``trim`` and ``linearize`` after a retarget give
+        the same numbers, bit for bit, as in a freshly loaded session whatever ran before.
+        A plain ``reset_to_initial_conditions`` would not: it keeps JSBSim's initial
+        condition, whose aero angles and implied wind (``ic/vw-*``, about 1e-11 ft/s)
+        carry the rounding of the last state written, and JSBSim's trim starts from
+        them. Loading a ``<planet>`` element that changes nothing is the one call the
+        Python binding exposes that runs ``FGInitialCondition::InitializeIC`` and
+        re-initializes every model (FCS, engines, tanks).
+
+        Parameters
+        ----------
+        condition : FlightCondition
+            Same ``aircraft``, ``weight_kg``, ``cg_mac`` and ``inertia_kg_m2`` as the
+            current condition.
+
+        Raises
+        ------
+        UsageError
+            The mass properties differ (build a new Session), or the condition leaves
+            flaps or gear at the model's default where the current one set them (the
+            default is not known after loading).
+        """
+        old = self.condition
+        mass = ("weight_kg", "cg_mac", "inertia_kg_m2")
+        differ = [k for k in mass if getattr(condition, k) != getattr(old, k)]
+        if condition.aircraft != old.aircraft or differ:
+            raise UsageError(f"retarget needs the same aircraft and mass properties; "
+                             f"{', '.join(differ) or 'aircraft'} differ ({old.aircraft} "
+                             f"{[getattr(old, k) for k in differ]} vs {condition.aircraft} "
+                             f"{[getattr(condition, k) for k in differ]}): load a new Session")
+        for what in ("flap_deg", "gear_down"):
+            if getattr(condition, what) is None and getattr(old, what) is not None:
+                raise UsageError(f"retarget: the condition leaves {what} at the model's default, which "
+                                 f"the loaded session no longer has ({what}={getattr(old, what)!r}): "
+                                 "load a new Session")
+        fd, planet = tempfile.mkstemp(prefix="jsblin-planet-", suffix=".xml")
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write('<?xml version="1.0"?>\n<planet name="Earth"/>\n')
+            with _quiet_fds() as read:
+                try:
+                    ok, message = self._fdm.load_planet(planet, False), ""
+                except Exception as exc:  # jsbsim raises BaseError subclasses
+                    ok, message = False, str(exc)
+                log = read()
+        finally:
+            os.unlink(planet)
+        if not ok:
+            raise ModelLoadError(f"JSBSim could not reset {self.config.jsbsim_model!r} for a retarget: "
+                                 f"{message or _last_error_line(log)}")
+        self._place(condition)
 
     # -- properties -------------------------------------------------------------------
 
