@@ -389,10 +389,33 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
     )
 
 
+def _kinematic_outputs(session: Session) -> list[str]:
+    """Output properties of the model file's ``<kinematic>`` components (flaps, gear, speedbrake)."""
+    import xml.etree.ElementTree as ET
+
+    xml = session.runtime.root / "aircraft" / session.runtime.model / f"{session.runtime.model}.xml"
+    try:
+        top = ET.parse(xml).getroot()
+    except (OSError, ET.ParseError):
+        return []
+    names = [(k.findtext("output") or "").strip() for k in top.iter("kinematic")]
+    return [n for n in names if n and session.has_property(n)]
+
+
 def _recreate_properties(session: Session, x: np.ndarray, u: np.ndarray) -> dict:
+    """Property values that put a fresh FGFDMExec of the runtime copy at the trim on ``run_ic()``.
+
+    Besides the state and the controls: the terrain the session put far below the
+    aircraft (without it condition I, at 0 m, sits on the runway), the engines running,
+    and the positions of kinematic parts (a plain ``run_ic()`` without trim status moves
+    the gear, flaps and speedbrake only one frame from the model's initial positions).
+    """
     from jsblin.session import _IC_STATE, _SI
 
-    props = {"ic/lat-geod-rad": 0.0, "ic/long-gc-rad": 0.0, "ic/h-sl-ft": session.alt_m / M_PER_FT}
+    props = {"ic/terrain-elevation-ft": session.get_property("ic/terrain-elevation-ft"),
+             "ic/lat-geod-rad": 0.0, "ic/long-gc-rad": 0.0, "ic/h-sl-ft": session.alt_m / M_PER_FT}
+    for i in range(session.n_engines):
+        props[f"propulsion/engine[{i}]/set-running"] = 1.0
     for name, value in zip(_IC_STATE, x / _SI):
         props[name] = float(value)
     for c, value in zip(session.controls, u):
@@ -402,4 +425,6 @@ def _recreate_properties(session: Session, x: np.ndarray, u: np.ndarray) -> dict
         props[session.config.flap_property] = session.get_property(session.config.flap_property)
     if session.condition.gear_down is not None and session.config.gear_property:
         props[session.config.gear_property] = session.get_property(session.config.gear_property)
+    for name in _kinematic_outputs(session):
+        props[name] = session.get_property(name)
     return props
