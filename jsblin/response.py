@@ -30,9 +30,10 @@ from __future__ import annotations
 
 import math
 import re
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Iterator, Mapping, Sequence
 
 import numpy as np
 
@@ -43,6 +44,7 @@ __all__ = [
     "INPUT_GRAMMAR",
     "SHAPES",
     "INPUT_RATES",
+    "REFERENCES",
     "InputSpec",
     "Discretization",
     "ResponseRun",
@@ -56,12 +58,14 @@ __all__ = [
     "to_model_inputs",
     "simulate_linear",
     "mismatch",
+    "run_mismatch",
     "validity_envelope",
     "run_response",
 ]
 
 SHAPES = ("doublet", "step", "pulse", "sweep", "csv")
 INPUT_RATES = ("backward", "forward", "zero")
+REFERENCES = ("unforced", "trim")
 
 _DEFAULT_DURATION_S = {"doublet": 2.0, "pulse": 1.0, "sweep": 20.0}
 _DEFAULT_SWEEP_HZ = (0.1, 2.0)
@@ -203,9 +207,21 @@ class ResponseRun:
     t_s : ndarray, shape (N,)
         Sample times, s (step ``dt_s``).
     states, state_units : tuple of str
-        State names and SI units, columns of ``x_nonlinear`` and ``x_linear``.
-    x_nonlinear, x_linear : ndarray, shape (N, n)
-        JSBSim's and the linear model's states, SI; row 0 is the trim state.
+        State names and SI units, columns of the state arrays.
+    x_nonlinear : ndarray, shape (N, n)
+        JSBSim's states with the input, SI; row 0 is the trim state.
+    x_reference : ndarray, shape (N, n)
+        The trajectory the linear model perturbs: JSBSim's run from the trim point
+        without input (``reference="unforced"``), or the trim state at every sample
+        (``reference="trim"``).
+    dx_linear : ndarray, shape (N, n)
+        The linear model's perturbation ``dx(t)`` (TM-78710 Eq. 12), SI.
+    x_linear : ndarray, shape (N, n)
+        The linear prediction compared with ``x_nonlinear``:
+        ``x_reference + dx_linear``; with ``reference="trim"`` this is Eq. 16,
+        ``x0 + dx``.
+    reference : str
+        ``"unforced"`` or ``"trim"``, see :data:`REFERENCES`.
     controls, control_units : tuple of str
         Control names and units, columns of ``u`` and ``du``.
     u : ndarray, shape (N, m)
@@ -229,7 +245,10 @@ class ResponseRun:
     states: tuple[str, ...]
     state_units: tuple[str, ...]
     x_nonlinear: np.ndarray
+    x_reference: np.ndarray
+    dx_linear: np.ndarray
     x_linear: np.ndarray
+    reference: str
     controls: tuple[str, ...]
     control_units: tuple[str, ...]
     u: np.ndarray
@@ -254,8 +273,8 @@ class Mismatch:
     peak : float
         Largest ``|x_linear - x_nonlinear|``, ``unit``.
     excursion : float
-        Largest ``|x_nonlinear - x_nonlinear[0]|``: how far JSBSim's state left its
-        trim value, ``unit``.
+        Largest ``|x_nonlinear - x_reference|``: how far the input moved JSBSim's state
+        from the reference trajectory (by default its own first value), ``unit``.
     normalized_rms, normalized_peak : float
         ``rms / excursion`` and ``peak / excursion`` (dimensionless); NaN when the state
         did not move.
@@ -690,7 +709,7 @@ def to_model_inputs(model: Any, controls: Sequence[Any], du_control: np.ndarray)
 
 
 def simulate_linear(model: Any, du_model_inputs: np.ndarray, dt_s: float, method: str = "exact",
-                    input_rate_kind: str = "zero") -> np.ndarray:
+                    input_rate_kind: str = "zero", drift: bool = True) -> np.ndarray:
     """Linear response of ``model`` to input perturbations, TM-78710 Eq. 12-16.
 
     Parameters
@@ -705,6 +724,8 @@ def simulate_linear(model: Any, du_model_inputs: np.ndarray, dt_s: float, method
         See :func:`coeff`.
     input_rate_kind : {"zero", "backward", "forward"}
         How ``du_dot`` is formed, see :func:`input_rate`.
+    drift : bool
+        Include INTEGRT's ``xdot0 h`` term (the motion the trim residual drives).
 
     Returns
     -------
@@ -714,7 +735,7 @@ def simulate_linear(model: Any, du_model_inputs: np.ndarray, dt_s: float, method
     disc = coeff(model.A, model.B, dt_s, method)
     du = np.asarray(du_model_inputs, dtype=float)
     rate = input_rate(du, dt_s, input_rate_kind)
-    xdot0 = getattr(model, "xdot0", None)
+    xdot0 = getattr(model, "xdot0", None) if drift else None
     return integrt(disc, np.asarray(model.x0, dtype=float), xdot0, du, rate)
 
 
@@ -722,7 +743,7 @@ def simulate_linear(model: Any, du_model_inputs: np.ndarray, dt_s: float, method
 
 
 def mismatch(t_s: np.ndarray, x_nl: np.ndarray, x_lin: np.ndarray, states: Sequence[str],
-             units: Sequence[str] | None = None) -> tuple[Mismatch, ...]:
+             units: Sequence[str] | None = None, x_ref: np.ndarray | None = None) -> tuple[Mismatch, ...]:
     """RMS and peak difference per state, normalized by the nonlinear excursion.
 
     Parameters
@@ -735,6 +756,9 @@ def mismatch(t_s: np.ndarray, x_nl: np.ndarray, x_lin: np.ndarray, states: Seque
         Names of the n columns.
     units : sequence of str, optional
         Their units.
+    x_ref : ndarray, shape (N, n) or (n,), optional
+        What the excursion is measured from: the reference trajectory (default
+        ``x_nl[0]``, the trim state).
 
     Returns
     -------
@@ -747,12 +771,14 @@ def mismatch(t_s: np.ndarray, x_nl: np.ndarray, x_lin: np.ndarray, states: Seque
         raise JsblinError(f"time histories disagree in shape: t {np.asarray(t_s).shape}, "
                           f"nonlinear {x_nl.shape}, linear {x_lin.shape}")
     units = tuple(units) if units is not None else ("",) * len(states)
+    ref = x_nl[0] if x_ref is None else np.asarray(x_ref, dtype=float)
+    moved = np.abs(x_nl - ref)
     out = []
     for j, name in enumerate(states):
         diff = x_lin[:, j] - x_nl[:, j]
         rms = float(np.sqrt(np.mean(diff**2)))
         peak = float(np.max(np.abs(diff)))
-        excursion = float(np.max(np.abs(x_nl[:, j] - x_nl[0, j])))
+        excursion = float(np.max(moved[:, j]))
         nrms = rms / excursion if excursion > 0.0 else float("nan")
         npeak = peak / excursion if excursion > 0.0 else float("nan")
         out.append(Mismatch(state=name, unit=units[j], rms=rms, peak=peak, excursion=excursion,
@@ -760,8 +786,9 @@ def mismatch(t_s: np.ndarray, x_nl: np.ndarray, x_lin: np.ndarray, states: Seque
     return tuple(out)
 
 
-def _run_mismatch(run: ResponseRun) -> tuple[Mismatch, ...]:
-    return mismatch(run.t_s, run.x_nonlinear, run.x_linear, run.states, run.state_units)
+def run_mismatch(run: ResponseRun) -> tuple[Mismatch, ...]:
+    """:func:`mismatch` of a run, its excursion measured from the run's reference trajectory."""
+    return mismatch(run.t_s, run.x_nonlinear, run.x_linear, run.states, run.state_units, run.x_reference)
 
 
 def validity_envelope(runs_by_amplitude: Mapping[float, ResponseRun] | Sequence[tuple[float, ResponseRun]],
@@ -795,7 +822,7 @@ def validity_envelope(runs_by_amplitude: Mapping[float, ResponseRun] | Sequence[
     nrms = np.empty((len(items), len(names)))
     npeak = np.empty_like(nrms)
     for i, (_, run) in enumerate(items):
-        mm = _run_mismatch(run)
+        mm = run_mismatch(run)
         nrms[i] = [mm[c].normalized_rms for c in cols]
         npeak[i] = [mm[c].normalized_peak for c in cols]
     limits, status = [], []
@@ -826,9 +853,31 @@ def validity_envelope(runs_by_amplitude: Mapping[float, ResponseRun] | Sequence[
                     limit_scale=tuple(limits), status=tuple(status))
 
 
+@contextmanager
+def _constant_mass(session: Any) -> Iterator[None]:
+    """Freeze fuel burn while JSBSim flies, then restore the setting.
+
+    The linear model is for a constant mass, and JSBSim keeps the fuel it burns across
+    runs: at condition VI the 737 burns about 2 lb/s, so each 20 s run starts 40 lb
+    lighter than the last, off its trim, and the unforced drift grows run after run.
+    """
+    prop = "propulsion/fuel_freeze"
+    has = getattr(session, "has_property", None)
+    if has is None or not has(prop):
+        yield
+        return
+    old = session.get_property(prop)
+    session.set_property(prop, 1.0)
+    try:
+        yield
+    finally:
+        session.set_property(prop, old)
+
+
 def run_response(session: Any, trim_point: Any, model: Any, specs: Sequence[InputSpec],
                  duration_s: float, dt_s: float = 1.0 / 120.0, method: str = "exact",
-                 input_rate_kind: str = "zero") -> ResponseRun:
+                 input_rate_kind: str = "zero", reference: str = "unforced",
+                 x_unforced: np.ndarray | None = None) -> ResponseRun:
     """Fly the inputs from the trim point in JSBSim and in the linear model.
 
     Parameters
@@ -850,11 +899,22 @@ def run_response(session: Any, trim_point: Any, model: Any, specs: Sequence[Inpu
     input_rate_kind : {"zero", "backward", "forward"}
         The ``du_dot`` term, see :func:`input_rate`; ``zero`` matches the held input
         JSBSim is given.
+    reference : {"unforced", "trim"}
+        The trajectory the linear perturbation is added to. ``unforced``: JSBSim's own
+        run from the trim point with no input, so that what JSBSim does unprovoked
+        (on its round, rotating Earth a trim with q = 0 is not steady: flying straight,
+        the local horizon turns at V/R and theta climbs by about 3.6e-5 rad/s at
+        condition VI) is not counted against the linear model. ``trim``: the trim state
+        itself, TM-78710 Eq. 16 as written.
+    x_unforced : ndarray, shape (N, n), optional
+        A previous unforced run of the same length and step to reuse.
 
     Returns
     -------
     ResponseRun
     """
+    if reference not in REFERENCES:
+        raise UsageError(f"reference must be one of {', '.join(REFERENCES)}, got {reference!r}")
     if not (duration_s > 0.0 and dt_s > 0.0):
         raise UsageError(f"duration and step must be > 0 s, got {duration_s:g} s and {dt_s:g} s")
     n_steps = int(round(duration_s / dt_s))
@@ -880,13 +940,28 @@ def run_response(session: Any, trim_point: Any, model: Any, specs: Sequence[Inpu
         if reached_lo < lo - 1e-12 or reached_hi > hi + 1e-12:
             raise UsageError(f"the input takes {c.name} to {reached_lo:g}..{reached_hi:g} {c.unit} from trim "
                              f"{u0[i]:g}, beyond its range {lo:g}..{hi:g} {c.unit}; use a smaller amplitude")
-    x_nl = np.asarray(session.simulate(np.asarray(trim_point.x, dtype=float), u, dt_s), dtype=float)
-    if x_nl.shape != (t_s.size, len(states)):
-        raise JsblinError(f"the nonlinear run returned shape {x_nl.shape}, expected {(t_s.size, len(states))}")
+    x_start = np.asarray(trim_point.x, dtype=float)
+    shape = (t_s.size, len(states))
+    with _constant_mass(session):
+        x_nl = np.asarray(session.simulate(x_start, u, dt_s), dtype=float)
+        if reference == "unforced" and x_unforced is None:
+            x_unforced = session.simulate(x_start, np.tile(u0, (t_s.size, 1)), dt_s)
+    if x_nl.shape != shape:
+        raise JsblinError(f"the nonlinear run returned shape {x_nl.shape}, expected {shape}")
+    x0 = np.asarray(model.x0, dtype=float)
+    if reference == "unforced":
+        x_ref = np.asarray(x_unforced, dtype=float)
+        if x_ref.shape != shape:
+            raise UsageError(f"the unforced run to reuse has shape {x_ref.shape}, expected {shape}")
+    else:
+        x_ref = np.tile(x0, (t_s.size, 1))
     du_model = to_model_inputs(model, controls, du)
-    x_lin = simulate_linear(model, du_model, dt_s, method, input_rate_kind)
+    # About the unforced run, the trim residual's motion is already in the reference.
+    dx_lin = simulate_linear(model, du_model, dt_s, method, input_rate_kind,
+                             drift=reference == "trim") - x0
     state_units = tuple(getattr(model, "state_units", ("",) * len(states)))
-    return ResponseRun(t_s=t_s, states=states, state_units=state_units, x_nonlinear=x_nl, x_linear=x_lin,
+    return ResponseRun(t_s=t_s, states=states, state_units=state_units, x_nonlinear=x_nl, x_reference=x_ref,
+                       dx_linear=dx_lin, x_linear=x_ref + dx_lin, reference=reference,
                        controls=names, control_units=tuple(str(c.unit) for c in controls), u=u, du=du,
                        inputs=tuple(specs), method=method, input_rate=input_rate_kind, dt_s=float(dt_s),
                        aircraft=str(getattr(model, "aircraft", "")))

@@ -103,17 +103,53 @@ def test_linear_side_reproduces_an_identical_zoh_system():
     solution with a held input matches to round-off: 1e-10 in every state, the drift included."""
     model = _model(xdot0=np.array([1e-3, -2e-3, 1e-5, 0.0, 0.0, 0.0, 0.0, 0.0, 1e-4]))
     session = FakeSession(model)
-    run = run_response(session, _trim(model), model,
-                       _specs("elevator:doublet:0.5deg:2s@1s", "throttle:step:2%", "aileron:pulse:1deg:1s"),
-                       duration_s=10.0, dt_s=1 / 120, method="exact", input_rate_kind="zero")
-    assert run.x_linear.shape == run.x_nonlinear.shape == (1201, 9)
-    assert np.max(np.abs(run.x_linear - run.x_nonlinear)) < 1e-10
+    specs = _specs("elevator:doublet:0.5deg:2s@1s", "throttle:step:2%", "aileron:pulse:1deg:1s")
+    for reference in ("trim", "unforced"):
+        run = run_response(session, _trim(model), model, specs, duration_s=10.0, dt_s=1 / 120, method="exact",
+                           input_rate_kind="zero", reference=reference)
+        assert run.x_linear.shape == run.x_nonlinear.shape == (1201, 9)
+        assert np.max(np.abs(run.x_linear - run.x_nonlinear)) < 1e-10, reference
+    # about the unforced run, the reference carries the drift and dx only the input's response
+    assert np.max(np.abs(run.x_reference[-1] - run.x_reference[0])) > 1e-3
+    assert np.allclose(run.x_linear, run.x_reference + run.dx_linear, rtol=0, atol=0)
+    assert session.calls == 3  # the trim reference needs no unforced run
     assert np.allclose(run.u[:, 0], 0.42) and run.du[0, 0] == pytest.approx(0.02)
     # the Pade form differs by its O(h^2) global error only
     pade = run_response(session, _trim(model), model, _specs("elevator:doublet:0.5deg:2s@1s"), 10.0,
-                        method="pade")
+                        method="pade", reference="trim")
     mm = mismatch(pade.t_s, pade.x_nonlinear, pade.x_linear, pade.states)
     assert all(m.normalized_rms < 1e-3 for m in mm if m.excursion > 0)
+
+
+class _PropertySession(FakeSession):
+    """A fake with JSBSim-like properties, recording fuel_freeze while it flies."""
+
+    def __init__(self, model):
+        super().__init__(model)
+        self.props = {"propulsion/fuel_freeze": 0.0}
+        self.freeze_seen = []
+
+    def has_property(self, name):
+        return name in self.props
+
+    def get_property(self, name):
+        return self.props[name]
+
+    def set_property(self, name, value):
+        self.props[name] = value
+
+    def simulate(self, x0, u, dt_s):
+        self.freeze_seen.append(self.props["propulsion/fuel_freeze"])
+        return super().simulate(x0, u, dt_s)
+
+
+def test_fuel_is_frozen_while_flying_and_restored():
+    """JSBSim keeps fuel burnt across runs (2 lb/s for the 737 at condition VI), which moves each
+    later run off its trim; run_response freezes it during both runs and restores the setting."""
+    model = _model()
+    session = _PropertySession(model)
+    run_response(session, _trim(model), model, _specs("elevator:pulse:1deg"), 2.0)
+    assert session.freeze_seen == [1.0, 1.0] and session.props["propulsion/fuel_freeze"] == 0.0
 
 
 def test_thrust_input_goes_through_the_input_map():
@@ -157,7 +193,8 @@ def _synthetic_run(scale: float, c: float) -> ResponseRun:
     x_lin[:, 2] += c * scale**2 * s
     spec = parse_input_spec("elevator:doublet:1deg", CONTROLS).scaled(scale)
     return ResponseRun(t_s=t, states=BODY_STATES, state_units=BODY_STATE_UNITS, x_nonlinear=x_nl,
-                       x_linear=x_lin, controls=("elevator",), control_units=("deg",), u=np.zeros((t.size, 1)),
+                       x_reference=np.zeros_like(x_nl), dx_linear=x_lin, x_linear=x_lin, reference="trim",
+                       controls=("elevator",), control_units=("deg",), u=np.zeros((t.size, 1)),
                        du=np.zeros((t.size, 1)), inputs=(spec,), method="exact", input_rate="zero", dt_s=0.01)
 
 
@@ -189,8 +226,9 @@ def test_plot_response_draws_both_curves_with_units():
     run = run_response(FakeSession(model, quad=5.0), _trim(model), model, _specs("elevator:doublet:0.5deg:2s@1s"),
                        6.0)
     art = plot_response(run, states=["q", "theta"])
-    nl, lin = art["q"]
-    assert nl.get_linestyle() == "-" and lin.get_linestyle() == "--"
+    nl, lin, ref = art["q"]
+    assert nl.get_linestyle() == "-" and lin.get_linestyle() == "--" and ref.get_linestyle() == ":"
+    assert np.allclose(ref.get_ydata(), run.x_reference[:, 2])
     assert np.allclose(nl.get_ydata(), run.x_nonlinear[:, 2]) and np.allclose(lin.get_ydata(), run.x_linear[:, 2])
     assert nl.axes.get_ylabel() == "q (rad/s)" and art["theta"][0].axes.get_ylabel() == "theta (rad)"
     assert [ln.get_label() for ln in art["input"]] == ["elevator (deg)"]
@@ -225,9 +263,10 @@ def test_cli_writes_csv_and_figures(tmp_path, monkeypatch, capsys):
         rows = list(csv.reader(fh))
     header = rows[0]
     assert header[0] == "time_s" and header[1:3] == ["u_nonlinear", "u_linear"]
-    assert header[-3:] == ["throttle_norm", "elevator_deg", "aileron_deg"]
-    assert len(header) == 1 + 18 + 3 and len(rows) == 1 + 601
-    assert float(rows[-1][-3]) == pytest.approx(0.4 + 1000 / THRUST_PER_THROTTLE_N)
+    assert header[19:22] == ["throttle_norm", "elevator_deg", "aileron_deg"]
+    assert header[22] == "u_reference" and header[-1] == "psi_reference"
+    assert len(header) == 1 + 18 + 3 + 9 and len(rows) == 1 + 601
+    assert float(rows[-1][19]) == pytest.approx(0.4 + 1000 / THRUST_PER_THROTTLE_N)
     assert (out / "response.png").stat().st_size > 10000 and (out / "response.svg").exists()
     assert not list(out.glob(".*"))  # no temporary files left behind
 

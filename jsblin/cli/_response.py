@@ -7,6 +7,8 @@ import math
 from pathlib import Path
 from typing import Any, Sequence
 
+import numpy as np
+
 from jsblin.cli._common import add_condition_flags, add_output_dir, parse_float_list
 from jsblin.errors import UnknownNameError, UsageError
 
@@ -28,8 +30,10 @@ def add_parser(subparsers: Any) -> None:
                     "--amplitudes, where the linear model stops holding.",
         epilog=INPUT_GRAMMAR + "\n\noutputs (SI; angles in rad): DIR/response.csv, DIR/response.png, "
                "DIR/response.svg;\nwith --amplitudes: DIR/response_xF.* per factor F and DIR/envelope.csv/.png/.svg.\n"
-               "mismatch: RMS and peak of linear - nonlinear, each divided by the largest distance of the\n"
-               "nonlinear state from its trim value.",
+               "CSV columns: time_s, <state>_nonlinear and <state>_linear per state, the controls\n"
+               "(<control>_<unit>), then <state>_reference (JSBSim without input, or the trim state).\n"
+               "mismatch: RMS and peak of linear - nonlinear, each divided by the excursion, the largest\n"
+               "distance of the nonlinear state from the reference; drift: how far the reference moved.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     add_condition_flags(p)
@@ -46,6 +50,9 @@ def add_parser(subparsers: Any) -> None:
     p.add_argument("--input-rate", choices=("zero", "backward", "forward"), default="zero",
                    help="the du_dot term of Eq. 12: zero (input held over each step, as JSBSim is given it), "
                         "backward (Eq. 15) or forward difference (default zero)")
+    p.add_argument("--reference", choices=("unforced", "trim"), default="unforced",
+                   help="what the linear perturbation is added to: JSBSim's own run without input "
+                        "(default; JSBSim's round Earth makes a level trim drift) or the trim state (Eq. 16)")
     p.add_argument("--points", type=int, choices=(3, 5, 7), default=5,
                    help="Lagrange formula of the linearization (default 5)")
     p.add_argument("--amplitudes", metavar="LIST",
@@ -96,10 +103,11 @@ def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     return "\n".join([line(header), line(["-" * w for w in widths]), *(line(r) for r in rows)])
 
 
-def _mismatch_table(mm: Sequence[Any], states: Sequence[str]) -> str:
+def _mismatch_table(run: Any, mm: Sequence[Any], states: Sequence[str]) -> str:
+    drift = np.max(np.abs(run.x_reference - run.x_reference[0]), axis=0)
     rows = [[m.state, m.unit, _fmt(m.excursion), _fmt(m.rms), _fmt(m.peak), _pct(m.normalized_rms),
-             _pct(m.normalized_peak)] for m in mm if m.state in states]
-    return _table(["state", "unit", "excursion", "rms", "peak", "rms/excursion", "peak/excursion"], rows)
+             _pct(m.normalized_peak), _fmt(float(drift[j]), 3)] for j, m in enumerate(mm) if m.state in states]
+    return _table(["state", "unit", "excursion", "rms", "peak", "rms/excursion", "peak/excursion", "drift"], rows)
 
 
 def _envelope_table(env: Any) -> str:
@@ -118,12 +126,14 @@ def _response_csv(run: Any) -> str:
     for s in run.states:
         cols += [f"{s}_nonlinear", f"{s}_linear"]
     cols += [f"{c}_{u}" for c, u in zip(run.controls, run.control_units)]
+    cols += [f"{s}_reference" for s in run.states]
     lines = [",".join(cols)]
     for k in range(run.t_s.size):
         vals = [run.t_s[k]]
         for j in range(len(run.states)):
             vals += [run.x_nonlinear[k, j], run.x_linear[k, j]]
         vals += list(run.u[k])
+        vals += list(run.x_reference[k])
         lines.append(",".join(f"{v:.10g}" for v in vals))
     return "\n".join(lines) + "\n"
 
@@ -170,22 +180,27 @@ def _run(args: argparse.Namespace) -> int:
         if out_dir.exists() and not out_dir.is_dir():
             raise UsageError(f"-o {args.output!r} exists and is not a directory")
 
-    from jsblin.response import mismatch, parse_input_spec, run_response, validity_envelope
+    from jsblin.response import parse_input_spec, run_mismatch, run_response, validity_envelope
 
     session, trim_point, model = _load_model(args)
     newton = _newton_per_unit(model)
     specs = [parse_input_spec(text, session.controls, newton_per_unit=newton) for text in args.inputs]
 
-    def fly(factor: float) -> Any:
-        return run_response(session, trim_point, model, [s.scaled(factor) for s in specs], args.duration,
-                            args.dt, method=args.method, input_rate_kind=args.input_rate)
-
-    runs = {f: fly(f) for f in scales} if scales else {1.0: fly(1.0)}
+    unforced = None
+    runs = {}
+    for factor in scales or [1.0]:
+        run = run_response(session, trim_point, model, [s.scaled(factor) for s in specs], args.duration,
+                           args.dt, method=args.method, input_rate_kind=args.input_rate,
+                           reference=args.reference, x_unforced=unforced)
+        if args.reference == "unforced":
+            unforced = run.x_reference  # the same for every amplitude
+        runs[factor] = run
+    about = "JSBSim's run without input" if args.reference == "unforced" else "the trim state"
     for factor, run in runs.items():
-        mm = mismatch(run.t_s, run.x_nonlinear, run.x_linear, run.states, run.state_units)
-        label = f" (amplitude x{factor:g})" if scales else ""
-        print(f"mismatch, linear ({run.method}) against nonlinear, {args.duration:g} s{label}:")
-        print(_mismatch_table(mm, states))
+        label = f", amplitude x{factor:g}" if scales else ""
+        print(f"mismatch of the linear model ({run.method}) against JSBSim over {args.duration:g} s{label}, "
+              f"about {about}:")
+        print(_mismatch_table(run, run_mismatch(run), states))
         print()
     env = validity_envelope(runs, threshold=args.threshold, states=states) if scales else None
     if env is not None:

@@ -13,6 +13,8 @@ _LIN_STYLE = {"color": "C3", "linestyle": "--", "linewidth": 1.4}
 _INPUT_COLORS = ("C2", "C1", "C4", "C5", "C6", "C8", "C9")
 _NL_LABEL = "nonlinear (JSBSim)"
 _LIN_LABEL = "linear (TM-78710 Eq. 12)"
+_REF_STYLE = {"color": "0.55", "linestyle": ":", "linewidth": 1.2}
+_REF_LABEL = "JSBSim without input (the linear model's reference)"
 
 
 def _grid(n_panels: int) -> tuple[int, int]:
@@ -47,8 +49,9 @@ def plot_response(run: Any, states: Sequence[str] | None = None, fig: Any = None
     Returns
     -------
     dict of str to list of matplotlib artists
-        Per state name its ``[nonlinear_line, linear_line]``; under ``"input"`` one line
-        per perturbed control; under ``"legend"`` the figure legend.
+        Per state name its ``[nonlinear_line, linear_line]``, then the reference line
+        (JSBSim without input) when ``run.reference == "unforced"``; under ``"input"``
+        one line per perturbed control; under ``"legend"`` the figure legend.
     """
     import matplotlib.pyplot as plt
 
@@ -70,13 +73,15 @@ def plot_response(run: Any, states: Sequence[str] | None = None, fig: Any = None
     for ax, name in zip(flat, names):
         j = run.states.index(name)
         unit = run.state_units[j] if j < len(run.state_units) else ""
+        if run.reference == "unforced":
+            ref, = ax.plot(t, run.x_reference[:, j], label=_REF_LABEL, **_REF_STYLE)
         nl, = ax.plot(t, run.x_nonlinear[:, j], label=_NL_LABEL, **_NL_STYLE)
         lin, = ax.plot(t, run.x_linear[:, j], label=_LIN_LABEL, **_LIN_STYLE)
         ax.set_ylabel(f"{name} ({unit})" if unit else name)
         # absolute states (u ~ 200 m/s moving by mm/s) would otherwise get an offset label
         ax.ticklabel_format(axis="y", useOffset=False)
         ax.grid(True, alpha=0.3)
-        artists[name] = [nl, lin]
+        artists[name] = [nl, lin] + ([ref] if run.reference == "unforced" else [])
     ax_in = flat[len(names)]
     moved = [i for i in range(len(run.controls)) if np.any(run.du[:, i] != 0.0)]
     units = list(dict.fromkeys(run.control_units[i] for i in moved))
@@ -116,8 +121,8 @@ def plot_response(run: Any, states: Sequence[str] | None = None, fig: Any = None
     title = f"{run.aircraft}: {inputs}" if run.aircraft else inputs
     fig.suptitle(f"{title}   [{run.method}, h = {run.dt_s:.4g} s]", fontsize="medium")
     first = artists[names[0]] if names else []
-    legend = fig.legend(first, [_NL_LABEL, _LIN_LABEL], loc="upper center", ncol=2,
-                        bbox_to_anchor=(0.5, 0.965), frameon=False) if first else None
+    legend = fig.legend(first, [a.get_label() for a in first], loc="upper center", ncol=len(first),
+                        bbox_to_anchor=(0.5, 0.965), frameon=False, fontsize="small") if first else None
     fig.tight_layout(rect=(0, 0, 1, 0.93))
     artists["legend"] = [legend] if legend is not None else []
     return artists

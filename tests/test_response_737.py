@@ -1,0 +1,110 @@
+"""The 737 at TM-78710 Table VI condition VI (c.g. fwd, bare airframe): linear against JSBSim.
+
+Issue 5's bounds: a 0.5 deg elevator doublet (2 s) gives a normalized RMS mismatch under 3 %
+on q and theta over 20 s; a 1 deg aileron doublet (2 s) under 3 % on p, r and phi over 10 s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import numpy as np
+import pytest
+
+from jsblin.response import parse_input_spec, run_mismatch, run_response
+
+# WGS84, the ellipsoid JSBSim's geodetic position uses
+_A_M = 6378137.0
+_E2 = 6.69437999014e-3
+
+
+@pytest.fixture(scope="module")
+def vi():
+    """Session, trim point and 5-point body-axis linear model at condition VI."""
+    from jsblin.cli._common import load_trimmed
+    from jsblin.linearize import linearize
+
+    args = argparse.Namespace(aircraft="737", condition="VI", cg=None, altitude_ft=None, mach=None, vc_kts=None,
+                              gamma_deg=None, hold="mach", strict=False, root=None, fcs=None)
+    session, trim_point = load_trimmed(args)
+    return session, trim_point, linearize(session, trim_point)
+
+
+def _nrms(run, names):
+    mm = {m.state: m for m in run_mismatch(run)}
+    return {n: mm[n].normalized_rms for n in names}
+
+
+def test_elevator_doublet_q_theta_within_3_percent(vi):
+    """0.5 deg elevator doublet, 20 s: q and theta normalized RMS mismatch < 3 % (issue 5), about
+    JSBSim's own run without input; q also about the bare trim state (TM-78710 Eq. 16)."""
+    session, tp, model = vi
+    spec = [parse_input_spec("elevator:doublet:0.5deg:2s", session.controls)]
+    run = run_response(session, tp, model, spec, 20.0)
+    got = _nrms(run, ("q", "theta"))
+    assert got["q"] < 0.03 and got["theta"] < 0.03, got
+    raw = run_response(session, tp, model, spec, 20.0, reference="trim", x_unforced=None)
+    assert _nrms(raw, ("q",))["q"] < 0.03
+    # both discretizations agree on the figure: the step is small against the modes
+    pade = run_response(session, tp, model, spec, 20.0, method="pade", x_unforced=run.x_reference)
+    assert abs(_nrms(pade, ("q",))["q"] - got["q"]) < 1e-3
+
+
+def test_aileron_doublet_p_r_phi_within_3_percent(vi):
+    """1 deg aileron doublet, 10 s: p, r and phi normalized RMS mismatch < 3 % (issue 5), about
+    the unforced run and about the trim state alike (the lateral states do not drift)."""
+    session, tp, model = vi
+    spec = [parse_input_spec("aileron:doublet:1deg:2s", session.controls)]
+    for reference in ("unforced", "trim"):
+        got = _nrms(run_response(session, tp, model, spec, 10.0, reference=reference), ("p", "r", "phi"))
+        assert max(got.values()) < 0.03, (reference, got)
+
+
+def test_unforced_theta_drift_is_the_earths_curvature(vi):
+    """Why theta is compared about JSBSim's unforced run: from a level trim with q = 0 on JSBSim's
+    round Earth the local horizon turns under the aircraft at V / R (flying north at the
+    equator, R = the WGS84 meridian radius a (1 - e^2) plus the altitude), so theta grows at
+    that rate at first; the flat-Earth 9-state model (TM-78710 Table II) has no such term.
+    Over the first 2 s the drift matches V/R within 3 %."""
+    session, tp, model = vi
+    spec = [parse_input_spec("elevator:pulse:0.1deg:0.1s", session.controls)]
+    run = run_response(session, tp, model, spec, 2.0)
+    lat_rad = session.get_property("ic/lat-geod-rad")
+    assert abs(lat_rad) < 1e-9 and abs(tp.x[8]) < 1e-9  # at the equator, heading north
+    radius_m = _A_M * (1 - _E2) / (1 - _E2 * math.sin(lat_rad) ** 2) ** 1.5 + session.alt_m
+    rate_rad_s = math.hypot(tp.x[0], tp.x[1]) / radius_m
+    drift = run.x_reference[-1, 3] - run.x_reference[0, 3]
+    assert drift == pytest.approx(rate_rad_s * 2.0, rel=0.03)
+
+
+def test_repeated_runs_are_identical(vi):
+    """Fuel is frozen while flying. Unfrozen, JSBSim burns about 2 lb/s and keeps it, so every
+    later run starts lighter and off its trim (5 s runs then differ by 4.5e-4 m/s in u); frozen,
+    the weight stays and later runs agree to 1e-10. The first run differs from later ones by
+    2e-5 m/s in u: the turbines' spool state that the first free run settles into is kept by
+    JSBSim's run_ic (a thrust change of 1.4e-5 relative), which this bound allows."""
+    session, tp, model = vi
+    spec = [parse_input_spec("elevator:pulse:0.5deg:1s", session.controls)]
+    weight_lb = session.get_property("inertia/weight-lbs")
+    a, b, c = (run_response(session, tp, model, spec, 5.0) for _ in range(3))
+    assert session.get_property("inertia/weight-lbs") == weight_lb
+    assert np.max(np.abs(c.x_nonlinear - b.x_nonlinear)) < 1e-10
+    assert np.max(np.abs(c.x_reference - b.x_reference)) < 1e-10
+    assert np.max(np.abs(b.x_nonlinear - a.x_nonlinear)) < 1e-4
+
+
+def test_remaining_lateral_mismatch_is_jsbsims_first_order_integration(vi):
+    """The aileron doublet's mismatch does not grow with amplitude (the lateral model is linear
+    over 0.5-10 deg) but halves when JSBSim's step is halved: it is the error of JSBSim's
+    first-order integration (rectangular Euler for the body rates), the linear side being exact.
+    Going from 120 Hz to 240 Hz divides the normalized RMS mismatch of p, r and phi by 2 +- 20 %."""
+    session, tp, model = vi
+    spec = [parse_input_spec("aileron:doublet:1deg:2s", session.controls)]
+    coarse = _nrms(run_response(session, tp, model, spec, 10.0, dt_s=1 / 120), ("p", "r", "phi"))
+    fine = _nrms(run_response(session, tp, model, spec, 10.0, dt_s=1 / 240), ("p", "r", "phi"))
+    for name in ("p", "r", "phi"):
+        assert 1.6 < coarse[name] / fine[name] < 2.4, (name, coarse[name], fine[name])
+    big = _nrms(run_response(session, tp, model, [spec[0].scaled(5.0)], 10.0), ("p", "r", "phi"))
+    for name in ("p", "r", "phi"):
+        assert abs(big[name] - coarse[name]) < 0.1 * coarse[name], (name, big[name], coarse[name])
