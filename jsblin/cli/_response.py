@@ -25,8 +25,8 @@ def add_parser(subparsers: Any) -> None:
     p = subparsers.add_parser(
         "response",
         help="overlay JSBSim's and the linear model's responses to an input",
-        description="Fly inputs from the trim point in JSBSim and in the linear model (TM-78710 "
-                    "Eq. 12-16), overlay the time histories, print the mismatch per state and, with "
+        description="Fly inputs from the trim point in JSBSim and in the linear model (TM-78710\n"
+                    "Eq. 12-16), overlay the time histories, print the mismatch per state and, with\n"
                     "--amplitudes, where the linear model stops holding.",
         epilog=INPUT_GRAMMAR + "\n\noutputs (SI; angles in rad): DIR/response.csv, DIR/response.png, "
                "DIR/response.svg;\nwith --amplitudes: DIR/response_xF.* per factor F and DIR/envelope.csv/.png/.svg.\n"
