@@ -20,6 +20,12 @@ matrix ``[[A, [B I], 0], [0, 0, I], [0, 0, 0]] h``, whose first block row is
 ``Phi2 = int_0^h e^{As} (h - s) ds``. Neither form inverts ``A``, which is singular for
 an aircraft (nothing depends on the heading psi).
 
+:func:`run_response` adds the linear perturbation to a reference trajectory: by default
+JSBSim's own run from the trim point without input, because on JSBSim's round, rotating
+Earth a level trim with q = 0 is not steady (the horizon turns at V/R under the aircraft,
+3.6e-5 rad/s in theta at the 737's condition VI), which a flat-Earth 9-state model cannot
+follow; ``reference="trim"`` gives Eq. 16 as written.
+
 Inputs
 ------
 An input is ``CONTROL:SHAPE:AMPLITUDE[:DURATION][@START]``, added to the trim value of
