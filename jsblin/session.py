@@ -93,21 +93,34 @@ def _quiet_fds():
     """Send C++ stdout/stderr to a file while JSBSim loads; yield a reader of it.
 
     JSBSim prints its banner and loading messages on stdout, which would corrupt
-    ``--json`` output; on a failure the captured text says why.
+    ``--json`` output; on a failure the captured text says why. The jsbsim package
+    sends C++ ``std::cout`` through Python's ``sys.stdout``, so that is swapped too:
+    redirecting the file descriptors alone misses it whenever ``sys.stdout`` is not the
+    process's fd 1 (pytest, Jupyter, ``contextlib.redirect_stdout``).
     """
+    import io
+    import sys
+
     captured = tempfile.TemporaryFile(mode="w+b")
+    py_text = io.StringIO()
     saved = [os.dup(1), os.dup(2)]
+    saved_py = sys.stdout, sys.stderr
     try:
+        for stream in saved_py:
+            if stream is not None:
+                stream.flush()
         os.dup2(captured.fileno(), 1)
         os.dup2(captured.fileno(), 2)
+        sys.stdout = sys.stderr = py_text
 
         def read() -> str:
             captured.flush()
             captured.seek(0)
-            return captured.read().decode("utf-8", "replace")
+            return captured.read().decode("utf-8", "replace") + py_text.getvalue()
 
         yield read
     finally:
+        sys.stdout, sys.stderr = saved_py
         os.dup2(saved[0], 1)
         os.dup2(saved[1], 2)
         for fd in saved:
