@@ -24,6 +24,7 @@ _COMMAND_MODULES = (
     "jsblin.cli._conditions",
     "jsblin.cli._trim",
     "jsblin.cli._linearize",
+    "jsblin.cli._modes",
     "jsblin.cli._compare",
     "jsblin.cli._response",
 )
