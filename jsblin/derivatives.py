@@ -62,6 +62,12 @@ __all__ = [
     "LateralProblem",
     "lateral_problem",
     "lateral_characteristic_equation",
+    "BoundarySample",
+    "sample_boundary",
+    "VerificationPoint",
+    "BoundaryVerification",
+    "verify_points",
+    "verify_boundary_points",
 ]
 
 #: The nine design parameters of AEDC-TR-75 Eq. 92, in its order.
@@ -583,3 +589,290 @@ def lateral_characteristic_equation(problem: LateralProblem, params: Sequence[st
         crossing_modes={"real": "spiral", "complex": "dutch_roll"},
         description=f"lateral characteristic equation of {problem.aircraft} (v, p, r, phi; body axes) "
                     f"in {', '.join(params)}, base point = measured derivatives")
+
+
+# ----------------------------------------------------------------------------------
+# Verification of a traced boundary against the nonlinear model
+# ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class BoundarySample:
+    """Points picked along traced boundary polylines, with their local normals.
+
+    Attributes
+    ----------
+    points : ndarray, shape (n, 2)
+        Absolute parameter values on the trace.
+    normals : ndarray, shape (n, 2)
+        Unit normals of the trace there (perpendicular to the local chord).
+    polyline : tuple of int
+        Which polyline each point lies on.
+    segment : tuple of int
+        Which segment of that polyline (points ``segment`` to ``segment + 1``).
+    """
+
+    points: np.ndarray
+    normals: np.ndarray
+    polyline: tuple[int, ...]
+    segment: tuple[int, ...]
+
+
+def sample_boundary(polylines: Sequence[np.ndarray], count: int = 5,
+                    scales: Sequence[float] = (1.0, 1.0)) -> BoundarySample:
+    """``count`` points spread evenly by arc length over the traced polylines.
+
+    The points sit at arc-length fractions ``(i + 1/2) / count`` of the whole trace (so
+    none at an end, where a trace meets a limit or a corner), on the trace's own
+    segments. Arc length and normals are measured after dividing each axis by
+    ``scales`` (the limit box's sides), so a map whose axes differ in size is sampled
+    evenly as drawn.
+
+    Parameters
+    ----------
+    polylines : sequence of ndarray (m_k, 2)
+    count : int
+        At least 1.
+    scales : (float, float)
+    """
+    if count < 1:
+        raise UsageError(f"the number of verification points must be at least 1, got {count}")
+    sx = np.asarray(scales, dtype=float)
+    lines = [np.asarray(p, dtype=float).reshape(-1, 2) for p in polylines]
+    pieces = []  # (polyline, segment, start, end) in scaled coordinates
+    for k, line in enumerate(lines):
+        for j in range(len(line) - 1):
+            a, b = line[j] / sx, line[j + 1] / sx
+            length = float(np.hypot(*(b - a)))
+            if length > 0:
+                pieces.append((k, j, a, b, length))
+    if not pieces:
+        raise UsageError("the traced boundary has no segment to verify (no boundary inside the limits)")
+    lengths = np.array([p[4] for p in pieces])
+    cum = np.concatenate([[0.0], np.cumsum(lengths)])
+    pts, nrm, pl, sg = [], [], [], []
+    for i in range(count):
+        s = (i + 0.5) / count * cum[-1]
+        m = int(min(np.searchsorted(cum, s, side="right") - 1, len(pieces) - 1))
+        k, j, a, b, length = pieces[m]
+        t = (s - cum[m]) / length
+        tangent = (b - a) / length
+        normal = np.array([-tangent[1], tangent[0]]) / sx  # back to parameter units
+        pts.append((a + t * (b - a)) * sx)
+        nrm.append(normal / np.hypot(*normal))
+        pl.append(k)
+        sg.append(j)
+    return BoundarySample(points=np.array(pts), normals=np.array(nrm), polyline=tuple(pl), segment=tuple(sg))
+
+
+@dataclass(frozen=True)
+class VerificationPoint:
+    """One traced boundary point, re-flown in the patched nonlinear model.
+
+    Attributes
+    ----------
+    point : tuple of float
+        Absolute values of the map's two derivatives there, per rad.
+    increments : dict
+        The increments set in the patched model (point minus measured base), per rad.
+    crossing : str
+        The mode the trace says crosses there (``spiral``, ``dutch_roll``, ...).
+    max_real_part : float
+        Largest real part of the lateral roots (v, p, r, phi block) of the re-trimmed,
+        re-linearized patched model, 1/s. Near 0 on a right boundary.
+    predicted_max_real_part : float
+        The same from the affine lateral model the map was traced on, 1/s.
+    eigenvalues : tuple of complex
+        The re-linearized lateral roots, 1/s.
+    normal : tuple of float
+        Unit normal of the trace at the point (parameter units).
+    crossing_offset : float
+        Signed distance along ``normal`` from the traced point to where the
+        re-linearized model's largest real part is zero (a secant solve on re-linearized
+        models), per rad; NaN when the solve did not converge.
+    offset_converged : bool
+    relinearizations : int
+        Trims and linearizations this point used.
+    trim_how : str
+        How the patched model trimmed (``level``, ...).
+    """
+
+    point: tuple[float, ...]
+    increments: dict
+    crossing: str
+    max_real_part: float
+    predicted_max_real_part: float
+    eigenvalues: tuple[complex, ...]
+    normal: tuple[float, ...]
+    crossing_offset: float
+    offset_converged: bool
+    relinearizations: int
+    trim_how: str
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict (``eigenvalues`` as ``[re, im]`` pairs)."""
+        return {"point": list(self.point), "increments": dict(self.increments), "crossing": self.crossing,
+                "max_real_part": self.max_real_part, "predicted_max_real_part": self.predicted_max_real_part,
+                "eigenvalues": [[z.real, z.imag] for z in self.eigenvalues], "normal": list(self.normal),
+                "crossing_offset": None if math.isnan(self.crossing_offset) else self.crossing_offset,
+                "offset_converged": self.offset_converged, "relinearizations": self.relinearizations,
+                "trim_how": self.trim_how}
+
+
+@dataclass(frozen=True)
+class BoundaryVerification:
+    """Traced boundary points checked against the patched nonlinear model.
+
+    Attributes
+    ----------
+    params : tuple of str
+        The map's two derivatives.
+    points : tuple of VerificationPoint
+    max_abs_real_part : float
+        Largest ``|max_real_part|`` over the points, 1/s.
+    max_abs_offset : float
+        Largest ``|crossing_offset|``, per rad (NaN if a solve failed).
+    relinearizations : int
+        Trims and linearizations used in all.
+    """
+
+    params: tuple[str, ...]
+    points: tuple[VerificationPoint, ...]
+    max_abs_real_part: float
+    max_abs_offset: float
+    relinearizations: int
+
+    def to_records(self) -> list[dict]:
+        """The ``verification`` list of the map document."""
+        return [p.to_dict() for p in self.points]
+
+
+def _relinearized_roots(session, trim_kwargs: Mapping, points: int) -> tuple[np.ndarray, str]:
+    from jsblin.linearize import linearize
+    from jsblin.trim import trim
+
+    tp = trim(session, **dict(trim_kwargs))
+    model = linearize(session, tp, points=points)
+    lat = [BODY_STATES.index(s) for s in LATERAL_STATES]
+    return np.linalg.eigvals(np.asarray(model.A)[np.ix_(lat, lat)]), tp.how
+
+
+def verify_points(session, problem: LateralProblem, params: Sequence[str], sample: BoundarySample,
+                  crossings: Sequence[str] | None = None, *, trim_kwargs: Mapping | None = None,
+                  points: int = 5, offset_step: float | None = None, max_solves: int = 4
+                  ) -> BoundaryVerification:
+    """Re-trim and re-linearize the patched aircraft at each sampled boundary point.
+
+    For each point the increments ``point - base`` are written into ``session``
+    (loaded with :func:`increment_patch`), the aircraft is trimmed and linearized
+    again, and the largest real part of the lateral roots is taken. Then a secant
+    solve along the trace's normal (on re-linearized models, at most ``max_solves``
+    in all) finds where that real part is zero: its distance from the trace is
+    ``crossing_offset``. The increments are reset to zero afterwards.
+
+    Parameters
+    ----------
+    session : Session
+        Loaded with the increment patch (every increment zero on entry).
+    problem : LateralProblem
+        The affine model the boundary was traced on.
+    params : (str, str)
+        The map's axes.
+    sample : BoundarySample
+        From :func:`sample_boundary`.
+    crossings : sequence of str, optional
+        Mode name of the traced segment at each point.
+    trim_kwargs : mapping, optional
+        Passed to :func:`jsblin.trim.trim` (``strict``).
+    points : int
+        Lagrange formula of the re-linearizations.
+    offset_step : float, optional
+        First secant step along the normal, per rad (default 1 % of the map's larger
+        base-point magnitude, at least 1e-3).
+    max_solves : int
+        Re-linearizations per point, at least 1 (1: no offset solve).
+    """
+    params = tuple(_check_name(p) for p in params)
+    if len(params) != 2:
+        raise UsageError(f"a stability map has two parameters, got {len(params)}: {', '.join(params)}")
+    trim_kwargs = dict(trim_kwargs or {})
+    base = np.array([problem.derivatives.values[p] for p in params])
+    h0 = offset_step if offset_step is not None else max(1e-3, 0.01 * float(np.max(np.abs(base))))
+    crossings = tuple(crossings) if crossings is not None else ("",) * len(sample.points)
+    out = []
+    total = 0
+    try:
+        for i, (pt, nrm) in enumerate(zip(sample.points, sample.normals)):
+            def flown(s: float) -> tuple[float, np.ndarray, str]:
+                x = pt + s * nrm
+                set_increments(session, {p: float(x[k] - base[k]) for k, p in enumerate(params)})
+                lam, how = _relinearized_roots(session, trim_kwargs, points)
+                return float(np.max(lam.real)), lam, how
+
+            m0, lam0, how = flown(0.0)
+            solves = 1
+            predicted = float(np.max(problem.roots(dict(zip(params, pt))).real))
+            # secant on s -> max Re along the normal
+            s_prev, m_prev = 0.0, m0
+            s_cur = h0 if m0 <= 0 else -h0
+            offset, converged = float("nan"), False
+            if abs(m0) < 1e-12:
+                offset, converged = 0.0, True
+            while not converged and solves < max_solves:
+                m_cur, _, _ = flown(s_cur)
+                solves += 1
+                if m_cur == m_prev:
+                    break
+                s_next = s_cur - m_cur * (s_cur - s_prev) / (m_cur - m_prev)
+                s_prev, m_prev, s_cur = s_cur, m_cur, s_next
+                if abs(s_cur - s_prev) <= 1e-6 * max(1.0, abs(s_cur)):
+                    offset, converged = s_cur, True
+            if not converged and solves >= max_solves and max_solves > 1 and math.isfinite(s_cur):
+                offset = s_cur  # the last secant estimate; flagged as not converged
+            total += solves
+            out.append(VerificationPoint(
+                point=tuple(float(v) for v in pt),
+                increments={p: float(pt[k] - base[k]) for k, p in enumerate(params)},
+                crossing=crossings[i], max_real_part=m0, predicted_max_real_part=predicted,
+                eigenvalues=tuple(complex(z) for z in np.sort_complex(lam0)),
+                normal=tuple(float(v) for v in nrm), crossing_offset=float(offset),
+                offset_converged=converged, relinearizations=solves, trim_how=how))
+    finally:
+        set_increments(session, {p: 0.0 for p in params})
+    offsets = [abs(p.crossing_offset) for p in out]
+    return BoundaryVerification(
+        params=params, points=tuple(out),
+        max_abs_real_part=max(abs(p.max_real_part) for p in out),
+        max_abs_offset=float("nan") if any(math.isnan(o) for o in offsets) else max(offsets),
+        relinearizations=total)
+
+
+def verify_boundary_points(session, problem: LateralProblem, stability_map, count: int = 5, *,
+                           trim_kwargs: Mapping | None = None, points: int = 5,
+                           max_solves: int = 4) -> BoundaryVerification:
+    """Check ``count`` points of a traced map's boundary against the patched nonlinear model.
+
+    The points are spread by arc length over the boundary segments (not the limit
+    stretches) of ``stability_map`` (:func:`jsblin.stability.region.stability_map` on
+    :func:`lateral_characteristic_equation` of ``problem``), scaled by the limit widths;
+    each is re-flown by :func:`verify_points`.
+
+    Parameters
+    ----------
+    session : Session
+        Loaded with :func:`increment_patch`, all increments zero.
+    problem : LateralProblem
+    stability_map : jsblin.stability.region.StabilityMap
+    count : int
+        Points to check (default 5).
+    trim_kwargs, points, max_solves
+        As for :func:`verify_points`.
+    """
+    segs = [s for s in stability_map.boundary if s.crossing != "limit" and len(s.points) > 1]
+    if not segs:
+        raise UsageError("the map has no traced boundary inside its limits: nothing to verify")
+    lim = stability_map.limits
+    sample = sample_boundary([s.points for s in segs], count, scales=(lim[1] - lim[0], lim[3] - lim[2]))
+    crossings = [segs[k].mode or segs[k].crossing for k in sample.polyline]
+    return verify_points(session, problem, stability_map.names, sample, crossings, trim_kwargs=trim_kwargs,
+                         points=points, max_solves=max_solves)

@@ -239,3 +239,37 @@ def test_problem_matrix_is_affine_in_absolute_coordinates(patched):
     eq = D.lateral_characteristic_equation(prob, tuple(vals))
     got = np.sort_complex(eq.roots(np.array(list(vals.values()))))
     assert np.allclose(got, np.sort_complex(np.linalg.eigvals(a)), atol=1e-10)
+
+
+def test_increment_columns_agree_with_the_lateral_equation_of_appendix_a(patched):
+    """Our dimensional columns against jsblin.stability.lateral's (written independently
+    from AEDC-TR-75 Appendix A's L_beta, N_r, C1, C2, C3) for the same aircraft data, in
+    the states v, p, r, phi; 1e-12 relative."""
+    from jsblin.stability.lateral import LateralAircraft, lateral_sensitivities
+
+    g = patched["derivs"].geometry
+    ac = LateralAircraft(name="737", mass_kg=g.mass_kg, wing_area_m2=g.wing_area_m2, span_m=g.span_m,
+                         ixx_kg_m2=g.ixx_kg_m2, izz_kg_m2=g.izz_kg_m2, ixz_kg_m2=g.ixz_kg_m2,
+                         qbar_pa=g.qbar_pa, airspeed_m_s=g.vt_m_s, alpha_rad=g.alpha_rad,
+                         theta_rad=g.theta_rad, derivatives=patched["derivs"].values)
+    theirs = lateral_sensitivities(ac, D.LATERAL_STATES)
+    ours = D.increment_matrices(g, D.LATERAL_DERIVATIVES, D.LATERAL_STATES)
+    for k, name in enumerate(D.LATERAL_DERIVATIVES):
+        scale = np.max(np.abs(theirs[k]))
+        assert scale > 0
+        assert np.max(np.abs(ours[k] - theirs[k])) <= 1e-12 * scale, name
+
+
+def test_sample_boundary_spreads_points_by_arc_length():
+    """Five points on the perimeter of a 2 x 1 rectangle (drawn with axis scales 2 and 1,
+    so a unit square of perimeter 4) sit at scaled arc lengths 0.4, 1.2, 2.0, 2.8, 3.6
+    (worked by hand), with unit normals perpendicular to their side."""
+    rect = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0], [0.0, 0.0]])
+    smp = D.sample_boundary([rect], 5, scales=(2.0, 1.0))
+    expect = np.array([[0.8, 0.0], [2.0, 0.2], [2.0, 1.0], [0.4, 1.0], [0.0, 0.4]])
+    assert np.allclose(smp.points, expect, atol=1e-12)
+    assert smp.segment == (0, 1, 2, 2, 3)
+    assert np.allclose(np.hypot(*smp.normals.T), 1.0)
+    assert np.allclose(smp.normals[0], [0.0, 1.0]) and np.allclose(smp.normals[1], [-1.0, 0.0])
+    with pytest.raises(UsageError, match="no segment"):
+        D.sample_boundary([np.array([[0.0, 0.0]])], 3)
