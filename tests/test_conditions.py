@@ -136,3 +136,20 @@ def test_cas_against_jsbsim_atmosphere_at_table_vi_altitudes(reference_dir, atmo
         assert vc_kt_to_mach(vc, h_gp) == pytest.approx(mach_jsb, abs=1e-5), row["condition"]
         assert mach_to_vc_kt(mach, alt_m) == pytest.approx(vc_jsb, abs=0.35), row["condition"]
         assert vc_kt_to_mach(vc, alt_m) == pytest.approx(mach_jsb, abs=1e-3), row["condition"]
+
+
+def test_conditions_command_lists_table_vi(reference_dir, capsys):
+    """`jsblin conditions 737` prints one aligned row per Table VI condition (I-IX) with its
+    weight, c.g. range, altitude, Mach and airspeed as the reference CSV has them."""
+    from jsblin.cli import main
+
+    assert main(["conditions", "737"]) == 0
+    out = capsys.readouterr().out
+    lines = out.splitlines()
+    for row in _table_vi(reference_dir):
+        hits = [ln for ln in lines if ln.split()[:1] == [row["condition"]]]
+        assert len(hits) == 1, row["condition"]
+        cells = hits[0].split()
+        for value in (row["weight_kg"], row["cg_forward_mac"], row["cg_aft_mac"], row["altitude_m"],
+                      f"{float(row['mach']):.3f}", row["vc_kt"]):
+            assert value in cells, (row["condition"], value, hits[0])

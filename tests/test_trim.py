@@ -10,6 +10,7 @@ Mach 0.90 needs a descent). The independent check throughout is JSBSim's own FGT
 
 from __future__ import annotations
 
+import json
 import math
 
 import jsbsim
@@ -187,3 +188,36 @@ def test_trim_properties_recreate_the_trim_in_plain_jsbsim(trimmed, plain_fdm):
         fdm.run_ic()
         worst = max(abs(fdm[a]) for a in accel)
         assert worst <= 1e-6, (flags, {a: fdm[a] for a in accel})
+
+
+def test_trim_command_says_where_it_departs_from_level_flight(capsys):
+    """`jsblin trim 737 --altitude-ft 20000 --mach 0.9 --fcs on` says in plain words that
+    level flight needs more thrust, with the axial deficit and the flight-path angle it
+    flew (issue 2 item 5); `--json` carries the same numbers in DESIGN.md's `trim` part."""
+    from jsblin.cli import main
+
+    argv = ["trim", "737", "--altitude-ft", "20000", "--mach", "0.9", "--fcs", "on"]
+    assert main(argv) == 0
+    text = capsys.readouterr().out
+    assert main(argv + ["--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    t = doc["trim"]
+    assert t["how"] == "descent_at_thrust_limit" and t["converged"] is True
+    assert "NOT LEVEL" in text and "needs more thrust" in text
+    assert f"{t['level_deficit_m_s2']:+.3f} m/s^2" in text
+    assert f"gamma {t['gamma_deg']:.2f} deg" in text
+    assert set(t["residuals"]) == {"u_dot", "w_dot", "q_dot", "v_dot", "p_dot", "r_dot"}
+
+
+def test_trim_command_hold_vc_prints_table_and_achieved(capsys):
+    """`jsblin trim 737 --condition V --hold vc --json`: the document says airspeed was
+    held, the table's Mach 0.900 and 403 kt, and the achieved airspeed within 0.5 kt of
+    403 kt with the Mach it gave (about 0.859, DESIGN.md)."""
+    from jsblin.cli import main
+
+    assert main(["trim", "737", "--condition", "V", "--hold", "vc", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    cond = doc["condition"]
+    assert cond["hold"] == "vc" and cond["table_mach"] == 0.9 and cond["table_vc_kt"] == 403.0
+    assert cond["achieved"]["vc_kt"] == pytest.approx(403.0, abs=0.5)
+    assert cond["achieved"]["mach"] == pytest.approx(0.859, abs=0.002)
