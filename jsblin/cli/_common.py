@@ -52,7 +52,8 @@ def add_condition_flags(parser: argparse.ArgumentParser, *, fcs_default: str | N
     g.add_argument("--condition", metavar="ID", help="a named flight condition of the aircraft (e.g. V)")
     g.add_argument("--cg", metavar="fwd|aft|FRACTION",
                    help="c.g. position for --condition: fwd, aft, or a fraction of the MAC (default fwd)")
-    g.add_argument("--altitude-ft", type=float, metavar="H", help="pressure altitude, ft")
+    g.add_argument("--altitude-ft", type=float, metavar="H",
+                   help="altitude above sea level, ft (JSBSim's geometric ic/h-sl-ft in its standard atmosphere)")
     g.add_argument("--mach", type=float, metavar="M", help="Mach number")
     g.add_argument("--vc-kts", type=float, metavar="V", help="calibrated airspeed, kt")
     g.add_argument("--gamma-deg", type=float, metavar="G", help="flight-path angle, deg (default 0)")
