@@ -192,8 +192,6 @@ def explicit_condition(aircraft: str, *, altitude_ft: float | None, mach: float 
         raise UsageError("give one speed: --mach or --vc-kts, not both")
     _check_range(altitude_ft, "--altitude-ft", 0.0, MAX_ALTITUDE_FT, "ft")
     _check_range(mach, "--mach", 0.01, _MAX_MACH, "")
-    if mach is not None and mach <= 0.01:
-        raise UsageError(f"--mach must be between 0.01 and {_MAX_MACH:g}, got {mach:g}")
     _check_range(vc_kt, "--vc-kts", 5.0, _MAX_VC_KT, "kt")
     _check_range(gamma_deg, "--gamma-deg", -30.0, 30.0, "deg")
     from jsblin.units import ft_to_m
