@@ -28,6 +28,9 @@ def add_parser(sub) -> None:
     p.add_argument("--format", default="json", metavar="LIST",
                    help="with -o: comma-separated formats among json,npz,mat (default json)")
     p.add_argument("--json", action="store_true", help="print the linear_model.json document on stdout")
+    p.add_argument("--linearity", action="store_true",
+                   help="also linearize with the 3-, 5- and 7-point formulas and report the spread of each "
+                        "mode's damping and frequency (TM-78710 p. 9); spreads over 5 %% are flagged")
     p.set_defaults(func=_run)
 
 
@@ -75,6 +78,19 @@ def _run(args: argparse.Namespace) -> int:
     extra = {"modes": table.to_records()}
     warnings = error_flags(model)
     extra["error_warnings"] = warnings
+    report = None
+    if args.linearity:
+        from dataclasses import asdict
+
+        from jsblin.linearity import linearity_report
+
+        tables = {p: (table if p == args.points else
+                      modes(linearize(session, tp, points=p, step_scale=args.step_scale, axes=args.axes)))
+                  for p in (3, 5, 7)}
+        report = linearity_report(tables)
+        extra["linearity"] = {"points": list(report.points), "threshold": report.threshold,
+                              "flagged_modes": list(report.flagged_modes),
+                              "rows": [asdict(r) for r in report.rows]}
     if args.json:
         import json
 
@@ -96,6 +112,12 @@ def _run(args: argparse.Namespace) -> int:
         print()
         print("modes:")
         print(format_mode_table(table))
+        if report is not None:
+            from jsblin.linearity import format_linearity
+
+            print()
+            print("linearity (TM-78710 p. 9): the same trim linearized with the 3-, 5- and 7-point formulas")
+            print(format_linearity(report), end="")
     for w in warnings:
         print(f"warning: {w} (the linear model is not exact there: TM-78710 p. 9)", file=sys.stderr)
     if args.output is not None:
