@@ -4,6 +4,7 @@ Importing this package does not import matplotlib; each ``plot_*`` function does
 called.
 """
 
+from jsblin.plots._modes import plot_mode_comparison, plot_modes
 from jsblin.plots._response import plot_envelope, plot_response
 
-__all__ = ["plot_envelope", "plot_response"]
+__all__ = ["plot_envelope", "plot_mode_comparison", "plot_modes", "plot_response"]

@@ -1,0 +1,74 @@
+"""The mode figures draw what the data say: one marker per root / per compared condition.
+
+Data: TM-78710 Table II's model (roots of Table IV) and Table VIII's reference rows.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from jsblin.modes import analyze_modes  # noqa: E402
+from jsblin.plots import plot_mode_comparison, plot_modes  # noqa: E402
+from jsblin.reference import compare_modes, load_reference  # noqa: E402
+
+REF = Path(__file__).resolve().parents[2] / "shared" / "reference"
+
+
+@pytest.fixture(scope="module")
+def table():
+    tcv = json.loads((REF / "tcv_b737_approach.json").read_text())
+    return analyze_modes(tcv["A"], tcv["states"], trim_speed_m_s=63.09)
+
+
+def test_plot_modes_marks_every_root(table, tmp_path):
+    """One marker per root at its place in the s-plane, one label per mode."""
+    artists = plot_modes(table)
+    for m in table:
+        scatter, label = artists[m.name]
+        offsets = np.asarray(scatter.get_offsets())
+        assert sorted(map(tuple, offsets)) == sorted((x.real, x.imag) for x in m.eigenvalues)
+        assert label.get_text() == m.name
+    fig = artists["legend"][0].figure
+    fig.savefig(tmp_path / "splane.png")
+    assert (tmp_path / "splane.png").stat().st_size > 0
+    plt.close(fig)
+
+
+def test_plot_mode_comparison_one_marker_per_condition(table):
+    """Each panel (mode x figure) holds one marker per condition where both values exist."""
+    ref = load_reference("langley")
+    tables = {(r.condition, r.cg_mac): table for r in ref.rows if r.condition != "IX"}
+    cmp = compare_modes(tables, ref)
+    artists = plot_mode_comparison(cmp)
+    fig = artists["figure"][0]
+    for s in cmp.by_figure:
+        panel = artists[f"{s.mode}.{s.figure}"]
+        n_markers = sum(len(a.get_offsets()) for a in panel if hasattr(a, "get_offsets"))
+        assert n_markers == s.count
+    visible = [ax for ax in fig.axes if ax.get_visible()]
+    assert len(visible) == len(cmp.by_figure)
+    # (not rendered here: 16 panels take ~4 s to lay out on these machines)
+    plt.close(fig)
+
+
+def test_plot_mode_comparison_into_given_axes(table):
+    """Given axes are used (and must be big enough)."""
+    from jsblin.errors import UsageError
+
+    ref = load_reference("boeing")
+    cmp = compare_modes({("I", 0.1): table}, ref)
+    fig, axes = plt.subplots(5, 4)
+    artists = plot_mode_comparison(cmp, axes=axes)
+    assert artists["figure"][0] is fig
+    with pytest.raises(UsageError, match="5x4 axes"):
+        plot_mode_comparison(cmp, axes=axes[:2, :2])
+    plt.close(fig)
