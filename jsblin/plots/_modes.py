@@ -139,7 +139,12 @@ def plot_mode_comparison(comparison: Any, axes: Any = None) -> dict[str, list[An
                                   linewidth=0.8, zorder=1)
                 panel.append(line)
             missing = len(rows) - len(both)
-            if missing:
+            if not both:
+                panel.append(ax.text(0.5, 0.5, "no value on both sides", transform=ax.transAxes, fontsize=8,
+                                     ha="center", va="center", color="0.4"))
+                ax.set_xticks([])
+                ax.set_yticks([])
+            elif missing:
                 panel.append(ax.text(0.02, 0.97, f"{missing} not compared", transform=ax.transAxes, fontsize=7,
                                      va="top", color="0.4"))
             ax.set_title(f"{mode.replace('_', ' ')}: {_FIGURE_LABELS.get(figure, figure)}", fontsize=8)
