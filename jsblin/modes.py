@@ -74,7 +74,7 @@ from __future__ import annotations
 import csv
 import io
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field, fields, replace
 from typing import Any, Iterator, Mapping, Sequence
 
 import numpy as np
@@ -319,8 +319,8 @@ class ModeTable:
     trim_speed_m_s : float or None
         V used to scale velocities, m/s (None when no velocity state needs it).
     trim_speed_source : str
-        ``"given"``, ``"x0"``, ``"estimated from A[w,q]"``, ``"estimated from A[v,r]"``,
-        ``"state scales"`` or ``"not needed"``.
+        ``"given"``, ``"x0"`` (from the trim state), ``"estimated from A[w,q]"``,
+        ``"estimated from A[v,r]"``, ``"state scales"`` or ``"not needed"``.
     eigenvalues : ndarray of complex
         All roots of A as numpy returned them, 1/s.
     """
@@ -504,7 +504,8 @@ def modes(model: Any, *, scaling: str = "speed") -> ModeTable:
     if scaling != "speed":
         raise UsageError(f"scaling must be 'speed' or 'steps', got {scaling!r}")
     speed = trim_speed_from_x0(states, model.x0)
-    return analyze_modes(model.A, states, trim_speed_m_s=speed)
+    table = analyze_modes(model.A, states, trim_speed_m_s=speed)
+    return replace(table, trim_speed_source="x0") if table.trim_speed_source == "given" else table
 
 
 def trim_speed_from_x0(states: Sequence[str], x0: Any) -> float | None:

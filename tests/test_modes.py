@@ -130,7 +130,7 @@ def test_modes_of_linear_model_uses_x0_speed(tcv):
                         B=np.zeros((9, 0)), A_error=np.zeros((9, 9)), B_error=np.zeros((9, 0)),
                         steps={s: 0.01 for s in states})
     t = modes(model)
-    assert t.trim_speed_source == "given"
+    assert t.trim_speed_source == "x0"
     assert t.trim_speed_m_s == pytest.approx(math.hypot(63.04486, 2.8632))
     assert t.names() == ("short_period", "phugoid", "dutch_roll", "roll", "spiral", "heading")
     by_steps = modes(model, scaling="steps")

@@ -41,13 +41,13 @@ def test_model_json_prints_the_table(tmp_path, capsys, tcv):
     lines = out.splitlines()
     assert [ln.split()[0] for ln in lines[1:7]] == ["short_period", "phugoid", "dutch_roll", "roll", "spiral",
                                                     "heading"]
-    assert "63.11 m/s (given)" in out
+    assert "63.11 m/s (x0)" in out
     status, out, _ = _run(capsys, "modes", str(path), "--json")
     rec = json.loads(out)
     sp = rec["modes"][0]
     assert sp["name"] == "short_period"
     assert complex(*sp["eigenvalues"][0]) == pytest.approx(TABLE_IV_SP, abs=1e-3)
-    assert rec["trim_speed_source"] == "given"
+    assert rec["trim_speed_source"] == "x0"
 
 
 def test_bare_matrix_json_and_csv(tmp_path, capsys, tcv):

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -58,11 +59,14 @@ def _run(args: argparse.Namespace) -> int:
         states, A, x0, speed = _read_matrix(args.matrix)
     states = _state_list(states, args.model or args.matrix)
     A = _square(A, len(states), args.model or args.matrix)
+    source = "given"
     if args.trim_speed_m_s is not None:
         speed = args.trim_speed_m_s
     elif speed is None and x0 is not None:
-        speed = trim_speed_from_x0(states, _floats(x0, "x0", args.model or args.matrix))
+        speed, source = trim_speed_from_x0(states, _floats(x0, "x0", args.model or args.matrix)), "x0"
     table = analyze_modes(A, states, trim_speed_m_s=speed)
+    if table.trim_speed_source == "given" and source != "given":
+        table = dataclasses.replace(table, trim_speed_source=source)
     if args.json:
         doc = {"states": list(table.states), "trim_speed_m_s": table.trim_speed_m_s,
                "trim_speed_source": table.trim_speed_source, "modes": table.to_records()}
