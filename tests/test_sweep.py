@@ -60,3 +60,310 @@ def test_retarget_refuses_another_mass():
     session = Session(config, root, named_condition(config, "VI", cg="fwd"), "off")
     with pytest.raises(UsageError, match="cg_mac"):
         session.retarget(named_condition(config, "VI", cg="aft"))
+
+
+# --------------------------------------------------------------------------- grids and points
+
+import json  # noqa: E402
+import math  # noqa: E402
+import os  # noqa: E402
+import signal  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from jsblin.sweep import (  # noqa: E402
+    FAILURE_FILE,
+    MODEL_FILE,
+    SUMMARY_CSV,
+    build_points,
+    parse_grid,
+    point_condition,
+    read_sweep,
+    run_sweep,
+)
+from jsblin.units import ft_to_m  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+@settings(max_examples=200, deadline=None)
+@given(start=st.integers(-5000, 5000), step=st.integers(1, 500), count=st.integers(0, 60),
+       past=st.integers(0, 499), decimals=st.integers(0, 3))
+def test_grid_range_includes_both_ends(start, step, count, past, decimals):
+    """START:STOP:STEP gives START + i STEP for every i with START + i STEP <= STOP (both
+    ends included), for decimal grids too (reference: integer arithmetic, then scaled)."""
+    scale = 10.0 ** -decimals
+    stop = start + count * step + min(past, step - 1)  # a STOP off the step is not reached
+    text = f"{start * scale:.{decimals}f}:{stop * scale:.{decimals}f}:{step * scale:.{decimals}f}"
+    values = parse_grid(text, "--x")
+    expected = [(start + i * step) * scale for i in range(count + 1)]
+    assert len(values) == len(expected)
+    for v, e in zip(values, expected):
+        assert math.isclose(v, e, rel_tol=1e-12, abs_tol=1e-12)
+
+
+def test_grid_lists_and_mixtures():
+    """Comma-separated values and ranges, in the order given, without rounding noise."""
+    assert parse_grid("0.3:0.5:0.1", "--mach") == [0.3, 0.4, 0.5]
+    assert parse_grid("0:10000:5000,20000", "--altitude-ft") == [0.0, 5000.0, 10000.0, 20000.0]
+    assert parse_grid("0.8,0.3", "--mach") == [0.8, 0.3]
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ("0.8:0.3:0.05", "runs backwards"),
+    ("0:1000:0", "step"),
+    ("0:1000:-5", "step"),
+    ("0:1000", "START:STOP:STEP"),
+    ("abc", "not a number"),
+    ("1,,2", "separated by commas"),
+    ("0.3,0.3", "appears twice"),
+    ("0:1e9:1", "at most"),
+])
+def test_bad_grids_are_one_line_usage_errors(text, fragment):
+    with pytest.raises(UsageError, match=fragment) as info:
+        parse_grid(text, "--mach")
+    assert "\n" not in str(info.value) and "--mach" in str(info.value)
+
+
+def test_named_points_names_and_count():
+    """Conditions x c.g. x formulas, one readable unique name each."""
+    pts = build_points("737", conditions="all", cgs=["fwd", "aft"], points=(3, 5))
+    assert len(pts) == 9 * 2 * 2
+    names = [p.name for p in pts]
+    assert len(set(names)) == len(names)
+    assert "737_V_fwd_p5" in names and "737_IX_aft_p3" in names
+    assert {p.fcs for p in pts} == {"off"}  # the 737 folder's default
+
+
+def test_weight_override_keeps_radii_of_gyration():
+    """A weight override scales the table inertias by the weight ratio (reference:
+    named_condition's inertias times W / W_table, computed here)."""
+    config, _ = resolve_config("737")
+    table = named_condition(config, "VI", cg="aft")
+    (p,) = build_points("737", conditions="VI", cgs=["aft"], weights_kg=[36000.0])
+    assert p.name == "737_VI_aft_w36000kg_p5"
+    cond = point_condition(p)
+    assert cond.weight_kg == 36000.0
+    for got, ref in zip(cond.inertia_kg_m2, table.inertia_kg_m2):
+        assert math.isclose(got, ref * 36000.0 / table.weight_kg, rel_tol=1e-12)
+    assert cond.cg_mac == table.cg_mac and cond.flap_deg == table.flap_deg
+
+
+def test_grid_points_and_named_configuration_over_a_grid():
+    """Explicit grids fly stock mass at the grid altitude and Mach; --conditions with a
+    grid keeps the condition's mass and configuration and takes the grid's flight state."""
+    pts = build_points("737", altitudes_ft=[0.0, 5000.0], machs=[0.3, 0.45])
+    assert [p.name for p in pts] == ["737_h0ft_M0.30_p5", "737_h0ft_M0.45_p5", "737_h5000ft_M0.30_p5",
+                                     "737_h5000ft_M0.45_p5"]
+    cond = point_condition(pts[2])
+    assert cond.weight_kg is None and cond.altitude_m == ft_to_m(5000.0) and cond.mach == 0.3
+    (q,) = build_points("737", conditions="I", altitudes_ft=[1000.0], machs=[0.25])
+    cq = point_condition(q)
+    assert q.name == "737_I_fwd_h1000ft_M0.25_p5"
+    assert cq.altitude_m == ft_to_m(1000.0) and cq.mach == 0.25 and cq.flap_deg == 40.0 and cq.gear_down
+    assert cq.table_mach is None
+
+
+@pytest.mark.parametrize("kwargs, fragment", [
+    (dict(cgs=["aft"], altitudes_ft=[0.0], machs=[0.3]), "--cg and --weight-kg need --conditions"),
+    (dict(altitudes_ft=[0.0]), "needs a speed"),
+    (dict(machs=[0.3]), "--altitude-ft"),
+    (dict(altitudes_ft=[0.0], machs=[0.3], vcs_kt=[200.0]), "one grid speed"),
+    (dict(altitudes_ft=[200000.0], machs=[0.3]), "--altitude-ft must be between"),
+    (dict(conditions="I,XI"), "unknown condition"),
+    (dict(conditions="V", cgs=["0.9"]), "outside the range"),
+    (dict(), "nothing to sweep"),
+])
+def test_bad_selections_fail_before_any_work(kwargs, fragment):
+    with pytest.raises(UsageError, match=fragment):
+        build_points("737", **kwargs)
+
+
+def _cli(argv, capsys):
+    from jsblin.cli import main
+
+    status = main(argv)
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+@pytest.mark.parametrize("extra, fragment", [
+    (["--altitude-ft", "0:40000:-5000", "--mach", "0.3"], "step"),
+    (["--altitude-ft", "0", "--mach", "0.8:0.3:0.1"], "runs backwards"),
+    (["--altitude-ft", "0", "--mach", "0.3", "--cg", "aft"], "need --conditions"),
+    (["--conditions", "V", "--workers", "2", "--scheduler", "tcp://127.0.0.1:8786"], "--workers"),
+    (["--conditions", "V", "--scheduler", "127.0.0.1:8786"], "tcp://HOST:PORT"),
+    (["--conditions", "V", "--points", "4"], "3, 5 or 7"),
+])
+def test_cli_usage_errors_are_one_line(extra, fragment, tmp_path, capsys):
+    status, out, err = _cli(["sweep", "737", "-o", str(tmp_path / "out")] + extra, capsys)
+    assert status == 2
+    assert err.count("\n") == 1 and fragment in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+
+
+# --------------------------------------------------------------------------- running
+
+
+def _matrices(path):
+    doc = json.loads(Path(path).read_text())
+    return np.array(doc["A"]), np.array(doc["B"]), doc
+
+
+def test_failing_point_is_recorded_and_the_others_finish(tmp_path):
+    """Mach 0.2 at sea level is below the stock 737's level-flight speed range: its trim
+    fails (w_dot), is recorded with the reason, axis and residual of the TrimError an
+    independent in-process trim raises, and the Mach 0.3 point is computed as by a fresh
+    session (reference: trim + linearize in this process)."""
+    from jsblin.conditions import explicit_condition
+    from jsblin.errors import TrimError
+
+    pts = build_points("737", altitudes_ft=[0.0], machs=[0.2, 0.3])
+    states = []
+    summary = run_sweep(pts, tmp_path, workers=1, progress=states.append)
+    assert (summary.total, summary.ok, summary.failed, summary.missing) == (2, 1, 1, 0)
+    assert summary.failure_counts == (("TrimError on w_dot", 1),)
+
+    config, root = resolve_config("737")
+    with pytest.raises(TrimError) as info:
+        trim(Session(config, root, explicit_condition("737", altitude_ft=0.0, mach=0.2, vc_kt=None,
+                                                      gamma_deg=None), "off"))
+    record = json.loads((tmp_path / pts[0].name / FAILURE_FILE).read_text())
+    assert record["failure"]["kind"] == "TrimError"
+    assert record["failure"]["axis"] == info.value.axis == "w_dot"
+    assert record["failure"]["residual"] == info.value.residual
+    assert record["failure"]["message"] == str(info.value)
+    assert not (tmp_path / pts[0].name / MODEL_FILE).exists()
+
+    A, B, doc = _matrices(tmp_path / pts[1].name / MODEL_FILE)
+    ref = _fresh(config, root, explicit_condition("737", altitude_ft=0.0, mach=0.3, vc_kt=None, gamma_deg=None), "off")
+    assert np.array_equal(A, ref.A) and np.array_equal(B, ref.B)
+    assert [m["name"] for m in doc["modes"]]  # the modes ride along, as in trim-and-linearize
+
+    # Progress: one report at the start, one per point, counts never going back.
+    assert [s.done for s in states] == [0, 1, 2] and states[-1].failed == 1 and states[-1].total == 2
+    rows = (tmp_path / SUMMARY_CSV).read_text().splitlines()
+    assert len(rows) == 3 and rows[0].startswith("name,status")
+    by_name = {r.split(",")[0]: r.split(",")[1] for r in rows[1:]}
+    assert by_name == {pts[0].name: "failed", pts[1].name: "ok"}
+
+
+def test_rerun_skips_done_points_and_refuses_another_sweeps_files(tmp_path):
+    """A second run computes nothing and rewrites nothing; a removed result is computed
+    again, alone; a result of another sweep (other FCS) under the same name is refused."""
+    pts = build_points("737", conditions="II,VI", cgs=["fwd", "aft"])
+    first = run_sweep(pts, tmp_path, workers=0)
+    assert first.computed == 4 and first.ok == 4
+    stamp = {p.name: (tmp_path / p.name / MODEL_FILE).stat().st_mtime_ns for p in pts}
+    again = run_sweep(pts, tmp_path, workers=0)
+    assert (again.computed, again.skipped, again.ok) == (0, 4, 4)
+    assert stamp == {p.name: (tmp_path / p.name / MODEL_FILE).stat().st_mtime_ns for p in pts}
+    (tmp_path / pts[2].name / MODEL_FILE).unlink()
+    third = run_sweep(pts, tmp_path, workers=0)
+    assert third.computed == 1 and [r.point.name for r in third.results if r.computed] == [pts[2].name]
+    other = build_points("737", conditions="II,VI", cgs=["fwd", "aft"], fcs="on")
+    with pytest.raises(UsageError, match="different sweep"):
+        run_sweep(other, tmp_path, workers=0)
+
+
+def test_summary_and_figure_read_the_files(tmp_path):
+    """The summary's mode figures are those of the modes list in each linear_model.json,
+    and the figure draws one series per c.g. through them (reference: the files)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from jsblin.plots import plot_sweep_modes
+
+    pts = build_points("737", conditions="II,VI,VIII", cgs=["fwd", "aft"])
+    run_sweep(pts, tmp_path, workers=0)
+    summary = read_sweep(pts, tmp_path)
+    assert summary.ok == 6
+    for r in summary.results:
+        doc = json.loads(Path(r.path).read_text())
+        sp = next(m for m in doc["modes"] if m["name"] == "short_period")
+        dr = next(m for m in doc["modes"] if m["name"] == "dutch_roll")
+        assert r.short_period_damping == sp["damping_ratio"]
+        assert r.dutch_roll_wn_rad_s == dr["natural_frequency_rad_s"]
+        assert r.mach == doc["condition"]["achieved"]["mach"]
+    series = summary.series("dutch_roll_damping")
+    assert [s.label for s in series] == ["c.g. fwd", "c.g. aft"] and not series[0].connect
+    assert sorted(series[1].point_labels) == ["II", "VI", "VIII"]
+    artists = plot_sweep_modes(summary)
+    lines = artists["dutch_roll_damping"]
+    assert len(lines) == 2
+    fwd = sorted((r.mach, r.dutch_roll_damping) for r in summary.results if r.point.cg == "fwd")
+    assert list(lines[0].get_xdata()) == [m for m, _ in fwd] and list(lines[0].get_ydata()) == [z for _, z in fwd]
+    import matplotlib.pyplot as plt
+
+    plt.close(artists["figure"])
+
+
+@pytest.mark.slow
+def test_dask_local_cluster_gives_the_local_pools_matrices_bit_for_bit(tmp_path):
+    """The same sweep on a Dask LocalCluster (2 worker processes on 127.0.0.1) and on the
+    local process pool: A and B identical bit for bit, and both equal to a fresh
+    in-process computation (reference), though different processes computed them."""
+    distributed = pytest.importorskip("distributed")
+
+    pts = build_points("737", conditions="I,V,IX", cgs=["fwd", "aft"])
+    pool_summary = run_sweep(pts, tmp_path / "pool", workers=2)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        dask_summary = run_sweep(pts, tmp_path / "dask", scheduler=cluster.scheduler_address)
+    assert pool_summary.ok == dask_summary.ok == len(pts)
+    config, root = resolve_config("737")
+    for p in pts:
+        A1, B1, d1 = _matrices(tmp_path / "pool" / p.name / MODEL_FILE)
+        A2, B2, d2 = _matrices(tmp_path / "dask" / p.name / MODEL_FILE)
+        assert np.array_equal(A1, A2) and np.array_equal(B1, B2), p.name
+        assert d1["sweep"]["worker"] != d2["sweep"]["worker"]
+        ref = _fresh(config, root, point_condition(p, config), p.fcs)
+        assert np.array_equal(A1, ref.A) and np.array_equal(B1, ref.B), p.name
+
+
+def _outputs(out: Path) -> dict[str, tuple[str, int, int]]:
+    """name -> (run id, mtime ns, inode) of every result file."""
+    found = {}
+    for path in out.glob(f"*/{MODEL_FILE}"):
+        st_ = path.stat()
+        found[path.parent.name] = (json.loads(path.read_text())["sweep"]["run_id"], st_.st_mtime_ns, st_.st_ino)
+    return found
+
+
+@pytest.mark.slow
+def test_killed_sweep_resumes_with_nothing_lost_and_nothing_repeated(tmp_path):
+    """SIGKILL a running `jsblin sweep` once a few points are written; the rerun of the
+    same command computes exactly the missing points: the first run's files are not
+    rewritten (same run id, mtime and inode) and every point ends with one result."""
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "jsblin", "sweep", "737", "--altitude-ft", "2500:22500:2500", "--mach",
+           "0.45:0.7:0.05", "-o", str(out), "--workers", "2", "--quiet", "--no-figure"]
+    total = 9 * 6
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
+    deadline = time.monotonic() + 60
+    while len(list(out.glob(f"*/{MODEL_FILE}"))) < 8:
+        assert proc.poll() is None, proc.stderr.read().decode()
+        assert time.monotonic() < deadline
+        time.sleep(0.005)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    first = _outputs(out)
+    assert 8 <= len(first) < total, "the first run was to be stopped part-way"
+    assert len({run for run, _, _ in first.values()}) == 1
+
+    done = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert f"{total} points: {total} ok, 0 failed; {total - len(first)} computed" in done.stdout
+    final = _outputs(out)
+    assert len(final) == total
+    for name, stamp in first.items():
+        assert final[name] == stamp, name
+    second_runs = {final[n][0] for n in final if n not in first}
+    assert len(second_runs) == 1 and second_runs.isdisjoint({run for run, _, _ in first.values()})
+    assert not list(out.glob("*/.*.json"))  # no temporary file left behind
