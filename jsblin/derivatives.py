@@ -68,6 +68,8 @@ __all__ = [
     "BoundaryVerification",
     "verify_points",
     "verify_boundary_points",
+    "BaseMargin",
+    "base_point_margin",
 ]
 
 #: The nine design parameters of AEDC-TR-75 Eq. 92, in its order.
@@ -876,3 +878,72 @@ def verify_boundary_points(session, problem: LateralProblem, stability_map, coun
     crossings = [segs[k].mode or segs[k].crossing for k in sample.polyline]
     return verify_points(session, problem, stability_map.names, sample, crossings, trim_kwargs=trim_kwargs,
                          points=points, max_solves=max_solves)
+
+
+@dataclass(frozen=True)
+class BaseMargin:
+    """How far a map's base point lies from its traced boundary.
+
+    Attributes
+    ----------
+    distance : float
+        Euclidean distance in the parameter plane to the nearest traced boundary point
+        (limit stretches excluded), per rad.
+    nearest_point : tuple of float
+        That point.
+    mode : str
+        The mode that crosses there.
+    by_mode : dict of str to float
+        The distance to each mode's stretches.
+    along_axes : dict of str to float or None
+        Signed change of each parameter alone (the other at its base value) that
+        reaches the boundary first, per rad; None if no boundary lies along that line.
+    """
+
+    distance: float
+    nearest_point: tuple[float, float]
+    mode: str
+    by_mode: dict
+    along_axes: dict
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict."""
+        return {"distance": self.distance, "nearest_point": list(self.nearest_point), "mode": self.mode,
+                "by_mode": dict(self.by_mode), "along_axes": dict(self.along_axes)}
+
+
+def _point_segment(c: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[float, np.ndarray]:
+    d = b - a
+    t = 0.0 if not np.any(d) else float(np.clip(np.dot(c - a, d) / np.dot(d, d), 0.0, 1.0))
+    q = a + t * d
+    return float(np.hypot(*(c - q))), q
+
+
+def base_point_margin(stability_map) -> BaseMargin:
+    """Distance from the base point of a traced map to its boundary, nearest mode, and the
+    one-parameter changes that reach it (the trace's polylines, straight between points)."""
+    c = np.asarray(stability_map.base_point, dtype=float)
+    best = (math.inf, c, "")
+    by_mode: dict[str, float] = {}
+    hits: dict[str, list[float]] = {stability_map.names[0]: [], stability_map.names[1]: []}
+    for seg in stability_map.boundary:
+        if seg.crossing == "limit":
+            continue
+        mode = seg.mode or seg.crossing
+        pts = np.asarray(seg.points, dtype=float)
+        for a, b in zip(pts[:-1], pts[1:]):
+            dist, q = _point_segment(c, a, b)
+            by_mode[mode] = min(by_mode.get(mode, math.inf), dist)
+            if dist < best[0]:
+                best = (dist, q, mode)
+            for axis, name in enumerate(stability_map.names):
+                other = 1 - axis
+                lo, hi = sorted((a[other], b[other]))
+                if lo <= c[other] <= hi and b[other] != a[other]:
+                    t = (c[other] - a[other]) / (b[other] - a[other])
+                    hits[name].append(float(a[axis] + t * (b[axis] - a[axis]) - c[axis]))
+    if not by_mode:
+        raise UsageError("the map has no traced boundary inside its limits")
+    along = {n: (min(v, key=abs) if v else None) for n, v in hits.items()}
+    return BaseMargin(distance=float(best[0]), nearest_point=(float(best[1][0]), float(best[1][1])),
+                      mode=best[2], by_mode=by_mode, along_axes=along)

@@ -110,3 +110,17 @@ def test_spiral_boundary_is_where_the_lateral_determinant_vanishes(mapped):
     assert abs(traced - clb_star) < smap.zone * (LIMITS[3] - LIMITS[2])
     # the base point is stable and below the spiral line (more negative Clb)
     assert clb_star > clb0
+
+
+def test_base_point_margin_matches_the_determinant_line(mapped):
+    """The base point's one-parameter margin in Clb is the distance to det A = 0 (above),
+    within the zone; the nearest boundary is the spiral's, and the straight-line distance
+    to it is at most the Clb margin."""
+    prob, smap = mapped["problem"], mapped["map"]
+    m = D.base_point_margin(smap)
+    cnb0, clb0 = smap.base_point
+    det = lambda clb: np.linalg.det(prob.matrix({"Cnb": cnb0, "Clb": clb}))
+    clb_star = clb0 - det(clb0) * 0.01 / (det(clb0 + 0.01) - det(clb0))
+    assert m.along_axes["Clb"] == pytest.approx(clb_star - clb0, abs=smap.zone * (LIMITS[3] - LIMITS[2]))
+    assert m.mode == "spiral" and m.distance <= m.along_axes["Clb"] + 1e-12
+    assert m.along_axes["Cnb"] < 0 and m.by_mode["dutch_roll"] > m.distance
