@@ -45,10 +45,10 @@ import threading
 import time
 import uuid
 from collections import OrderedDict
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, replace
 from datetime import datetime, timezone
 from pathlib import Path
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Callable, Sequence
 
 from jsblin._io import write_text_atomic
 from jsblin.errors import JsblinError, UsageError
@@ -974,9 +974,9 @@ def run_sweep(points: Sequence[SweepPoint], out_dir: str | os.PathLike, *, worke
     Returns
     -------
     SweepSummary
-        Also for an interrupted run (``interrupted=True``, missing points listed), which
-        is returned only when the caller catches nothing: a KeyboardInterrupt is
-        re-raised after the results so far are written.
+        Every point's result, in ``points`` order. After a KeyboardInterrupt or a failed
+        executor the exception propagates instead, once the results received so far
+        and a summary listing the missing points (``interrupted=True``) are written.
 
     Raises
     ------
