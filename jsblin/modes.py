@@ -115,8 +115,13 @@ _STATES = {
     "r": ("lat", "r"),
     "phi": ("lat", "phi"),
     "psi": ("lat", "psi"),
+    # stability axes (jsblin.linear.to_axes(model, "stability"))
+    "u_s": ("lon", "speed"),
+    "w_s": ("lon", "alpha"),
+    "p_s": ("lat", "p"),
+    "r_s": ("lat", "r"),
 }
-_VELOCITIES = frozenset({"u", "w", "v", "vt"})
+_VELOCITIES = frozenset({"u", "w", "v", "vt", "u_s", "w_s"})
 _ALIASES = {"ub": "u", "wb": "w", "qb": "q", "vb": "v", "pb": "p", "rb": "r", "v_t": "vt", "vtrue": "vt"}
 
 _MIXED_BELOW = 0.8  # own-axis energy share under which a mode is "mixed"
@@ -516,7 +521,7 @@ def trim_speed_from_x0(states: Sequence[str], x0: Any) -> float | None:
     canon = [canonical_state(s) for s in states]
     if "vt" in canon:
         return float(abs(x0[canon.index("vt")]))
-    comps = [x0[canon.index(c)] for c in ("u", "v", "w") if c in canon]
+    comps = [x0[canon.index(c)] for c in ("u", "v", "w", "u_s", "w_s") if c in canon]
     if not comps:
         return None
     return float(math.sqrt(sum(c * c for c in comps)))
