@@ -78,6 +78,14 @@ def _run(args: argparse.Namespace) -> int:
     extra = {"modes": table.to_records()}
     warnings = error_flags(model)
     extra["error_warnings"] = warnings
+    from jsblin.qualities import flight_phase_category, flying_qualities
+
+    phase = flight_phase_category(tp.condition)
+    fq = flying_qualities(table, phase.category)
+    extra["flying_qualities"] = {"specification": "MIL-F-8785C", "aircraft_class": fq.aircraft_class,
+                                 "category": fq.category, "category_reason": phase.reason,
+                                 "levels": dict(fq.levels),
+                                 "checks": [dict(c.__dict__) for c in fq.checks]}
     report = None
     if args.linearity:
         from dataclasses import asdict
@@ -112,6 +120,12 @@ def _run(args: argparse.Namespace) -> int:
         print()
         print("modes:")
         print(format_mode_table(table))
+        print()
+        print(f"flying qualities (MIL-F-8785C, Class III, category {fq.category}: {phase.reason}):")
+        print(format_table(["mode", "criterion", "value", "unit", "level", "limits (level 1 / 2 / 3)", "paragraph"],
+                           [[c.mode, c.criterion, "-" if c.value is None else f"{c.value:.4g}", c.unit,
+                             "none" if c.level is None else str(c.level), c.limits, c.paragraph]
+                            for c in fq.checks], "llrlrll"))
         if report is not None:
             from jsblin.linearity import format_linearity
 
