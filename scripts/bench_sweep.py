@@ -13,7 +13,8 @@ and prints points per second and the parallel efficiency ``rate(2) / (2 rate(1))
 JSBSim loads (one per mass case and worker) included; the Dask cluster's own start is
 timed separately. "warm" repeats the sweep on the same workers, into new directories,
 so every worker already holds its sessions: the steady state of a long sweep. Each warm
-figure is the median of ``--repeat`` sweeps (the best is printed too).
+figure is the median of ``--repeat`` sweeps; the best round (the least disturbed by other
+processes) is printed too, with the efficiency it gives.
 
 Targets (issue 8): 100 points/s per worker for trim-and-linearize, 80 % parallel
 efficiency on 2 cores. The machine's load average is printed before and after: other
@@ -148,10 +149,15 @@ def main() -> None:
     c1, c2 = cold["local pool, 1 worker"], cold["local pool, 2 workers"]
     print(f"parallel efficiency, local pool, warm: {r2:.1f} / (2 x {r1:.1f}) = {100 * r2 / (2 * r1):.0f} % (target 80 %)")
     print(f"parallel efficiency, local pool, cold: {c2:.1f} / (2 x {c1:.1f}) = {100 * c2 / (2 * c1):.0f} %")
+    b1, b2 = max(warm["local pool, 1 worker"]), max(warm["local pool, 2 workers"])
+    # The best round is the one least disturbed by other processes on the same cores.
+    print(f"parallel efficiency, local pool, best warm rounds: {b2:.1f} / (2 x {b1:.1f}) = {100 * b2 / (2 * b1):.0f} %")
     if "dask LocalCluster, 2 workers" in med:
         rd, cd = med["dask LocalCluster, 2 workers"], cold["dask LocalCluster, 2 workers"]
         print(f"parallel efficiency, dask, warm:       {rd:.1f} / (2 x {r1:.1f}) = {100 * rd / (2 * r1):.0f} %")
         print(f"parallel efficiency, dask, cold:       {cd:.1f} / (2 x {c1:.1f}) = {100 * cd / (2 * c1):.0f} %")
+        bd = max(warm["dask LocalCluster, 2 workers"])
+        print(f"parallel efficiency, dask, best warm rounds: {bd:.1f} / (2 x {b1:.1f}) = {100 * bd / (2 * b1):.0f} %")
     print(f"per worker: {r1:.1f} points/s (warm pool of 1) for a whole sweep point (trim, linearize, modes, JSON "
           f"document, file); target 100 points/s for trim-and-linearize")
     print(f"load average at the end: {os.getloadavg()[0]:.2f}")
