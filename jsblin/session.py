@@ -19,6 +19,7 @@ turbines at the steady thrust of their throttle.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import tempfile
@@ -298,6 +299,21 @@ class Session:
     def get_property(self, name: str) -> float:
         """Read an existing property; a name that does not exist raises PropertyError."""
         return self._node(name).get_double_value()
+
+    @functools.cached_property
+    def kinematic_outputs(self) -> tuple[str, ...]:
+        """Output properties of the model file's ``<kinematic>`` components (flaps, gear,
+        speedbrake): a plain ``run_ic()`` moves them only one frame, so recreating a trim
+        in plain JSBSim needs their positions."""
+        import xml.etree.ElementTree as ET
+
+        xml = self.runtime.root / "aircraft" / self.runtime.model / f"{self.runtime.model}.xml"
+        try:
+            top = ET.parse(xml).getroot()
+        except (OSError, ET.ParseError):
+            return ()
+        names = [(k.findtext("output") or "").strip() for k in top.iter("kinematic")]
+        return tuple(n for n in names if n and self.has_property(n))
 
     @property
     def fdm(self):

@@ -76,7 +76,8 @@ class TrimPoint:
     iterations : int
         Newton iterations used.
     jsbsim_trim : str
-        What JSBSim's own trim did (``"converged"`` or its failure).
+        What JSBSim's own trim did: ``"not needed"`` when Newton converged from jsblin's
+        own seed, else ``"converged"`` (its answer seeded Newton) or its failure.
     mass : MassProperties
         Read back from JSBSim.
     properties : dict
@@ -231,15 +232,18 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
     it = 0
     idx = np.flatnonzero(act)
     pinned = np.zeros(6, dtype=bool)
+    J = None
     for it in range(1, _MAX_ITER + 1):
         if np.all(np.abs(r[rows]) <= _TOL[rows] * 0.1):
             break
-        J = np.empty((len(rows), len(idx)))
-        for k, j in enumerate(idx):
-            zp, zm = z.copy(), z.copy()
-            zp[j] += h[j]
-            zm[j] -= h[j]
-            J[:, k] = (problem.residual(zp)[rows] - problem.residual(zm)[rows]) / (2 * h[j])
+        fresh = J is None
+        if fresh:
+            J = np.empty((len(rows), len(idx)))
+            for k, j in enumerate(idx):
+                zp, zm = z.copy(), z.copy()
+                zp[j] += h[j]
+                zm[j] -= h[j]
+                J[:, k] = (problem.residual(zp)[rows] - problem.residual(zm)[rows]) / (2 * h[j])
         step, *_ = np.linalg.lstsq(J / scale[rows, None], -r[rows] / scale[rows], rcond=None)
         full = np.zeros(6)
         full[idx] = step
@@ -248,11 +252,20 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
         while True:
             zt = np.clip(z + lam * full, lo, hi)
             rt = problem.residual(zt)
-            if np.sum((rt[rows] / scale[rows]) ** 2) < merit or lam < 1e-3:
+            new_merit = np.sum((rt[rows] / scale[rows]) ** 2)
+            if new_merit < merit or lam < 1e-3:
                 break
             lam *= 0.5
+        if new_merit >= merit and not fresh:
+            J = None  # the kept Jacobian no longer points downhill: rebuild it here
+            continue
         z, r = zt, rt
         pinned = (z <= lo) | (z >= hi)
+        # The trim equations are nearly linear in the unknowns, so one Jacobian usually
+        # serves several steps (a chord method: one evaluation per step instead of 13);
+        # it is rebuilt as soon as a step gains less than a factor of 10 in residual.
+        if new_merit > 1e-2 * merit or lam < 1.0:
+            J = None
     return z, r, it, pinned & act
 
 
@@ -332,13 +345,24 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
     vt = session.true_airspeed_m_s(mach=cond.mach, vc_kt=cond.vc_kt if cond.mach is None else None)
     gamma = math.radians(cond.gamma_deg)
     problem = _Problem(session, vt, gamma)
-    seed, jsb = _jsbsim_seed(session, cond, vt, gamma, problem)
-    notes: list[str] = []
-    if seed is None:
-        seed = np.array([math.radians(3.0), 0.7 if problem.i_thr is not None else 0.0, 0.0, 0.0, 0.0, 0.0])
-        if problem.i_thr is not None:
-            seed[1] = problem.s.controls[problem.i_thr].min + 0.7 * problem.s.controls[problem.i_thr].range
+    # jsblin's own seed first: Newton from it converged at every Table VI condition in
+    # 4-6 steps, in less time than JSBSim's full trim takes; FGTrim's answer is the
+    # fallback starting point when it does not.
+    seed = np.array([math.radians(3.0), 0.0, 0.0, 0.0, 0.0, 0.0])
+    if problem.i_thr is not None:
+        thr = problem.s.controls[problem.i_thr]
+        seed[1] = thr.min + 0.6 * thr.range
     z, r, iters, pinned = _newton(problem, seed)
+    jsb = "not needed"
+    thr_pinned = problem.i_thr is not None and pinned[1]
+    if not np.all(np.abs(r) <= _TOL) and not thr_pinned:
+        jseed, jsb = _jsbsim_seed(session, cond, vt, gamma, problem)
+        if jseed is not None:
+            z2, r2, more, pinned2 = _newton(problem, jseed)
+            iters += more
+            if np.max(np.abs(r2) / _TOL) < np.max(np.abs(r) / _TOL):
+                z, r, pinned = z2, r2, pinned2
+    notes: list[str] = []
     how = "level" if gamma == 0.0 else "gamma"
     deficit = None
     ok = bool(np.all(np.abs(r) <= _TOL))
@@ -389,19 +413,6 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
     )
 
 
-def _kinematic_outputs(session: Session) -> list[str]:
-    """Output properties of the model file's ``<kinematic>`` components (flaps, gear, speedbrake)."""
-    import xml.etree.ElementTree as ET
-
-    xml = session.runtime.root / "aircraft" / session.runtime.model / f"{session.runtime.model}.xml"
-    try:
-        top = ET.parse(xml).getroot()
-    except (OSError, ET.ParseError):
-        return []
-    names = [(k.findtext("output") or "").strip() for k in top.iter("kinematic")]
-    return [n for n in names if n and session.has_property(n)]
-
-
 def _recreate_properties(session: Session, x: np.ndarray, u: np.ndarray) -> dict:
     """Property values that put a fresh FGFDMExec of the runtime copy at the trim on ``run_ic()``.
 
@@ -425,6 +436,6 @@ def _recreate_properties(session: Session, x: np.ndarray, u: np.ndarray) -> dict
         props[session.config.flap_property] = session.get_property(session.config.flap_property)
     if session.condition.gear_down is not None and session.config.gear_property:
         props[session.config.gear_property] = session.get_property(session.config.gear_property)
-    for name in _kinematic_outputs(session):
+    for name in session.kinematic_outputs:
         props[name] = session.get_property(name)
     return props

@@ -38,7 +38,7 @@ def format_trim(session, tp) -> str:
                      f"full throttle: gamma {tp.gamma_deg:.2f} deg")
     else:
         lines.append(f"trim: {tp.how}, gamma {tp.gamma_deg:.2f} deg, {tp.iterations} Newton iterations "
-                     f"after JSBSim's own trim ({tp.jsbsim_trim})")
+                     f"(JSBSim's own trim: {tp.jsbsim_trim})")
     rows = [["altitude_m", f"{c.altitude_m:.1f}", f"{tp.altitude_m:.1f}"],
             ["mach", "" if c.table_mach is None and c.mach is None else f"{(c.table_mach or c.mach):.3f}", f"{tp.mach:.4f}"],
             ["vc_kt", "" if c.table_vc_kt is None and c.vc_kt is None else f"{(c.table_vc_kt or c.vc_kt):.1f}", f"{tp.vc_kt:.1f}"],
