@@ -33,6 +33,11 @@ def write_atomic(path: str | os.PathLike, writer: Callable[[str], None]) -> Path
     dest = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{dest.stem}.", suffix=dest.suffix, dir=dest.parent)
     os.close(fd)
+    # mkstemp makes the file private (0600); results are ordinary files, readable as the
+    # user's umask allows, like any file the user writes.
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
     try:
         writer(tmp)
         os.replace(tmp, dest)
