@@ -16,6 +16,8 @@ provenance.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -23,7 +25,7 @@ from jsblin.jacobian import flag_large_errors, jacobian_with_error
 from jsblin.linear import BODY_STATE_UNITS, BODY_STATES, LinearModel
 from jsblin.perturbation import appendix_b_state_steps, control_steps
 
-__all__ = ["linearize", "error_flags"]
+__all__ = ["linearize", "error_flags", "ModelAnalysis", "analyze_model"]
 
 
 def _one_sided(f, z0: np.ndarray, j: int, h: float, direction: int) -> tuple[np.ndarray, np.ndarray]:
@@ -179,3 +181,49 @@ def error_flags(model: LinearModel, rel_tol: float = 0.01) -> list[str]:
                                evaluations=0)
         out += [flag.text(name) for flag in flag_large_errors(est, rows, cols, rel_tol=rel_tol)]
     return out
+
+
+@dataclass(frozen=True, eq=False)
+class ModelAnalysis:
+    """What ``linear_model.json`` holds beside the model: modes, flying qualities, warnings.
+
+    Attributes
+    ----------
+    modes : jsblin.modes.ModeTable
+        Named modes of the body-axis model (the roots do not depend on the axes).
+    qualities : jsblin.qualities.QualitiesReport or None
+        MIL-F-8785C levels, Class III, in the flight-phase category of the condition
+        (None when no condition is given).
+    category_reason : str
+        Why that category.
+    warnings : tuple of str
+        Entries of A and B whose error estimate passes 1 % of their size.
+    """
+
+    modes: Any
+    qualities: Any
+    category_reason: str
+    warnings: tuple[str, ...]
+
+    def to_extra(self) -> dict:
+        """The ``modes``, ``flying_qualities`` and ``error_warnings`` parts of the document."""
+        extra: dict = {"modes": self.modes.to_records(), "error_warnings": list(self.warnings)}
+        if self.qualities is not None:
+            q = self.qualities
+            extra["flying_qualities"] = {"specification": "MIL-F-8785C", "aircraft_class": q.aircraft_class,
+                                         "category": q.category, "category_reason": self.category_reason,
+                                         "levels": dict(q.levels), "checks": [dict(c.__dict__) for c in q.checks]}
+        return extra
+
+
+def analyze_model(model: LinearModel, condition=None) -> ModelAnalysis:
+    """Modes, flying qualities (when ``condition`` is given) and error warnings of a model."""
+    from jsblin.modes import modes
+    from jsblin.qualities import flight_phase_category, flying_qualities
+
+    table = modes(model)
+    qualities, reason = None, ""
+    if condition is not None:
+        phase = flight_phase_category(condition)
+        qualities, reason = flying_qualities(table, phase.category), phase.reason
+    return ModelAnalysis(table, qualities, reason, tuple(error_flags(model)))

@@ -602,9 +602,8 @@ def _compute_point(point: SweepPoint, run_id: str) -> tuple[SweepResult, str, st
     Any exception of the point's own work becomes a failure record: one point must
     not stop the others.
     """
-    from jsblin.cli._linearize import model_extra
     from jsblin.linear import model_to_dict, to_axes
-    from jsblin.linearize import error_flags, linearize
+    from jsblin.linearize import analyze_model, error_flags, linearize
     from jsblin.trim import trim
 
     t0 = time.perf_counter()
@@ -617,7 +616,7 @@ def _compute_point(point: SweepPoint, run_id: str) -> tuple[SweepResult, str, st
         model = linearize(session, tp, points=point.points, step_scale=point.step_scale)
         # Modes from the body-axis model: the roots do not depend on the axes, and the
         # mode namer knows the body-axis state names.
-        extra = model_extra(model)
+        extra = analyze_model(model, condition).to_extra()
         if point.axes != "body":
             model = to_axes(model, point.axes)
             extra["modes_axes"] = "body"
@@ -1191,7 +1190,7 @@ def _g(v: float | None, digits: int = 3) -> str:
 
 def format_summary(summary: SweepSummary, *, table: bool = True) -> str:
     """Aligned text: one line per point (``table=True``), then the totals and failure reasons."""
-    from jsblin.cli._common import format_table
+    from jsblin._text import format_table
 
     lines = []
     if table:

@@ -49,9 +49,8 @@ def _breakdown(points, repeat: int) -> dict[str, float]:
     """Median ms per point of each phase, in this process, sessions already loaded."""
     import json
 
-    from jsblin.cli._linearize import model_extra
     from jsblin.linear import model_to_dict
-    from jsblin.linearize import error_flags, linearize
+    from jsblin.linearize import analyze_model, error_flags, linearize
     from jsblin.sweep import _config, _session, point_condition
     from jsblin.trim import trim
 
@@ -67,8 +66,7 @@ def _breakdown(points, repeat: int) -> dict[str, float]:
             t2 = time.perf_counter()
             model = linearize(s, tp, points=p.points)
             t3 = time.perf_counter()
-            extra = model_extra(model)
-            extra["error_warnings"] = error_flags(model)
+            extra = analyze_model(model, cond).to_extra()
             t4 = time.perf_counter()
             doc = model_to_dict(model, extra)
             t5 = time.perf_counter()

@@ -50,18 +50,11 @@ def format_matrix(name: str, matrix, rows, cols, units_rows=None) -> str:
     return f"{name}:\n" + format_table([""] + list(cols), body, "l" + "r" * len(cols))
 
 
-def model_extra(model) -> dict:
-    """What the document holds beside the model itself: the mode table."""
-    from jsblin.modes import modes
-
-    return {"modes": modes(model).to_records()}
-
-
 def _run(args: argparse.Namespace) -> int:
     from jsblin.cli._common import load_trimmed
     from jsblin.cli._trim import format_trim
     from jsblin.errors import UsageError
-    from jsblin.linearize import error_flags, linearize
+    from jsblin.linearize import linearize
 
     formats = _formats(args.format)
     if args.output is None and args.format != "json":
@@ -72,20 +65,12 @@ def _run(args: argparse.Namespace) -> int:
         raise UsageError(f"-o {args.output}: exists and is not a directory")
     session, tp = load_trimmed(args)
     model = linearize(session, tp, points=args.points, step_scale=args.step_scale, axes=args.axes)
+    from jsblin.linearize import analyze_model
     from jsblin.modes import format_mode_table, modes
 
-    table = modes(model)
-    extra = {"modes": table.to_records()}
-    warnings = error_flags(model)
-    extra["error_warnings"] = warnings
-    from jsblin.qualities import flight_phase_category, flying_qualities
-
-    phase = flight_phase_category(tp.condition)
-    fq = flying_qualities(table, phase.category)
-    extra["flying_qualities"] = {"specification": "MIL-F-8785C", "aircraft_class": fq.aircraft_class,
-                                 "category": fq.category, "category_reason": phase.reason,
-                                 "levels": dict(fq.levels),
-                                 "checks": [dict(c.__dict__) for c in fq.checks]}
+    analysis = analyze_model(model, tp.condition)
+    table, fq, warnings = analysis.modes, analysis.qualities, analysis.warnings
+    extra = analysis.to_extra()
     report = None
     if args.linearity:
         from dataclasses import asdict
@@ -121,7 +106,7 @@ def _run(args: argparse.Namespace) -> int:
         print("modes:")
         print(format_mode_table(table))
         print()
-        print(f"flying qualities (MIL-F-8785C, Class III, category {fq.category}: {phase.reason}):")
+        print(f"flying qualities (MIL-F-8785C, Class III, category {fq.category}: {analysis.category_reason}):")
         print(format_table(["mode", "criterion", "value", "unit", "level", "limits (level 1 / 2 / 3)", "paragraph"],
                            [[c.mode, c.criterion, "-" if c.value is None else f"{c.value:.4g}", c.unit,
                              "none" if c.level is None else str(c.level), c.limits, c.paragraph]
