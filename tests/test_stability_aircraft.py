@@ -124,3 +124,75 @@ def test_base_point_margin_matches_the_determinant_line(mapped):
     assert m.along_axes["Clb"] == pytest.approx(clb_star - clb0, abs=smap.zone * (LIMITS[3] - LIMITS[2]))
     assert m.mode == "spiral" and m.distance <= m.along_axes["Clb"] + 1e-12
     assert m.along_axes["Cnb"] < 0 and m.by_mode["dutch_roll"] > m.distance
+
+
+# -- the command --------------------------------------------------------------------------
+
+
+def _cli(argv: list[str]) -> int:
+    """``jsblin stability-map`` for a JSBSim aircraft, wired as jsblin.cli._stability's parser
+    plus jsblin.cli._stability_aircraft (its options and runner)."""
+    from jsblin.cli import _stability as ST
+    from jsblin.cli import _stability_aircraft as SA
+    from jsblin.cli._common import ArgumentParser, run_command
+
+    parser = ArgumentParser(prog="jsblin")
+    sub = parser.add_subparsers(dest="command")
+    ST.add_parser(sub)
+    smap = sub.choices["stability-map"]
+    if "--condition" not in smap._option_string_actions:  # noqa: SLF001 - not yet wired there
+        SA.add_arguments(smap)
+    smap.set_defaults(func=lambda a: SA.run(a, map_to_dict=ST._map_dict))
+    return run_command(parser.parse_args(argv))
+
+
+@pytest.mark.slow
+def test_command_writes_the_map_document_and_figures(tmp_path, capsys, monkeypatch):
+    """The 737 at condition VI with its yaw damper: stability_map.json holds the boundary
+    polylines with a crossing mode each, the base point (the measured Cnb, Clb), the limits,
+    the solves and ``verification`` (a ``max_real_part`` per re-flown point, |.| < 0.005 1/s);
+    the Fig. 11 and Fig. 13 style figures are written."""
+    import json
+
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    out = tmp_path / "map"
+    rc = _cli(["stability-map", "737", "--condition", "VI", "--fcs", "on", "--params", "Cnb,Clb",
+               "--lines", "damping", "--verify", "3", "-o", str(out)])
+    assert rc == 0
+    doc = json.loads((out / "stability_map.json").read_text())
+    assert doc["aircraft"] == "737" and doc["fcs"] == "on"
+    assert doc["parameters"] == ["Cnb", "Clb"]
+    assert doc["base_point"] == pytest.approx([doc["derivatives"]["values"]["Cnb"], doc["derivatives"]["values"]["Clb"]])
+    # the yaw damper shows in the measured (effective) yaw damping: far beyond 737.xml's -0.35
+    assert doc["derivatives"]["values"]["Cnr"] < -1.0
+    x0, x1, y0, y1 = doc["limits"]
+    assert x0 < doc["base_point"][0] < x1 and y0 < doc["base_point"][1] < y1
+    assert doc["closed"] and doc["solves"] > 0
+    assert {s["mode"] for s in doc["boundary"] if s["crossing"] != "limit"} == {"spiral", "dutch_roll"}
+    assert all(len(s["points"]) >= 2 for s in doc["boundary"])
+    assert len(doc["verification"]) == 3
+    assert all(abs(v["max_real_part"]) < 0.005 for v in doc["verification"])
+    assert doc["exact_check"]["max_distance"] < 0.002
+    for stem in ("stability_map", "stability_map_complex_roots"):
+        assert (out / f"{stem}.png").stat().st_size > 10_000
+    assert not (out / "stability_map_real_roots.png").exists()
+    text = capsys.readouterr().out
+    assert "verification in the patched nonlinear model" in text and "base point to boundary" in text
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--params", "Cnb,Cnx"], "unknown design parameter 'Cnx'"),
+    (["--params", "Cnb"], "--params takes two names"),
+    (["--params", "Cnb,Cnb"], "two different parameters"),
+    (["--params", "Cnb,Clb", "--verify", "-1"], "--verify takes 0 to 50"),
+    (["--params", "Cnb,Clb", "--lines", "spiral"], "--lines: unknown kind 'spiral'"),
+    (["--params", "Cnb,Clb", "--limits", "0,1,2"], "--limits takes 4"),
+])
+def test_command_usage_errors_are_one_line(argv, message, tmp_path, capsys):
+    """Bad parameters get exit status 2, one line on stderr naming the problem, and no output."""
+    out = tmp_path / "never"
+    rc = _cli(["stability-map", "737", "--condition", "VI", *argv, "-o", str(out)])
+    err = capsys.readouterr().err
+    assert rc == 2
+    assert message in err and err.count("\n") == 1
+    assert not out.exists()
