@@ -641,7 +641,7 @@ def sample_boundary(polylines: Sequence[np.ndarray], count: int = 5,
         raise UsageError(f"the number of verification points must be at least 1, got {count}")
     sx = np.asarray(scales, dtype=float)
     lines = [np.asarray(p, dtype=float).reshape(-1, 2) for p in polylines]
-    pieces = []  # (polyline, segment, start, end) in scaled coordinates
+    pieces = []  # (polyline, segment, start, end, length), scaled coordinates
     for k, line in enumerate(lines):
         for j in range(len(line) - 1):
             a, b = line[j] / sx, line[j + 1] / sx
@@ -691,8 +691,10 @@ class VerificationPoint:
     crossing_offset : float
         Signed distance along ``normal`` from the traced point to where the
         re-linearized model's largest real part is zero (a secant solve on re-linearized
-        models), per rad; NaN when the solve did not converge.
+        models), per rad; the last secant estimate when the solve ran out of
+        re-linearizations, NaN when it had none.
     offset_converged : bool
+        The secant steps fell below 1e-6 (or the point's real part was already below 1e-12).
     relinearizations : int
         Trims and linearizations this point used.
     trim_how : str
