@@ -54,21 +54,21 @@ def test_error_estimates_vanish_for_exact_roots(roots):
 
 
 @settings(max_examples=60, deadline=None)
-@given(roots_strategy, st.integers(0, 3), st.floats(1e-3, 0.1))
-def test_error_estimates_see_a_moved_root(roots, which, delta):
-    """Moving one real root by delta: the control error is delta within 1 % (Eq. 29 divided
-    by the product's sensitivity to that root, when that root dominates the sensitivity)."""
-    f, lam = _poly_from(roots)
-    real = [i for i, r in enumerate(lam) if r.imag == 0]
-    assume(real)
-    i = real[which % len(real)]
-    others = np.prod(np.delete(lam, i))
-    sens = [abs(np.prod(np.delete(lam, k))) for k in range(len(lam))]
-    assume(abs(others) > 0.05 and abs(others) == max(sens) and len(lam) > 1)
+@given(roots_strategy, st.floats(-3.0, 3.0), st.floats(1e-3, 0.1))
+def test_error_estimates_see_a_moved_root(roots, real_root, delta):
+    """Moving one real root by delta: the Eq. 29 error is delta times the product of the
+    other roots, the Eq. 30 error is delta, and the control error (in root units) is delta,
+    each to 1e-9 relative (round-off of np.poly)."""
+    f, lam = _poly_from([complex(real_root, 0.0)] + roots)
+    i = 0  # the real root
+    others = abs(np.prod(np.delete(lam, i)))
     moved = lam.copy()
     moved[i] += delta
     e = error_estimates(f, moved)
-    assert e.control_error == pytest.approx(delta, rel=1e-2)
+    scale = max(1.0, float(np.max(np.abs(lam)))) ** len(lam)
+    assert e.product_error == pytest.approx(delta * others, rel=1e-6, abs=1e-10 * scale)
+    assert e.sum_error == pytest.approx(delta, rel=1e-9, abs=1e-12 * len(lam))
+    assert e.control_error == pytest.approx(delta, rel=1e-9, abs=1e-12 * len(lam))
 
 
 @settings(max_examples=40, deadline=None)

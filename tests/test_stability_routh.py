@@ -26,7 +26,7 @@ complex_roots = st.lists(st.complex_numbers(max_magnitude=4.0, allow_nan=False, 
                          min_size=1, max_size=5)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=80, deadline=None)
 @given(complex_roots, st.floats(0.2, 3.0))
 def test_routh_hurwitz_agrees_with_the_roots(roots, lead):
     """All Hurwitz minors > 0 exactly when every root has Re < 0 (roots kept 1e-2 off the

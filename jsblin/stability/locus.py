@@ -9,8 +9,8 @@ root crosses into the right half-plane is reported (Sec. 5.2, "the values of the
 parameter and the roots are printed at the first point of instability").
 
 The exact loci beside the approximate ones (Figs. 1, 2, 10) are G's roots solved at the
-same parameter values; they are counted apart (``exact_solves``) from the method's own
-``solves``.
+approximation's parameter values and on a fine even grid between them; they are counted
+apart (``exact_solves``) from the method's own ``solves``.
 """
 
 from __future__ import annotations
@@ -24,6 +24,8 @@ from jsblin.stability.movement import MultipleRoot, _Solver, march, match_roots,
 from jsblin.stability.polynomial import CharacteristicEquation
 
 __all__ = ["Crossing", "LocusBranch", "RootLocus", "root_locus", "locus_zeros"]
+
+_LOCUS_POINTS = 201  # exact-locus samples per branch (drawing only)
 
 
 @dataclass(frozen=True)
@@ -69,6 +71,10 @@ class LocusBranch:
         The approximate roots (Eq. 21; exact where ``resolved``), one column per root.
     exact_roots : ndarray, shape (m, n), complex
         G's roots at the same values, matched to the columns of ``roots``.
+    locus_values : ndarray, shape (k,)
+        A fine even grid of the parameter over the branch, for drawing the exact loci.
+    locus_roots : ndarray, shape (k, n), complex
+        G's roots there, each column followed continuously from the poles.
     tangents : ndarray, shape (m, n), complex
         d lambda / d x at each point (1/s per parameter unit).
     steps : ndarray, shape (m,)
@@ -92,6 +98,8 @@ class LocusBranch:
     values: np.ndarray
     roots: np.ndarray
     exact_roots: np.ndarray
+    locus_values: np.ndarray
+    locus_roots: np.ndarray
     tangents: np.ndarray
     steps: np.ndarray
     resolved: np.ndarray
@@ -306,14 +314,22 @@ def root_locus(eq: CharacteristicEquation, name: str, *, value_range: tuple[floa
         crossing = _crossing(eq, solver, x0, j, mv.points[:, j], mv.roots)
         values = mv.points[:, j]
         exact = eq.roots_many(mv.points)
-        exact_solves += len(values)
         exact = np.array([match_roots(a, b) for a, b in zip(mv.roots, exact)])
+        fine = np.linspace(values[0], values[-1], _LOCUS_POINTS)
+        xs = np.repeat(x0[None, :], fine.size, axis=0)
+        xs[:, j] = fine
+        dense = eq.roots_many(xs)
+        dense[0] = match_roots(poles, dense[0])
+        for m in range(1, fine.size):
+            dense[m] = match_roots(dense[m - 1], dense[m])
+        exact_solves += len(values) + fine.size
         if unbounded:
             end = "zeros" if near_zeros(mv.s[-1], mv.points[-1], mv.roots[-1], mv.tangents[-1]) else "max_points"
         else:
             end = "range" if mv.s[-1] >= span * (1 - 1e-12) else "max_points"
         branches.append(LocusBranch(
             direction=int(sign), values=values, roots=mv.roots, exact_roots=exact,
+            locus_values=fine, locus_roots=dense,
             tangents=mv.tangents * sign, steps=mv.steps * sign, resolved=mv.resolved,
             product_error=mv.product_error, sum_error=mv.sum_error, control_error=mv.control_error,
             multiple_roots=mv.multiple_roots,

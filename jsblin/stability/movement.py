@@ -184,6 +184,8 @@ def tangents_from_coefficients(coefficients: np.ndarray, gradient: np.ndarray, r
     powers = lam[:, None] ** np.arange(c.size)
     gx = powers @ gradient  # Eq. 15
     gl = powers[:, :-1] @ (c[1:] * np.arange(1, c.size))  # Eq. 16
+    if gl.all():
+        return -gx / gl[:, None]
     with np.errstate(divide="ignore", invalid="ignore"):
         return -gx / gl[:, None]
 
@@ -237,22 +239,23 @@ def collision_risk(roots: np.ndarray, moves: np.ndarray, fraction: float = 0.5) 
     -------
     ndarray of bool, shape (n,)
     """
-    lam = np.asarray(roots, dtype=complex)
-    dl = np.asarray(moves, dtype=complex)
-    n = lam.size
+    lam = np.asarray(roots, dtype=complex).tolist()
+    dl = np.asarray(moves, dtype=complex).tolist()
+    n = len(lam)
+    out = np.zeros(n, dtype=bool)
     if n < 2:
-        return np.zeros(n, dtype=bool)
-    if not np.isfinite(dl).all():
-        return np.ones(n, dtype=bool)
-    sep_all = lam[:, None] - lam[None, :]
-    gap = np.abs(sep_all)
-    gap.flat[:: n + 1] = np.inf
-    nearest = gap.argmin(axis=1)
-    rows = np.arange(n)
-    sep = sep_all[rows, nearest]
-    rel = dl - dl[nearest]
-    approaching = (sep * rel.conj()).real < 0.0
-    return approaching & (np.abs(rel) > fraction * gap[rows, nearest])
+        return out
+    if not all(math.isfinite(z.real) and math.isfinite(z.imag) for z in dl):
+        out[:] = True
+        return out
+    # plain complex arithmetic: n is small and this runs at every step
+    for k in range(n):
+        gap, m = min((abs(lam[k] - lam[i]), i) for i in range(n) if i != k)
+        sep = lam[k] - lam[m]
+        rel = dl[k] - dl[m]
+        approaching = (sep * rel.conjugate()).real < 0.0
+        out[k] = approaching and abs(rel) > fraction * gap
+    return out
 
 
 class StepController:

@@ -58,7 +58,7 @@ from jsblin.stability.movement import (
     match_roots,
     tangents_from_coefficients,
 )
-from jsblin.stability.polynomial import CharacteristicEquation, dg_dlambda, g_values
+from jsblin.stability.polynomial import CharacteristicEquation
 
 __all__ = [
     "BoundarySegment",
@@ -258,6 +258,8 @@ class _Plane:
         self.width = self.hi - self.lo
         self.center = 0.5 * (self.lo + self.hi)
         self.n = eq.degree
+        self._cw = (float(self.center[0]), float(self.center[1]), float(self.width[0]), float(self.width[1]))
+        self._scale = (2.0 / self.width[0], 2.0 / self.width[1])
         self._fit = self._make_fit()
 
     def full(self, p: np.ndarray) -> np.ndarray:
@@ -295,15 +297,15 @@ class _Plane:
 
     def _eval(self, c: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         n = self.n
-        u = 2.0 * (p - self.center) / self.width
-        tu, du = _cheb(u[0], n)
-        tv, dv = _cheb(u[1], n)
-        cu = np.array([tu, du]) @ c.reshape(n + 1, -1)
-        cu = cu.reshape(2, n + 1, -1)
-        f = tv @ cu[0]
-        dfx = (tv @ cu[1]) * (2.0 / self.width[0])
-        dfy = (dv @ cu[0]) * (2.0 / self.width[1])
-        return f, np.stack([dfx, dfy], axis=-1)
+        u = 2.0 * (float(p[0]) - self._cw[0]) / self._cw[2]
+        v = 2.0 * (float(p[1]) - self._cw[1]) / self._cw[3]
+        tu, du = _cheb(u, n)
+        tv, dv = _cheb(v, n)
+        # T(u) T(v), T'(u) T(v) and T(u) T'(v) against the coefficient tensor in one product
+        basis = np.array([[a * b for a in tu for b in tv], [a * b for a in du for b in tv],
+                          [a * b for a in tu for b in dv]])
+        res = basis @ c.reshape((n + 1) ** 2, -1)
+        return res[0], np.column_stack([res[1] * self._scale[0], res[2] * self._scale[1]])
 
     def coefficients_and_gradient(self, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """F (n+1,) and dF/d(x, y) (n+1, 2) at plane point ``p`` (raw parameter units)."""
@@ -315,24 +317,33 @@ class _Plane:
         return bool(np.all(p >= self.lo - slack * self.width) and np.all(p <= self.hi + slack * self.width))
 
 
-def _cheb(u: float, n: int) -> tuple[np.ndarray, np.ndarray]:
+def _cheb(u: float, n: int) -> tuple[list[float], list[float]]:
     """Chebyshev T_0..T_n and their derivatives at u."""
     t = [1.0, u]
     d = [0.0, 1.0]
     for k in range(2, n + 1):
         t.append(2.0 * u * t[k - 1] - t[k - 2])
         d.append(2.0 * t[k - 1] + 2.0 * u * d[k - 1] - d[k - 2])
-    return np.array(t[: n + 1]), np.array(d[: n + 1])
+    return t[: n + 1], d[: n + 1]
 
 
 def _partner(lam: np.ndarray, k: int) -> int | None:
     """The conjugate of root k when it is complex."""
-    values = [complex(v) for v in lam]
+    values = lam.tolist() if isinstance(lam, np.ndarray) else list(lam)
     scale = max(1.0, max(abs(v) for v in values))
     if abs(values[k].imag) <= 1e-9 * scale:
         return None
     target = values[k].conjugate()
     return min((i for i in range(len(values)) if i != k), key=lambda i: abs(values[i] - target))
+
+
+def _newton_step(f: np.ndarray, lam: complex) -> complex:
+    """G/G' at ``lam`` (Horner): the first-order error of an approximate root, no solve."""
+    g, dg = 0j, 0j
+    for c in reversed(f.tolist()):
+        dg = dg * lam + g
+        g = g * lam + c
+    return g / dg if dg != 0 else complex(math.inf, 0.0)
 
 
 def _kind(lam: np.ndarray, k: int) -> str:
@@ -824,8 +835,7 @@ class _Tracer:
             f_new, df_new = self.plane.coefficients_and_gradient(p_new)
             err = error_estimates(f_new, lam_new)
             # boundary zone (Fig. 9): first-order real-part error of the zero root
-            gl = complex(dg_dlambda(f_new, lam_new[k]))
-            off = abs((g_values(f_new, lam_new[k]) / gl).real) / gn if gl != 0 else np.inf
+            off = abs(_newton_step(f_new, complex(lam_new[k])).real) / gn
             force = bool(np.any(risk))
             if off > zone and not hit:
                 if self.ctrl.halve():
@@ -921,16 +931,19 @@ class _Tracer:
         return new, point, roots, k1, f, t
 
     def _entering(self, lam: np.ndarray, t: np.ndarray, k: int, partner: int | None) -> int | None:
+        """A root other than k (and its conjugate) within the zone of its own zero real part."""
         gs = self.scaled_gradients(t)
-        norms = np.linalg.norm(gs, axis=1)
-        best, best_d = None, np.inf
-        for i in range(lam.size):
-            if i == k or i == partner or not np.isfinite(norms[i]):
+        norms = np.sqrt((gs * gs).sum(axis=1)).tolist()
+        values = lam.tolist()
+        scale = max(1.0, max(abs(v) for v in values))
+        best, best_d = None, math.inf
+        for i, (z, nrm) in enumerate(zip(values, norms)):
+            if i == k or i == partner or not math.isfinite(nrm):
                 continue
-            if lam[i].imag < 0 and _partner(lam, i) is not None:
-                continue  # one member of a pair stands for both
-            d = lam[i].real / norms[i] if norms[i] > 0 else (np.inf if lam[i].real < 0 else -np.inf)
-            if d > -self.zone and d < best_d:
+            if z.imag < -1e-9 * scale:
+                continue  # the upper member of a pair stands for both
+            d = z.real / nrm if nrm > 0 else (math.inf if z.real < 0 else -math.inf)
+            if -self.zone < d < best_d:
                 best, best_d = i, d
         return best
 
@@ -949,19 +962,20 @@ def _meeting_distance(lam: np.ndarray, t: np.ndarray, k: int, step: np.ndarray) 
     Linear extrapolation of each squared gap (lambda_k - lambda_m)^2, which passes zero
     linearly through a multiple root; the nearest meeting, inf when no root approaches.
     """
-    if lam.size < 2 or not np.all(np.isfinite(t[k])):
+    move = (t @ step).tolist()
+    values = lam.tolist()
+    if not (math.isfinite(move[k].real) and math.isfinite(move[k].imag)):
         return math.inf
-    move = t @ step
     best = math.inf
-    for m in range(lam.size):
+    for m in range(len(values)):
         if m == k:
             continue
-        d = complex((lam[k] - lam[m]) ** 2)
-        dd = complex(2.0 * (lam[k] - lam[m]) * (move[k] - move[m]))
-        rate = (d.conjugate() * dd).real
-        if np.isfinite(rate) and rate < 0.0:
+        diff = values[k] - values[m]
+        d = diff * diff
+        rate = (d.conjugate() * 2.0 * diff * (move[k] - move[m])).real
+        if math.isfinite(rate) and rate < 0.0:
             best = min(best, abs(d) ** 2 / -rate)
-    return float(best)
+    return best
 
 
 def _intersect(p: np.ndarray, u: np.ndarray, q: np.ndarray, v: np.ndarray) -> np.ndarray | None:
@@ -1098,6 +1112,7 @@ def stability_map(eq: CharacteristicEquation, x: str, y: str, limits: Sequence[f
     if first is not None:
         p1, lam1, k1 = first
         closed = tr.trace(p1, lam1, k1, start_sigma)
+    boundary_solves = tr.solver.count
     region_lines: tuple[RegionLine, ...] = ()
     line_solves = 0
     if lines:
@@ -1109,7 +1124,7 @@ def stability_map(eq: CharacteristicEquation, x: str, y: str, limits: Sequence[f
         first_point=None if (p1 is None or start_sigma is not None) else np.array(p1),
         boundary=tuple(s for s in tr.segments if len(s.points) > 0),
         multiple_root_points=tuple(tr.multiple),
-        corner_points=np.array(tr.corners).reshape(-1, 2), closed=closed, solves=tr.solver.count,
+        corner_points=np.array(tr.corners).reshape(-1, 2), closed=closed, solves=boundary_solves,
         steps=tr.steps, tolerance=tol, zone=zone, max_product_error=tr.max_pe, max_sum_error=tr.max_se,
         lines=region_lines, line_solves=line_solves)
 
@@ -1199,8 +1214,7 @@ def _follow_level(tr: _Tracer, seed: np.ndarray, lam0: np.ndarray, k0: int, part
             f_new, df_new = tr.plane.coefficients_and_gradient(p_new)
             err = error_estimates(f_new, lam_new)
             # the followed root's own first-order error, -G/G' (no solve), as on the boundary
-            gl = complex(dg_dlambda(f_new, lam_new[k]))
-            own = abs(complex(g_values(f_new, lam_new[k])) / gl) if gl != 0 else math.inf
+            own = abs(_newton_step(f_new, complex(lam_new[k])))
             if ctrl.update(max(err.control_error, own)) or np.any(risk):
                 lam_new = match_roots(lam_new, tr.solve(p_new))
             if (_partner(lam_new, k) is not None) != was_complex or not tr.stable(lam_new):

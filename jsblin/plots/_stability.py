@@ -1,0 +1,301 @@
+"""Figures of the modified root locus and of stability-region maps (AEDC-TR-75 Figs. 1-4, 10-13).
+
+Every function draws data computed elsewhere (:mod:`jsblin.stability`) and returns the
+artists it made; none of them computes a root, a boundary or a region.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any, Sequence
+
+import numpy as np
+
+__all__ = ["plot_root_locus", "plot_stability_map", "plot_stability_lines", "plot_stacked_maps",
+           "parameter_label"]
+
+_MODE_STYLE = {
+    "spiral": {"color": "C0", "label": "spiral (a real root at zero)"},
+    "dutch_roll": {"color": "C3", "label": "Dutch roll (a complex pair on the imaginary axis)"},
+}
+_KIND_STYLE = {
+    "real": {"color": "C0", "label": "a real root at zero"},
+    "complex": {"color": "C3", "label": "a complex pair on the imaginary axis"},
+}
+_LIMIT_STYLE = {"color": "0.45", "linestyle": "--", "linewidth": 1.0}
+_MODE_TEXT = {"spiral": "spiral", "dutch_roll": "Dutch roll", "roll": "roll"}
+_LINE_STYLE = {"lambda": ("C2", "-", r"$\lambda$"), "damping": ("C1", "--", r"$\sigma$"),
+               "frequency": ("C4", ":", r"$\omega$")}
+_AXIS = {"Y": "Y", "l": r"\ell", "n": "n"}
+_RATE = {"b": r"\beta", "p": "p", "r": "r"}
+
+
+def parameter_label(label: str) -> str:
+    """``"Cnb, 1/rad"`` -> ``"$C_{n_\\beta}$, 1/rad"`` for the lateral derivatives; others as given."""
+    m = re.fullmatch(r"C([Yln])([bpr])(.*)", label)
+    if not m:
+        return label
+    return f"$C_{{{_AXIS[m[1]]}_{{{_RATE[m[2]]}}}}}${m[3]}"
+
+
+def _axes(ax: Any, figsize: tuple[float, float] = (7.0, 5.6)) -> Any:
+    if ax is None:
+        import matplotlib.pyplot as plt
+
+        _, ax = plt.subplots(figsize=figsize)
+    return ax
+
+
+def plot_root_locus(locus: Any, ax: Any = None) -> dict[str, Any]:
+    """The modified root locus (Figs. 1, 2, 10): approximate roots with their tangent vectors,
+    the exact loci beside them, poles, zeros and the first crossing into instability.
+
+    Parameters
+    ----------
+    locus : RootLocus
+        From :func:`jsblin.stability.locus.root_locus`.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    dict of str to artists
+        ``"exact"`` (lines), ``"approximate"`` (markers per branch), ``"tangents"`` (quiver
+        per branch), ``"resolved"``, ``"poles"``, ``"zeros"``, ``"crossings"``, ``"legend"``.
+    """
+    ax = _axes(ax)
+    out: dict[str, Any] = {"exact": [], "approximate": [], "tangents": [], "resolved": [], "crossings": []}
+    ax.axvline(0.0, color="0.3", linewidth=0.8)
+    ax.axhline(0.0, color="0.8", linewidth=0.6)
+    colors = {-1: "C0", 1: "C1"}
+    for b in locus.branches:
+        word = "decreasing" if b.direction < 0 else "increasing"
+        for col in range(b.locus_roots.shape[1]):
+            line, = ax.plot(b.locus_roots[:, col].real, b.locus_roots[:, col].imag, color="k", linewidth=0.9,
+                            label="exact locus (G solved)" if not out["exact"] else None)
+            out["exact"].append(line)
+        r = b.roots
+        pts = ax.plot(r.real.ravel(), r.imag.ravel(), "o", mfc="none", mec=colors[b.direction], ms=4.5,
+                      label=f"Eq. 21 roots, {locus.name} {word}")[0]
+        out["approximate"].append(pts)
+        # tangent vector of each point: its move over the next step, d lambda/dx * dx
+        dx = np.append(np.diff(b.values), 0.0)
+        move = b.tangents * dx[:, None]
+        ok = np.isfinite(move) & (np.abs(move) < 10 * max(1.0, float(np.nanmax(np.abs(r)))))
+        q = ax.quiver(r.real[ok], r.imag[ok], move.real[ok], move.imag[ok], angles="xy", scale_units="xy",
+                      scale=1.0, color=colors[b.direction], width=0.003, alpha=0.8)
+        out["tangents"].append(q)
+        res = b.resolved
+        if np.any(res):
+            rs = ax.plot(r[res].real.ravel(), r[res].imag.ravel(), "s", color=colors[b.direction], ms=3.5,
+                         label="re-solved (re-start)" if not out["resolved"] else None)[0]
+            out["resolved"].append(rs)
+        c = b.first_unstable
+        if c is not None:
+            for z in (c.root, np.conj(c.root)):
+                m = ax.plot(z.real, z.imag, "*", color="C3", ms=12, mec="k",
+                            label="first crossing into instability" if not out["crossings"] else None)[0]
+                out["crossings"].append(m)
+            out["crossings"].append(ax.annotate(f"{locus.name} = {c.value:.4g}\n({c.mode or c.kind})",
+                                                (c.root.real, abs(c.root.imag)), textcoords="offset points",
+                                                xytext=(8, 8), fontsize=8))
+    out["poles"] = ax.plot(locus.poles.real, locus.poles.imag, "x", color="k", ms=9, mew=2,
+                           label=f"poles ({locus.name} = {locus.base_value:g})")[0]
+    out["zeros"] = ax.plot(locus.zeros.real, locus.zeros.imag, "o", color="k", ms=7,
+                           label="zeros (Eq. 24)")[0] if locus.zeros.size else None
+    ax.set_xlabel(r"Re $\lambda$, 1/s")
+    ax.set_ylabel(r"Im $\lambda$, rad/s")
+    ax.set_title(f"Root locus in {parameter_label(locus.label)} ({locus.solves} solves)")
+    ax.grid(True, alpha=0.3)
+    out["legend"] = ax.legend(fontsize=7, loc="best")
+    return out
+
+
+def _segment_style(seg: Any) -> dict[str, Any]:
+    if seg.mode in _MODE_STYLE:
+        return dict(_MODE_STYLE[seg.mode])
+    style = dict(_KIND_STYLE.get(seg.crossing, {"color": "C5", "label": seg.crossing}))
+    if seg.mode:
+        style["label"] = f"{seg.mode} ({style['label']})"
+    return style
+
+
+def _boundary(smap: Any, ax: Any, out: dict[str, Any], labels: bool = True) -> None:
+    seen: set[str] = set()
+    for seg in smap.boundary:
+        p = seg.points
+        if seg.crossing == "limit":
+            line, = ax.plot(p[:, 0], p[:, 1], **_LIMIT_STYLE, label="limit line" if "limit" not in seen else None)
+            seen.add("limit")
+            out["limits"].append(line)
+            continue
+        style = _segment_style(seg)
+        label = style.pop("label")
+        line, = ax.plot(p[:, 0], p[:, 1], "-", linewidth=2.2, marker=".", ms=4,
+                        label=label if label not in seen else None, **style)
+        seen.add(label)
+        out["boundary"].append(line)
+        if labels and len(p) >= 2:
+            mid = p[len(p) // 2]
+            text = _MODE_TEXT.get(seg.mode, seg.crossing)
+            out["segment_labels"].append(ax.annotate(text, mid, textcoords="offset points", xytext=(6, -10),
+                                                     color=style["color"], fontsize=9, fontweight="bold"))
+
+
+def _frame(smap: Any, ax: Any, out: dict[str, Any]) -> None:
+    x0, x1, y0, y1 = smap.limits
+    out["rectangle"] = ax.plot([x0, x1, x1, x0, x0], [y0, y0, y1, y1, y0], color="0.6", linewidth=0.8)[0]
+    bx, by = smap.base_point
+    out["base"] = ax.plot(bx, by, "P", color="k", ms=10, label="base point P0")[0]
+    out["markers"].append(ax.annotate(r"$P_0$", (bx, by), textcoords="offset points", xytext=(6, 6)))
+    if smap.first_point is not None:
+        fx, fy = smap.first_point
+        out["first"] = ax.plot(fx, fy, "D", color="k", mfc="w", ms=7, label="first boundary point P1")[0]
+        out["markers"].append(ax.annotate(r"$P_1$", (fx, fy), textcoords="offset points", xytext=(-16, 6)))
+    for k, mr in enumerate(smap.multiple_root_points):
+        out["multiple"].append(ax.plot(mr.point[0], mr.point[1], "*", color="gold", mec="k", ms=15,
+                                       label="multiple-root point" if k == 0 else None)[0])
+        out["markers"].append(ax.annotate("multiple root", mr.point, textcoords="offset points", xytext=(8, 8),
+                                          fontsize=8))
+    if len(smap.corner_points):
+        out["corners"] = ax.plot(smap.corner_points[:, 0], smap.corner_points[:, 1], "v", color="k", ms=7,
+                                 label="dual-direction corner")[0]
+    pad_x, pad_y = 0.03 * (x1 - x0), 0.03 * (y1 - y0)
+    ax.set_xlim(x0 - pad_x, x1 + pad_x)
+    ax.set_ylim(y0 - pad_y, y1 + pad_y)
+    ax.set_xlabel(parameter_label(smap.labels[0]))
+    ax.set_ylabel(parameter_label(smap.labels[1]))
+    ax.grid(True, alpha=0.25)
+
+
+def _stable_fill(smap: Any, ax: Any, out: dict[str, Any], verification: Any) -> None:
+    if verification is not None and getattr(verification, "grid", None) is not None:
+        g = verification.grid
+        out["stable"] = ax.contourf(g.x, g.y, g.stable.astype(float), levels=[0.5, 1.5], colors=["#d8f0d0"])
+        ex = verification.exact.points
+        if ex.size:
+            out["exact"] = ax.plot(ex[:, 0], ex[:, 1], ".", color="0.35", ms=1.2,
+                                   label="exact boundary (Routh-Hurwitz)")[0]
+        ax.plot([], [], "s", color="#d8f0d0", ms=10, label="stable (Routh-Hurwitz)")
+    elif smap.closed and smap.boundary:
+        poly = np.concatenate([s.points for s in smap.boundary])
+        out["stable"] = ax.fill(poly[:, 0], poly[:, 1], color="#d8f0d0", label="stable (traced)")[0]
+
+
+def plot_stability_map(smap: Any, ax: Any = None, verification: Any = None) -> dict[str, Any]:
+    """A traced stability-region map (Figs. 3, 11): the boundary by crossing root, the limit
+    lines, P0, P1, multiple-root points, and the stable side shaded.
+
+    Parameters
+    ----------
+    smap : StabilityMap
+        From :func:`jsblin.stability.region.stability_map`.
+    ax : matplotlib Axes, optional
+    verification : MapVerification, optional
+        From :func:`jsblin.stability.routh.verify_stability_map`: its exact (Routh-Hurwitz)
+        region is shaded and its exact boundary points drawn beside the trace; without it
+        the closed traced polygon is shaded.
+
+    Returns
+    -------
+    dict of str to artists
+    """
+    ax = _axes(ax)
+    out: dict[str, Any] = {"boundary": [], "limits": [], "segment_labels": [], "markers": [], "multiple": []}
+    _stable_fill(smap, ax, out, verification)
+    _boundary(smap, ax, out)
+    _frame(smap, ax, out)
+    x, y = smap.names
+    extra = ""
+    if verification is not None and hasattr(verification, "max_distance"):
+        extra = f"; max distance to exact {verification.max_distance:.1e}"
+    ax.set_title(f"Stability region in the {parameter_label(x)}-{parameter_label(y)} plane "
+                 f"({smap.solves} solves{extra})", fontsize=10)
+    out["legend"] = ax.legend(fontsize=7, loc="best", framealpha=0.9)
+    return out
+
+
+def plot_stability_lines(smap: Any, ax: Any = None, kinds: Sequence[str] | None = None,
+                         verification: Any = None) -> dict[str, Any]:
+    """Lines of constant lambda, damping (real part) or frequency (imaginary part) inside
+    the region (Figs. 4, 12, 13), over the traced boundary.
+
+    Parameters
+    ----------
+    smap : StabilityMap
+        Traced with ``lines=...``.
+    kinds : sequence of str, optional
+        Which of ``"lambda"``, ``"damping"``, ``"frequency"`` to draw (default all present).
+    verification : MapVerification, optional
+        Shades the exact stable region.
+
+    Returns
+    -------
+    dict of str to artists
+        ``"lines"`` and ``"line_labels"`` besides the map's.
+    """
+    ax = _axes(ax)
+    out: dict[str, Any] = {"boundary": [], "limits": [], "segment_labels": [], "markers": [], "multiple": [],
+                           "lines": [], "line_labels": []}
+    _stable_fill(smap, ax, out, verification)
+    _boundary(smap, ax, out, labels=True)
+    chosen = [ln for ln in smap.lines if kinds is None or ln.kind in kinds]
+    seen: set[str] = set()
+    at_seed: dict[tuple[float, float], int] = {}
+    for ln in chosen:
+        color, style, sym = _LINE_STYLE[ln.kind]
+        unit = "rad/s" if ln.kind == "frequency" else "1/s"
+        name = {"lambda": "constant real root", "damping": "constant damping (Re)",
+                "frequency": "constant frequency (Im)"}[ln.kind]
+        line, = ax.plot(ln.points[:, 0], ln.points[:, 1], style, color=color, linewidth=1.2,
+                        label=name if ln.kind not in seen else None)
+        if "seeds" not in out:
+            out["seeds"] = ax.plot([q.seed[0] for q in chosen], [q.seed[1] for q in chosen], "o", color="0.3",
+                                   ms=3, label="seeds (abscissa through P0)")[0]
+        seen.add(ln.kind)
+        out["lines"].append(line)
+        # labels at the seed, stacked when several lines start there
+        key = (float(ln.seed[0]), float(ln.seed[1]))
+        j = at_seed.get(key, 0)
+        at_seed[key] = j + 1
+        out["line_labels"].append(ax.annotate(f"{sym}={ln.level:.3g}", ln.seed, fontsize=7, color=color,
+                                              textcoords="offset points", xytext=(3, 3 + 9 * j)))
+    _frame(smap, ax, out)
+    what = " and ".join(sorted({ln.kind for ln in chosen})) or "no"
+    ax.set_title(f"Lines of constant {what} in the stability region (units 1/s, rad/s)", fontsize=10)
+    out["legend"] = ax.legend(fontsize=7, loc="best", framealpha=0.9)
+    return out
+
+
+def plot_stacked_maps(stack: Any, ax: Any = None) -> dict[str, Any]:
+    """A three-dimensional region as contours: each 2-D map's boundary at its value of the
+    third parameter (Sec. 4.4).
+
+    Returns
+    -------
+    dict of str to artists
+        ``"contours"`` (one list of lines per map) and ``"legend"``.
+    """
+    import matplotlib.pyplot as plt
+
+    ax = _axes(ax)
+    out: dict[str, Any] = {"contours": []}
+    cmap = plt.get_cmap("viridis")
+    n = max(1, len(stack.maps) - 1)
+    for k, (value, mp) in enumerate(zip(stack.values, stack.maps)):
+        color = cmap(k / n)
+        lines = []
+        for m, seg in enumerate(s for s in mp.boundary if s.crossing != "limit"):
+            lines.append(ax.plot(seg.points[:, 0], seg.points[:, 1], color=color, linewidth=1.6,
+                                 label=f"{parameter_label(stack.name)} = {value:g}" if m == 0 else None)[0])
+        out["contours"].append(lines)
+    if stack.maps:
+        first = stack.maps[0]
+        x0, x1, y0, y1 = first.limits
+        ax.set_xlim(x0, x1)
+        ax.set_ylim(y0, y1)
+        ax.set_xlabel(parameter_label(first.labels[0]))
+        ax.set_ylabel(parameter_label(first.labels[1]))
+    ax.set_title(f"Stability boundaries at values of {parameter_label(stack.name)}", fontsize=10)
+    ax.grid(True, alpha=0.25)
+    out["legend"] = ax.legend(fontsize=7)
+    return out

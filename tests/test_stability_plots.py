@@ -1,0 +1,79 @@
+"""Figures of the locus and the maps: they draw what they are given and name what they draw.
+
+Source: AEDC-TR-75 Figs. 10-13 (what such a figure shows: poles, zeros, approximate and
+exact loci; the boundary by mode, the base point, the stable side, lines inside).
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from jsblin.plots import plot_root_locus, plot_stability_lines, plot_stability_map, plot_stacked_maps  # noqa: E402
+from jsblin.plots._stability import parameter_label  # noqa: E402
+from jsblin.stability import (  # noqa: E402
+    lateral_equation,
+    load_lateral_aircraft,
+    root_locus,
+    stability_map,
+    stacked_stability_maps,
+    verify_stability_map,
+)
+
+
+@pytest.fixture(scope="module")
+def fighter():
+    eq = lateral_equation(load_lateral_aircraft("twinjet-fighter"))
+    smap = stability_map(eq, "Cnb", "Clb", (-0.3, 0.3, -0.3, 0.3), lines=("lambda", "damping"))
+    return eq, smap, verify_stability_map(eq, smap)
+
+
+def test_parameter_labels():
+    """Lateral derivative names become their symbols; anything else stays as given."""
+    assert parameter_label("Cnb, 1/rad") == r"$C_{n_{\beta}}$, 1/rad"
+    assert parameter_label("Clp") == r"$C_{\ell_{p}}$"
+    assert parameter_label("x1") == "x1"
+
+
+def test_map_figure_draws_the_map(fighter):
+    """One line per traced boundary stretch with its mode in the legend, the stable region
+    shaded from the exact grid, P0 at the base point, the multiple-root point marked, axes
+    labelled with the coefficient symbols and units."""
+    eq, smap, ver = fighter
+    ax = Figure().add_subplot()
+    art = plot_stability_map(smap, ax, verification=ver)
+    traced = [s for s in smap.boundary if s.crossing != "limit"]
+    assert len(art["boundary"]) == len(traced)
+    for line, seg in zip(art["boundary"], traced):
+        assert np.allclose(np.column_stack(line.get_data()), seg.points)
+    labels = [t.get_text() for t in art["legend"].get_texts()]
+    assert any("spiral" in t for t in labels) and any("Dutch roll" in t for t in labels)
+    assert np.allclose(np.column_stack(art["base"].get_data()).ravel(), smap.base_point)
+    assert len(art["multiple"]) == 1 and art["stable"] is not None
+    assert "C_{n_{\\beta}}" in ax.get_xlabel() and "1/rad" in ax.get_ylabel()
+    assert f"{smap.solves} solves" in ax.get_title()
+
+
+def test_lines_and_locus_and_stack_figures(fighter):
+    """The line map draws each requested line with its level; the locus draws the poles,
+    zeros and one tangent quiver per branch; the stack one contour set per value."""
+    eq, smap, ver = fighter
+    ax = Figure().add_subplot()
+    art = plot_stability_lines(smap, ax, kinds=("damping",))
+    damping = [ln for ln in smap.lines if ln.kind == "damping"]
+    assert len(art["lines"]) == len(damping) > 0
+    assert all("\\sigma" in t.get_text() for t in art["line_labels"])
+    loc = root_locus(eq, "Clb", value_range=(-0.4, 0.1))
+    ax = Figure().add_subplot()
+    art = plot_root_locus(loc, ax)
+    assert np.allclose(np.column_stack(art["poles"].get_data()), np.column_stack([loc.poles.real, loc.poles.imag]))
+    assert len(art["tangents"]) == len(loc.branches) == 2
+    assert "Re" in ax.get_xlabel() and "rad/s" in ax.get_ylabel()
+    stack = stacked_stability_maps(eq, "Cnb", "Clb", "Cnr", [-0.606, -0.4], (-0.3, 0.3, -0.3, 0.3))
+    art = plot_stacked_maps(stack, Figure().add_subplot())
+    assert len(art["contours"]) == 2 and all(art["contours"])
