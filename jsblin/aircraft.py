@@ -49,7 +49,7 @@ __all__ = [
     "cache_dir",
 ]
 
-_RUNTIME_FORMAT = 1  # bump when the patching changes, so old cache entries are not reused
+_RUNTIME_FORMAT = 2  # bump when the patching changes, so old cache entries are not reused
 
 
 @dataclass(frozen=True)
@@ -567,10 +567,14 @@ def _apply_mass(root: ET.Element, patch: dict, xml: Path) -> None:
     _set_location(cg, target)
     if "inertia_slug_ft2" in patch:
         ixx, iyy, izz, ixz = patch["inertia_slug_ft2"]
-        # With negated_crossproduct_inertia="true" JSBSim takes <ixz> as the positive
-        # product of inertia and reports it back unchanged in inertia/ixz-slugs_ft2.
+        # Table VI's Ixz is the product of inertia int(x z dm) in body axes, positive for
+        # the 737 (its B matrix: an aileron's r_dot/p_dot is +0.084 in TM-78710 Table
+        # III). With negated_crossproduct_inertia="true" JSBSim reads <ixz> as that
+        # product NEGATED, the tensor's off-diagonal element, and reports the same
+        # value in inertia/ixz-slugs_ft2 (measured: a pure rolling moment gives
+        # r_dot/p_dot = -ixz/Izz), so the product goes in with its sign flipped.
         mb.set("negated_crossproduct_inertia", "true")
-        for tag, value in (("ixx", ixx), ("iyy", iyy), ("izz", izz), ("ixz", ixz), ("ixy", 0.0), ("iyz", 0.0)):
+        for tag, value in (("ixx", ixx), ("iyy", iyy), ("izz", izz), ("ixz", -ixz), ("ixy", 0.0), ("iyz", 0.0)):
             e = mb.find(tag)
             if e is None:
                 e = ET.SubElement(mb, tag)

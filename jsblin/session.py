@@ -72,7 +72,9 @@ class MassProperties:
     cg_mac : float or None
         c.g. as a fraction of the MAC (None if the aircraft has no MAC definition).
     ixx_kg_m2, iyy_kg_m2, izz_kg_m2, ixz_kg_m2 : float
-        Inertias about the c.g., kg m^2 (Ixz positive nose-down, as Table VI).
+        Inertias about the c.g., kg m^2; ``ixz_kg_m2`` is the product of inertia
+        int(x z dm) in body axes, as Table VI gives it (JSBSim's own
+        ``inertia/ixz-slugs_ft2`` is its negative).
     """
 
     weight_kg: float
@@ -431,7 +433,8 @@ class Session:
             ixx_kg_m2=self.get_property("inertia/ixx-slugs_ft2") * KG_M2_PER_SLUG_FT2,
             iyy_kg_m2=self.get_property("inertia/iyy-slugs_ft2") * KG_M2_PER_SLUG_FT2,
             izz_kg_m2=self.get_property("inertia/izz-slugs_ft2") * KG_M2_PER_SLUG_FT2,
-            ixz_kg_m2=self.get_property("inertia/ixz-slugs_ft2") * KG_M2_PER_SLUG_FT2,
+            # JSBSim's inertia/ixz-slugs_ft2 is the tensor element, -int(x z dm).
+            ixz_kg_m2=-self.get_property("inertia/ixz-slugs_ft2") * KG_M2_PER_SLUG_FT2,
         )
 
     # -- the nonlinear simulation -------------------------------------------------------

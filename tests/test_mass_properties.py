@@ -56,7 +56,10 @@ def test_jsbsim_reads_back_table_vi_mass_properties(trimmed, table, cid, cg):
     assert cg_mac == pytest.approx(want_cg, abs=0.002)
     scale = float(row["weight_kg"]) / float(ref["for_weight_kg"]) if cid == "IX" else 1.0
     for axis in ("xx", "yy", "zz", "xz"):
-        got = s.get_property(f"inertia/i{axis}-slugs_ft2") * _SLUG_FT2_KG_M2
+        # inertia/ixz-slugs_ft2 is JSBSim's tensor element, -int(x z dm); Table VI gives
+        # the product int(x z dm) itself (see jsblin.aircraft._apply_mass).
+        sign = -1.0 if axis == "xz" else 1.0
+        got = sign * s.get_property(f"inertia/i{axis}-slugs_ft2") * _SLUG_FT2_KG_M2
         want = float(ref[f"I{axis}_kg_m2"]) * scale
         assert got == pytest.approx(want, rel=0.005), axis
     # jsblin's own read-back (used in trim documents) says the same.
