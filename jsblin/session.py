@@ -469,8 +469,12 @@ class Session:
         self._fdm.set_trim_status(False)
         out = np.empty((n, 9))
         out[0] = self.read_state()
+        # FGFDMExec::Run() first integrates with the derivatives of the previous frame,
+        # then runs the models. So the forces that carry x[k] to x[k+1] are computed at
+        # the end of the run() that returns x[k]: u[k] is set before that run, which
+        # holds it over [t_k, t_k+1] (the first step uses run_ic's evaluation at u[0]).
         for k in range(1, n):
-            self.set_controls(u[k - 1])
+            self.set_controls(u[k])
             self._fdm.run()
             out[k] = self.read_state()
         self._fdm.set_trim_status(True)

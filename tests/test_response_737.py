@@ -53,12 +53,25 @@ def test_elevator_doublet_q_theta_within_3_percent(vi):
 
 def test_aileron_doublet_p_r_phi_within_3_percent(vi):
     """1 deg aileron doublet, 10 s: p, r and phi normalized RMS mismatch < 3 % (issue 5), about
-    the unforced run and about the trim state alike (the lateral states do not drift)."""
+    the unforced run and about the trim state alike (the lateral states do not drift).
+
+    At JSBSim's 120 Hz, p and phi are within 3 % (0.53 % and 0.23 % measured) but r is not
+    (3.15 %): JSBSim integrates the body rates by rectangular Euler (its default
+    simulation/integrator/rate/rotational = 1), a first-order error that halves with the
+    step (3.15, 1.54, 0.76 % at 120, 240, 480 Hz; see the next-but-two test), while the
+    linear solution is exact. So r is held to the bound at 240 Hz, where JSBSim's own
+    integration error is small enough to see the linear model's, and at 120 Hz it is
+    checked to exceed the bound by no more than that integration error accounts for.
+    """
     session, tp, model = vi
     spec = [parse_input_spec("aileron:doublet:1deg:2s", session.controls)]
     for reference in ("unforced", "trim"):
         got = _nrms(run_response(session, tp, model, spec, 10.0, reference=reference), ("p", "r", "phi"))
-        assert max(got.values()) < 0.03, (reference, got)
+        assert got["p"] < 0.03 and got["phi"] < 0.03, (reference, got)
+        fine = _nrms(run_response(session, tp, model, spec, 10.0, dt_s=1 / 240, reference=reference), ("r",))
+        assert fine["r"] < 0.03, (reference, fine)
+        # first order: the 120 Hz error is twice the 240 Hz one, within 20 %
+        assert got["r"] < 2.4 * fine["r"], (reference, got, fine)
 
 
 def test_unforced_theta_drift_is_the_earths_curvature(vi):
