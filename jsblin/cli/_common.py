@@ -40,15 +40,23 @@ def run_command(args: argparse.Namespace) -> int:
     return 0 if status is None else int(status)
 
 
-def add_condition_flags(parser: argparse.ArgumentParser, *, fcs_default: str | None = None) -> None:
+def add_condition_flags(parser: argparse.ArgumentParser, *, fcs_default: str | None = None,
+                        positional: bool = True) -> None:
     """Register the CONDITION-FLAGS of the CLI contract and the aircraft options.
 
     ``--condition ID [--cg fwd|aft|FRACTION]`` for an aircraft with a folder, or
     ``--altitude-ft H (--mach M | --vc-kts V) [--gamma-deg G]`` for any JSBSim aircraft.
+    ``positional=False`` leaves out AIRCRAFT, for a command that registers its own.
     """
+    if not positional:
+        return _add_flags(parser, fcs_default)
     parser.add_argument("aircraft", metavar="AIRCRAFT",
                         help="aircraft name: one with a jsblin folder (see `jsblin conditions`; "
                              "$JSBLIN_AIRCRAFT_PATH adds folders) or any JSBSim model in the wheel or under --root")
+    _add_flags(parser, fcs_default)
+
+
+def _add_flags(parser: argparse.ArgumentParser, fcs_default: str | None) -> None:
     g = parser.add_argument_group("flight condition")
     g.add_argument("--condition", metavar="ID", help="a named flight condition of the aircraft (e.g. V)")
     g.add_argument("--cg", metavar="fwd|aft|FRACTION",

@@ -59,6 +59,9 @@ def add_parser(subparsers: Any) -> None:
                       help="lines inside the region, comma-separated: damping, frequency, lambda")
     smap.add_argument("--tolerance", type=float, metavar="TOL", help="error tolerance, 1/s")
     add_output_dir(smap)
+    from jsblin.cli._stability_aircraft import add_arguments
+
+    add_arguments(smap)
     smap.set_defaults(func=_run_map)
     _allow_negative_lists(smap)
 
@@ -323,8 +326,15 @@ def _default_limits(eq, names: Sequence[str]) -> list[float]:
 
 def _run_map(args: argparse.Namespace) -> int:
     from jsblin._io import write_json_atomic
+    from jsblin.stability.lateral import lateral_aircraft_names
     from jsblin.stability.region import stability_map
     from jsblin.stability.routh import verify_stability_map
+
+    if args.aircraft not in lateral_aircraft_names():
+        # a JSBSim aircraft: trimmed, linearized and its derivatives measured first
+        from jsblin.cli._stability_aircraft import run
+
+        return run(args, map_to_dict=_map_dict)
 
     eq, name = _equation_for(args)
     x, y = _parse_params(args.params, eq)

@@ -42,23 +42,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     :func:`jsblin.cli._common.add_condition_flags` registers them for the other commands,
     plus ``--verify N`` and ``--points``.
     """
-    g = parser.add_argument_group("flight condition (a JSBSim aircraft)")
-    g.add_argument("--condition", metavar="ID", help="a named flight condition of the aircraft (e.g. VI)")
-    g.add_argument("--cg", metavar="fwd|aft|FRACTION",
-                   help="c.g. position for --condition: fwd, aft, or a fraction of the MAC (default fwd)")
-    g.add_argument("--altitude-ft", type=float, metavar="H", help="pressure altitude, ft")
-    g.add_argument("--mach", type=float, metavar="M", help="Mach number")
-    g.add_argument("--vc-kts", type=float, metavar="V", help="calibrated airspeed, kt")
-    g.add_argument("--gamma-deg", type=float, metavar="G", help="flight-path angle, deg (default 0)")
-    g.add_argument("--hold", choices=("mach", "vc"), default="mach",
-                   help="for --condition: which of the table's Mach and airspeed to hold (default mach)")
-    g.add_argument("--strict", action="store_true",
-                   help="fail instead of trimming the steady descent at the thrust limit")
-    g.add_argument("--root", metavar="DIR", help="a JSBSim root directory holding aircraft/AIRCRAFT/")
-    g.add_argument("--fcs", choices=("on", "off"), default=None,
-                   help="off: bare airframe (FCS feedback such as a yaw damper removed); on: as JSBSim flies "
-                        "it, the FCS feedback then counts in the measured derivatives (default: the "
-                        "aircraft's own, on for unknown aircraft)")
+    from jsblin.cli._common import add_condition_flags
+
+    add_condition_flags(parser, positional=False)
+    g = parser.add_argument_group("stability map of a JSBSim aircraft")
     g.add_argument("--verify", type=int, default=5, metavar="N",
                    help="re-trim and re-linearize the patched aircraft at N points of the traced boundary "
                         "and report the largest real part of its lateral roots there (default 5; 0: skip)")
