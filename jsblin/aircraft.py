@@ -289,6 +289,14 @@ def parse_config_file(path: Path) -> AircraftConfig:
         raise AircraftFileError(f"{path}: {exc}") from None
     where = str(path)
     name = _need(doc, "name", where, str)
+    kind = doc.get("kind", "jsbsim")
+    if kind == "lateral-derivatives":
+        # AEDC-TR-75's data sets (the twin-jet fighter) are characteristic equations,
+        # not JSBSim models: there is nothing to trim or fly.
+        raise UsageError(f"{name!r} is a lateral-derivative data set ({path.name}), not a JSBSim aircraft: "
+                         "it works with `jsblin root-locus` and `jsblin stability-map` only")
+    if kind != "jsbsim":
+        raise AircraftFileError(f"{where}: kind must be \"jsbsim\" or \"lateral-derivatives\", got {kind!r}")
     off, on = _parse_controls(doc, where)
     mac = doc.get("mac", {})
     fcs_off = doc.get("fcs_off", {})
