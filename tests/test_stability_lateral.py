@@ -136,7 +136,12 @@ def test_v_states_and_nine_state_embedding(fighter):
     eq_b = lateral_equation(fighter)
     x = eq_b.point({"Cnb": 0.01, "Clr": 0.5})
     assert np.allclose(np.sort_complex(eq_v.roots(x)), np.sort_complex(eq_b.roots(x)), atol=1e-12)
-    assert eq_v.crossing_modes == {"real": "spiral", "complex": "dutch_roll"}
+    assert eq_v.crossing_modes == {"real": "spiral", "complex": "dutch_roll", "complex_low": "roll_spiral"}
+    # the lower of two complex pairs is the roll-spiral oscillation, a lone pair the Dutch roll
+    two_pairs = np.array([0.0 + 1.2j, 0.0 - 1.2j, 0.0 + 0.13j, 0.0 - 0.13j])
+    assert eq_v.crossing_mode(two_pairs, 0) == "dutch_roll" and eq_v.crossing_mode(two_pairs, 2) == "roll_spiral"
+    assert eq_v.crossing_mode(np.array([0.0, -0.5, -0.2 + 1j, -0.2 - 1j]), 0) == "spiral"
+    assert eq_v.crossing_mode(np.array([1j, -1j, -0.5, -0.1]), 1) == "dutch_roll"
 
 
 def test_lateral_errors(fighter):

@@ -102,7 +102,6 @@ def test_fighter_map_marks_the_origin_and_names_the_modes(fighter_eq, map_fighte
     m = map_fighter
     (mr,) = m.multiple_root_points
     assert np.hypot(*mr.point) <= 0.002
-    i, j = fighter_eq.index("Cnb"), fighter_eq.index("Clb")
 
     def coeffs(cn, cl):
         return fighter_eq.coefficients(fighter_eq.point({"Cnb": cn, "Clb": cl}))
@@ -162,6 +161,38 @@ def test_example_two_lines_of_constant_damping_and_lambda():
     for ln in lam_lines:
         g = ln.level**2 + (ln.points[:, 0] - ln.points[:, 1]) * ln.level + 0.25 * ln.points.sum(axis=1)
         assert np.max(np.abs(g)) < 1e-3
+
+
+def test_dual_direction_corner():
+    """Figs. 6-7 (two different roots with zero real part at one point): for
+    G = (lambda + x)(lambda^2 + y lambda + 1) the region is x > 0, y > 0; the trace runs up
+    x = 0 (the real root), around the limits, back along y = 0 (the complex pair) and at
+    the corner (0, 0), where lambda = 0 and lambda = +-j are both on the axis, turns right
+    onto x = 0 again: one corner there (1e-9), no multiple root, closed, exact to 1e-9."""
+    eq = CharacteristicEquation.from_coefficients(
+        lambda x: (x[0], x[0] * x[1] + 1, x[0] + x[1], np.ones_like(x[0])), ("x", "y"), (1.0, 1.0))
+    m = stability_map(eq, "x", "y", (-2, 2, -2, 2))
+    assert m.closed and not m.multiple_root_points
+    assert [s.crossing for s in m.boundary] == ["real", "limit", "complex", "real"]
+    (corner,) = m.corner_points
+    assert np.allclose(corner, 0.0, atol=1e-9)
+    v = verify_stability_map(eq, m)
+    assert v.max_distance < 1e-9 and v.coverage_gap < 1e-9 and v.kind_mismatches == 0
+
+
+def test_curved_boundary_stays_in_the_zone():
+    """Fig. 9's boundary zone on a curved boundary: G = lambda^2 + (1 - x^2 - y^2) lambda + 1
+    is stable inside the unit circle; every traced point lies within the zone (1/300 of the
+    4-wide limits) of the circle and the trace covers it (no gap beyond the zone)."""
+    eq = CharacteristicEquation.from_coefficients(
+        lambda x: (np.ones_like(x[0]), 1 - x[0] ** 2 - x[1] ** 2, np.ones_like(x[0])), ("x", "y"), (0.2, 0.1))
+    m = stability_map(eq, "x", "y", (-2, 2, -2, 2))
+    assert m.closed and [s.crossing for s in m.boundary] == ["complex"]
+    pts = m.boundary[0].points
+    assert np.max(np.abs(np.hypot(pts[:, 0], pts[:, 1]) - 1.0)) <= 4.0 / 300
+    angles = np.linspace(0, 2 * np.pi, 720, endpoint=False)
+    circle = np.column_stack([np.cos(angles), np.sin(angles)])
+    assert np.max(distances_to_polylines(circle, [pts])) <= 4.0 / 300
 
 
 def test_stacked_maps_are_maps_at_each_third_value(fighter_eq):

@@ -158,6 +158,8 @@ def _verification_dict(ver) -> dict:
                   "(no root solved); distances of the traced points to that exact boundary",
         "max_distance": _num(ver.max_distance),
         "coverage_gap": _num(ver.coverage_gap),
+        "max_distance_fraction_of_limits": _num(ver.max_scaled_distance),
+        "coverage_gap_fraction_of_limits": _num(ver.scaled_coverage_gap),
         "kind_mismatches": int(ver.kind_mismatches),
         "grid_spacing_fraction": float(ver.spacing),
         "exact_boundary_points": int(ver.exact.points.shape[0]),

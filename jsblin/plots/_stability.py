@@ -17,13 +17,14 @@ __all__ = ["plot_root_locus", "plot_stability_map", "plot_stability_lines", "plo
 _MODE_STYLE = {
     "spiral": {"color": "C0", "label": "spiral (a real root at zero)"},
     "dutch_roll": {"color": "C3", "label": "Dutch roll (a complex pair on the imaginary axis)"},
+    "roll_spiral": {"color": "C2", "label": "roll-spiral oscillation (a complex pair on the axis)"},
 }
 _KIND_STYLE = {
     "real": {"color": "C0", "label": "a real root at zero"},
     "complex": {"color": "C3", "label": "a complex pair on the imaginary axis"},
 }
 _LIMIT_STYLE = {"color": "0.45", "linestyle": "--", "linewidth": 1.0}
-_MODE_TEXT = {"spiral": "spiral", "dutch_roll": "Dutch roll", "roll": "roll"}
+_MODE_TEXT = {"spiral": "spiral", "dutch_roll": "Dutch roll", "roll": "roll", "roll_spiral": "roll-spiral"}
 _LINE_STYLE = {"lambda": ("C2", "-", r"$\lambda$"), "damping": ("C1", "--", r"$\sigma$"),
                "frequency": ("C4", ":", r"$\omega$")}
 _AXIS = {"Y": "Y", "l": r"\ell", "n": "n"}
@@ -243,7 +244,6 @@ def plot_stability_lines(smap: Any, ax: Any = None, kinds: Sequence[str] | None 
     at_seed: dict[tuple[float, float], int] = {}
     for ln in chosen:
         color, style, sym = _LINE_STYLE[ln.kind]
-        unit = "rad/s" if ln.kind == "frequency" else "1/s"
         name = {"lambda": "constant real root", "damping": "constant damping (Re)",
                 "frequency": "constant frequency (Im)"}[ln.kind]
         line, = ax.plot(ln.points[:, 0], ln.points[:, 1], style, color=color, linewidth=1.2,

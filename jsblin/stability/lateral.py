@@ -53,10 +53,11 @@ LATERAL_DERIVATIVES = ("CYb", "CYp", "CYr", "Clb", "Clp", "Clr", "Cnb", "Cnp", "
 LATERAL_STATES = ("beta", "p", "r", "phi")
 """State order of :func:`lateral_matrix`: sideslip (rad), roll and yaw rate (rad/s), bank (rad)."""
 
-LATERAL_CROSSING_MODES = {"real": "spiral", "complex": "dutch_roll"}
+LATERAL_CROSSING_MODES = {"real": "spiral", "complex": "dutch_roll", "complex_low": "roll_spiral"}
 """What a lateral stability boundary is named by the root crossing there (Figs. 12-13):
 a real root through zero is the spiral mode, a complex pair through the imaginary axis
-the Dutch roll."""
+the Dutch roll, or the coupled roll-spiral oscillation when another (the Dutch-roll)
+pair of higher frequency is present."""
 
 # beta-derivatives are per rad of sideslip; p- and r-derivatives per rad of p b / 2V
 _UNITS = ("1/rad",) * 9

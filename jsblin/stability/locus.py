@@ -42,7 +42,7 @@ class Crossing:
     kind : str
         ``"real"`` or ``"complex"`` (a pair crossing at +-j omega).
     mode : str or None
-        The equation's name for that crossing (``crossing_modes``), if any.
+        The equation's name for that crossing (:meth:`CharacteristicEquation.crossing_mode`).
     first_unstable_value : float
         Parameter value of the first unstable point of the branch.
     first_unstable_roots : ndarray, shape (n,)
@@ -226,7 +226,7 @@ def _crossing(eq: CharacteristicEquation, solver: _Solver, x0: np.ndarray, j: in
         root = root.conjugate()
     if kind == "real":
         root = complex(root.real, 0.0)
-    return Crossing(value=float(v), root=root, kind=kind, mode=eq.crossing_modes.get(kind),
+    return Crossing(value=float(v), root=root, kind=kind, mode=eq.crossing_mode(lam, k),
                     first_unstable_value=float(values[m]), first_unstable_roots=roots[m].copy())
 
 

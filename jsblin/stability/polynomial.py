@@ -159,7 +159,9 @@ class CharacteristicEquation:
     crossing_modes : mapping
         Mode name per crossing kind, e.g. ``{"real": "spiral", "complex": "dutch_roll"}``:
         what a stability map calls a boundary where a real root, or a complex pair, has a
-        zero real part. Empty when the equation has no such names.
+        zero real part; an optional ``"complex_low"`` names a complex pair crossing while
+        another pair has a higher frequency (the roll-spiral oscillation beside the Dutch
+        roll). Empty when the equation has no such names (see :meth:`crossing_mode`).
     description : str
         One line saying what the equation is.
     """
@@ -217,11 +219,12 @@ class CharacteristicEquation:
             return np.stack([np.broadcast_to(np.asarray(p, dtype=float), shape) for p in parts], axis=-1)
 
         f0 = coefficient_function(base)
-        grad_fn = None
-        if gradient is not None:
-            def grad_fn(x: np.ndarray, idx: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
-                g = np.asarray(gradient(np.asarray(x, dtype=float)), dtype=float)
-                return coefficient_function(x), g[:, list(idx)]
+
+        def exact_gradient(x: np.ndarray, idx: tuple[int, ...]) -> tuple[np.ndarray, np.ndarray]:
+            g = np.asarray(gradient(np.asarray(x, dtype=float)), dtype=float)
+            return coefficient_function(x), g[:, list(idx)]
+
+        grad_fn = exact_gradient if gradient is not None else None
 
         return cls(names=names, base_values=base, degree=f0.shape[-1] - 1,
                    coefficient_function=coefficient_function, gradient_function=grad_fn,
@@ -315,6 +318,22 @@ class CharacteristicEquation:
                    coefficient_function=coefficient_function, matrix_function=matrix_function,
                    units=_units(units, names), crossing_modes=dict(crossing_modes or {}),
                    description=description)
+
+    def crossing_mode(self, roots: np.ndarray, k: int) -> str | None:
+        """The name of the mode whose root ``roots[k]`` crosses the imaginary axis.
+
+        ``crossing_modes["real"]`` for a real root, ``["complex"]`` for a complex pair, or
+        ``["complex_low"]`` (when given) for a complex pair while another pair has a higher
+        frequency; None when the mapping has no name for it.
+        """
+        lam = np.asarray(roots, dtype=complex)
+        scale = max(1.0, float(np.max(np.abs(lam)))) if lam.size else 1.0
+        omega = abs(lam[k].imag)
+        if omega <= 1e-9 * scale:
+            return self.crossing_modes.get("real")
+        if "complex_low" in self.crossing_modes and np.any(np.abs(lam.imag) > omega * (1 + 1e-9) + 1e-9 * scale):
+            return self.crossing_modes["complex_low"]
+        return self.crossing_modes.get("complex")
 
     # -- parameters -------------------------------------------------------------------
 

@@ -14,21 +14,23 @@ region where every root of G has a negative real part is mapped as follows.
    plane scaled by the limit widths. After a re-solve the step also aims back at the
    boundary (a_1 Delta x + a_2 Delta y = -Re lambda_k). The errors of Eq. 29-30 decide
    re-solving and the step (:class:`~jsblin.stability.movement.StepController`).
-3. Boundary zone (Fig. 9): a first-order estimate of the zero root's real-part error,
-   -Re(G/G') at the approximate root (no solve), in units of distance to the boundary;
-   when it leaves the zone the trace resets to the last point with half the step.
+3. Boundary zone (Fig. 9): one Newton step on G at the moved zero root (no solve) tells
+   where that root really is; a point is kept when its distance to the boundary is
+   within half the zone and its real part within half of ``zone_re``, else the trace
+   resets to the last point with half the step; a kept root takes the Newton value, so
+   the next step aims at the boundary itself and no drift accumulates.
 4. Dual directions (Figs. 6-7): when a second root reaches the zone the two boundary lines
-   are intersected (the corner); the trace leaves along the tangent vector that turns
-   right of the last movement and keeps the other root stable; an exploratory solve P*
-   on its right confirms the travel direction (Fig. 8).
-5. Multiple-root points (dG/dlambda -> 0, e.g. a complex pair meeting on the real axis):
-   the approach is seen from the predicted root moves (:func:`collision_risk`); the
-   point is circled with exploratory solves, the stable arc followed counter-clockwise
-   from where the trace came in, and its other end refined onto the boundary; the
-   corner vertex is where the two boundary tangents meet.
-6. Limits: a step leaving the limit rectangle is cut at the limit line, and the trace
-   walks the rectangle clockwise (a root locus along the limit line, turning at the
-   rectangle's corners) to the next boundary point.
+   are intersected and the corner refined by Newton steps on both real parts (solved);
+   the trace leaves along the tangent vector that turns right of the last movement and
+   keeps the other root stable; an exploratory solve P* inside the corner confirms the
+   travel direction (Fig. 8).
+5. Multiple-root points (dG/dlambda -> 0): the approach is seen from the predicted root
+   moves (:func:`collision_risk`, the squared gap extrapolated to zero) or from the zero
+   root's gradient turning over; the trace closes in with smaller steps, then circles the
+   point with exploratory solves and follows the stable arc counter-clockwise from where
+   it came in to the boundary at its other end. On the boundary a double root is at
+   lambda = 0, so the vertex is solved from F_0 = F_1 = 0 (coefficients only); elsewhere
+   it is where the two boundary tangents meet.
 7. The trace ends when it returns to P1 (within a few zone widths).
 
 Constant-lambda, constant-damping (real part) and constant-frequency (imaginary part)
@@ -43,7 +45,7 @@ Plane units: steps, zone and distances are fractions of the limit rectangle's wi
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -75,6 +77,10 @@ __all__ = [
 # then refined with exact solves; their roots may be rougher than the trace's.
 _SEARCH_TOLERANCE = 10.0
 
+# A point is kept when its first-order distance estimate is within this part of the zone:
+# the estimate is first order, so the margin keeps the true distance inside the zone.
+_ZONE_MARGIN = 0.5
+
 LINE_KINDS = ("lambda", "damping", "frequency")
 """Lines inside the region: constant real root, constant real part and constant
 imaginary part of a complex pair (Sec. 4.3, Figs. 4, 12, 13)."""
@@ -90,7 +96,8 @@ class BoundarySegment:
         ``"real"`` (a real root has zero real part there), ``"complex"`` (a complex pair
         on the imaginary axis) or ``"limit"`` (the limit rectangle).
     mode : str or None
-        The equation's mode name for the crossing (``crossing_modes``), None for limits.
+        The equation's mode name for the crossing (:meth:`CharacteristicEquation.crossing_mode`
+        at the segment's first point), None for limits.
     points : ndarray, shape (m, 2)
         The traced points (x, y), in order of travel.
     frequency_rad_s : ndarray, shape (m,)
@@ -313,6 +320,11 @@ class _Plane:
             return self._eval(self._fit, p)
         return self.eq.gradient(self.full(p), self.ij)
 
+    def leaving(self, p: np.ndarray, dx: np.ndarray) -> bool:
+        """``p`` is on a limit line and ``dx`` points out of the rectangle there."""
+        tol = 1e-12 * self.width
+        return bool(np.any((np.abs(p - self.lo) <= tol) & (dx < 0)) or np.any((np.abs(p - self.hi) <= tol) & (dx > 0)))
+
     def inside(self, p: np.ndarray, slack: float = 1e-12) -> bool:
         return bool(np.all(p >= self.lo - slack * self.width) and np.all(p <= self.hi + slack * self.width))
 
@@ -407,7 +419,7 @@ class _Tracer:
     """State and steps of one boundary trace (see the module docstring)."""
 
     def __init__(self, eq: CharacteristicEquation, plane: _Plane, *, tolerance: float, step: float,
-                 min_step: float, max_step: float, zone: float, max_steps: int, ring: int):
+                 min_step: float, max_step: float, zone: float, zone_re: float, max_steps: int, ring: int):
         self.eq = eq
         self.plane = plane
         self.W = plane.width
@@ -416,6 +428,7 @@ class _Tracer:
         self.min_step = min_step
         self.max_step = max_step
         self.zone = zone
+        self.zone_re = zone_re
         self.max_steps = max_steps
         self.ring = ring
         self.solver = _Solver(eq)
@@ -431,9 +444,13 @@ class _Tracer:
     def solve(self, p: np.ndarray) -> np.ndarray:
         return self.solver.solve(self.plane.full(p))
 
-    def tangents(self, p: np.ndarray, lam: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def tangents(self, p: np.ndarray, lam: np.ndarray) -> np.ndarray:
+        """Eq. 20 in the plane: d lambda_i / d(x, y), shape (n, 2)."""
         f, df = self.plane.coefficients_and_gradient(p)
-        return f, tangents_from_coefficients(f, df, lam)
+        return tangents_from_coefficients(f, df, lam)
+
+    def new_controller(self) -> StepController:
+        return StepController(self.step0, tolerance=self.tolerance, min_step=self.min_step, max_step=self.max_step)
 
     def scaled_gradients(self, t: np.ndarray) -> np.ndarray:
         """d Re(lambda_i) / d(scaled x, y), shape (n, 2)."""
@@ -442,8 +459,9 @@ class _Tracer:
     def stable(self, lam: np.ndarray) -> bool:
         return bool(np.all(lam.real < 0.0))
 
-    def mode(self, kind: str) -> str | None:
-        return self.eq.crossing_modes.get(kind) if kind != "limit" else None
+    def segment(self, lam: np.ndarray, k: int) -> _SegmentBuilder:
+        """A new boundary segment for root k's crossing, named by the equation."""
+        return _SegmentBuilder(_kind(lam, k), self.eq.crossing_mode(lam, k))
 
     def scaled_distance(self, a: np.ndarray, b: np.ndarray) -> float:
         return float(np.linalg.norm((np.asarray(a) - np.asarray(b)) / self.W))
@@ -549,7 +567,7 @@ class _Tracer:
         s = 1.0
         lam = lam_b
         for _ in range(12):
-            _, t = self.tangents(p_a + s * seg, lam)
+            t = self.tangents(p_a + s * seg, lam)
             slope = float((t[k] @ seg).real)
             re = float(lam[k].real)
             # keep the bracket: re > 0 beyond the boundary when starting stable
@@ -643,7 +661,10 @@ class _Tracer:
                 multiple: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray, int] | None:
         """Go around a multiple-root (or unresolved corner) point ahead of ``p``.
 
-        Returns (vertex, exit point, exact roots at the exit, crossing root there), or None.
+        The vertex is recorded as a multiple-root point when ``multiple`` (a meeting of
+        roots was seen coming) or when a double root at zero (F_0 = F_1 = 0) lies there,
+        as a corner otherwise. Returns (vertex, exit point, exact roots at the exit,
+        crossing root there), or None.
         """
         h = self.ctrl.step
         # distance along the boundary to where root k meets its nearest neighbour
@@ -651,8 +672,17 @@ class _Tracer:
         s_star = float(np.clip(s_star if np.isfinite(s_star) else h, 2.0 * self.zone, 4.0 * max(h, 2.0 * self.zone)))
         c = p + s_star * direction * self.W
         r = max(1.6 * s_star, 4.0 * self.zone)
-        phi0 = math.atan2(-direction[1], -direction[0])
-        angles = phi0 + 2.0 * math.pi * np.arange(self.ring) / self.ring
+        # on the boundary a double root is at lambda = 0: F_0 = F_1 = 0 there; circle it
+        v = self.double_zero_root(c)
+        if v is not None and self.plane.inside(v) and self.scaled_distance(v, c) <= 3.0 * r:
+            # a small circle about the exact point: the wedge's other side, however narrow
+            # the region becomes beyond it, is the first boundary met
+            c, r = v, 4.0 * self.zone
+            multiple = True
+        else:
+            v = None
+        rel = (p - c) / self.W
+        phi0 = math.atan2(rel[1], rel[0]) if np.hypot(*rel) > 1e-9 else math.atan2(-direction[1], -direction[0])
 
         def probe(phi: float) -> tuple[bool, np.ndarray, np.ndarray]:
             q = c + r * np.array([math.cos(phi), math.sin(phi)]) * self.W
@@ -661,13 +691,23 @@ class _Tracer:
             roots = self.solve(q)
             return self.stable(roots), q, roots
 
-        flags = [probe(a) for a in angles]
-        stable = [f[0] for f in flags]
-        try:
-            j_s = next(j for j in range(self.ring) if stable[j])
-            j_u = next(j for j in range(j_s + 1, self.ring) if not stable[j])
-        except StopIteration:
+        def arc(angles: np.ndarray):
+            """The first stable sample counter-clockwise from the entry and the unstable one after it."""
+            flags = [probe(a) for a in angles]
+            stable = [f[0] for f in flags]
+            j_s = next((j for j in range(len(angles)) if stable[j]), None)
+            if j_s is None:
+                return None
+            j_u = next((j for j in range(j_s + 1, len(angles)) if not stable[j]), None)
+            return None if j_u is None else (angles, flags, j_u)
+
+        found = arc(phi0 + 2.0 * math.pi * np.arange(self.ring) / self.ring)
+        if found is None:
+            # a narrow wedge (a cusp) slips between the samples: look closely beside the entry
+            found = arc(phi0 + np.linspace(-math.pi / 8, math.pi / 2, 4 * self.ring))
+        if found is None:
             return None
+        angles, flags, j_u = found
         a_lo, a_hi = angles[j_u - 1], angles[j_u]
         hi_roots = flags[j_u][2]
         for _ in range(10):
@@ -683,7 +723,7 @@ class _Tracer:
             return None
         k1 = _upper(hi_roots, int(np.argmax(hi_roots.real)))
         point, roots, k1 = self.refine_on_line(q_in, match_roots(hi_roots, self.solve(q_in)), q_out, hi_roots, True)
-        _, t1 = self.tangents(point, roots)
+        t1 = self.tangents(point, roots)
         g0 = t[k].real * self.W
         g1 = t1[k1].real * self.W
         vertex = _intersect(p / self.W, _rot_right(g0), point / self.W, _rot_right(g1))
@@ -691,12 +731,11 @@ class _Tracer:
             vertex_p = c
         else:
             vertex_p = vertex * self.W
-        if multiple:
-            # on the boundary a double root is at lambda = 0: F_0 = F_1 = 0 there
-            exact_vertex = self.double_zero_root(vertex_p)
-            if exact_vertex is not None and self.scaled_distance(exact_vertex, c) <= 3.0 * r:
-                vertex_p = exact_vertex
+        if multiple and v is not None:
+            vertex_p = v
         vertex_p = np.clip(vertex_p, self.plane.lo, self.plane.hi)
+        if self.scaled_distance(point, p) < self.zone and _kind(roots, k1) == _kind(lam, k):
+            return None  # back where it came in: no way around found
         roots_v = self.solve(vertex_p)
         if multiple:
             self.multiple.append(MultipleRootPoint(point=vertex_p, roots=roots_v))
@@ -745,9 +784,27 @@ class _Tracer:
             return None
         corner = np.clip(p + du * self.W, self.plane.lo, self.plane.hi)
         roots = match_roots(lam + t @ (du * self.W), self.solve(corner))
-        _, tc = self.tangents(corner, roots)
+        tc = self.tangents(corner, roots)
         gc = self.scaled_gradients(tc)
-        if not np.all(np.isfinite(gc[[k, j]])):
+        # Newton on both real parts with solved roots: the linearized corner from p is only
+        # first order; no convergence means no simple corner (a multiple root: explore)
+        for _ in range(4):
+            if not np.all(np.isfinite(gc[[k, j]])):
+                return None
+            if max(abs(roots[k].real) / np.linalg.norm(gc[k]), abs(roots[j].real) / np.linalg.norm(gc[j])) \
+                    <= 0.01 * self.zone:
+                break
+            try:
+                du = np.linalg.solve(np.array([gc[k], gc[j]]), -np.array([roots[k].real, roots[j].real]))
+            except np.linalg.LinAlgError:
+                return None
+            if not np.all(np.isfinite(du)) or np.linalg.norm(du) > 4.0 * max(self.ctrl.step, self.zone):
+                return None
+            corner = np.clip(corner + du * self.W, self.plane.lo, self.plane.hi)
+            roots = match_roots(roots, self.solve(corner))
+            tc = self.tangents(corner, roots)
+            gc = self.scaled_gradients(tc)
+        else:
             return None
         # root j not actually at its boundary: no corner, go on along k
         if roots[j].real < -2.0 * self.zone * np.linalg.norm(gc[j]):
@@ -767,9 +824,12 @@ class _Tracer:
         if best is None:
             return None
         _, r_idx, tr = best
-        # exploratory point P* ahead and to the right (Fig. 8)
-        e = max(3.0 * self.zone, 0.5 * self.ctrl.step)
-        probe = corner + e * (tr + _rot_right(tr)) / math.sqrt(2.0) * self.W
+        # exploratory point P* (Fig. 8): inside the corner, on the bisector of the way out and
+        # the way back, which stays inside even a narrow wedge
+        inward = tr - last
+        if np.linalg.norm(inward) < 1e-6:
+            inward = _rot_right(tr)
+        probe = corner + 3.0 * self.zone * inward / np.linalg.norm(inward) * self.W
         sign = 1.0
         if self.plane.inside(probe) and not self.stable(self.solve(probe)):
             sign = -1.0
@@ -782,16 +842,16 @@ class _Tracer:
         """Trace from the boundary point p1 (exact roots lam1, crossing root k1) back to it."""
         zone = self.zone
         close_r = 4.0 * zone
-        self.ctrl = StepController(self.step0, tolerance=self.tolerance, min_step=self.min_step,
-                                   max_step=self.max_step)
+        self.ctrl = self.new_controller()
         p, lam, k = np.array(p1, dtype=float), lam1, k1
-        seg = _SegmentBuilder(_kind(lam, k), self.mode(_kind(lam, k)))
+        seg = self.segment(lam, k)
         seg.add(p, abs(lam[k].imag), True)
-        f, t = self.tangents(p, lam)
+        t = self.tangents(p, lam)
         sign = 1.0
         armed = False
-        travelled = 0.0
         last = None
+        excluded = None
+        no_explore = False
         while self.steps < self.max_steps:
             self.steps += 1
             gs = self.scaled_gradients(t)
@@ -803,7 +863,7 @@ class _Tracer:
                 out = self.explore(p, lam, np.nan_to_num(t), k, direction, True)
                 if out is None:
                     break
-                seg, p, lam, k, f, t = self._switch(seg, out, direction)
+                seg, p, lam, k, t = self._switch(seg, out, direction)
                 sign, last = 1.0, None
                 continue
             direction = sign * _rot_right(g) / gn
@@ -812,41 +872,52 @@ class _Tracer:
             dx = du * self.W
             dl = t @ dx
             risk = collision_risk(lam, dl)
-            crit = risk[k] or (partner is not None and risk[partner])
-            if crit or _meeting_distance(lam, t, k, direction * self.W) < 1.5 * h:
+            # root k at risk only from its own neighbour (a pair meeting elsewhere moves fast
+            # without concerning the boundary)
+            crit = (risk[k] and _mutual_nearest(lam, k)) or (partner is not None and risk[partner])
+            if not no_explore and (crit or _meeting_distance(lam, t, k, direction * self.W) < 1.5 * h):
                 # a multiple root ahead: come closer in small steps, then go around it
                 if h > 8.0 * zone and self.ctrl.halve():
                     continue
                 out = self.explore(p, lam, t, k, direction, True)
-                if out is None:
-                    if self.ctrl.halve():
-                        continue
-                    break
-                seg, p, lam, k, f, t = self._switch(seg, out, direction)
-                sign, last = 1.0, None
-                continue
+                if out is not None:
+                    seg, p, lam, k, t = self._switch(seg, out, direction)
+                    sign, last = 1.0, None
+                    continue
+                no_explore = True  # no way around found here: step on and look again later
             # cut the step at the limit rectangle
             tau = _exit_fraction(p, dx, self.plane.lo, self.plane.hi)
-            hit = tau < 1.0
             p_new = p + tau * dx
+            hit = tau < 1.0 or self.plane.leaving(p_new, dx)
             if hit:
                 p_new = np.clip(p_new, self.plane.lo, self.plane.hi)
             lam_new = lam + tau * dl
             f_new, df_new = self.plane.coefficients_and_gradient(p_new)
             err = error_estimates(f_new, lam_new)
-            # boundary zone (Fig. 9): first-order real-part error of the zero root
-            off = abs(_newton_step(f_new, complex(lam_new[k])).real) / gn
-            force = bool(np.any(risk))
-            if off > zone and not hit:
+            # boundary zone (Fig. 9): one Newton step on G at the moved zero root (no solve)
+            # estimates where it really is; outside the zone the trace resets to P_i with a
+            # smaller step, inside it the root is corrected so that the next step aims at
+            # the boundary itself and no drift accumulates
+            delta = _newton_step(f_new, complex(lam_new[k]))
+            corrected = complex(lam_new[k]) - delta
+            off = max(abs(corrected.real) / gn, abs(corrected.real) * zone / self.zone_re)
+            force = bool(np.any(risk)) or not math.isfinite(off)
+            if off > _ZONE_MARGIN * zone:
                 if self.ctrl.halve():
                     continue
                 force = True
+            elif math.isfinite(off):
+                lam_new[k] = corrected
+                if partner is not None:
+                    lam_new[partner] = corrected.conjugate()
             excessive = self.ctrl.update(err.control_error)
             resolved = excessive or force
             if resolved:
                 lam_new = match_roots(lam_new, self.solve(p_new))
-                lost = abs(lam_new[k].real) / gn > zone or _kind(lam_new, k) != _kind(lam, k)
-                if lost and not hit and self.ctrl.halve():
+                re_k = abs(lam_new[k].real)
+                lost = max(re_k / gn, re_k * zone / self.zone_re) > _ZONE_MARGIN * zone \
+                    or _kind(lam_new, k) != _kind(lam, k)
+                if lost and self.ctrl.halve():
                     continue  # lost contact with the boundary zone: back to P_i, smaller step
             t_new = tangents_from_coefficients(f_new, df_new, lam_new)
             g_new = t_new[k].real * self.W
@@ -857,46 +928,49 @@ class _Tracer:
                 out = self.explore(p, lam, t, k, direction, True)
                 if out is None:
                     break
-                seg, p, lam, k, f, t = self._switch(seg, out, direction)
+                seg, p, lam, k, t = self._switch(seg, out, direction)
                 sign, last = 1.0, None
                 continue
             self.max_pe = max(self.max_pe, err.product_error)
             self.max_se = max(self.max_se, err.sum_error)
             # another root reaching the zone: a dual-direction corner
-            j = self._entering(lam_new, t_new, k, partner)
+            if excluded is not None and self._zone_distance(lam_new, t_new, excluded) < -2.0 * zone:
+                excluded = None  # the root left at the last corner is clear of the zone now
+            j = self._entering(lam_new, t_new, k, partner, excluded)
             if j is not None:
                 out = self.dual_direction(p, lam, t, k, j, direction)
                 if out is None:
                     out2 = self.explore(p, lam, t, k, direction, False)
-                    if out2 is None:
-                        break
-                    seg, p, lam, k, f, t = self._switch(seg, out2, direction)
-                    sign, last = 1.0, None
-                    continue
+                    if out2 is not None:
+                        seg, p, lam, k, t = self._switch(seg, out2, direction)
+                        sign, last = 1.0, None
+                        continue
+                    j = None  # neither resolves a corner here: take the step as it is
+            if j is not None:
                 corner, roots_c, k_new, sign_new = out
                 seg.trim_beyond(corner, direction, self.W)
-                if k_new == k and sign_new == 1.0:
-                    seg.add(corner, abs(roots_c[k].imag), True)
-                else:
-                    seg.add(corner, abs(roots_c[k].imag), True)
+                seg.add(corner, abs(roots_c[k].imag), True)
+                if k_new != k:
+                    excluded = _upper(roots_c, k)  # at zero here by construction, not a new corner
+                if k_new != k or sign_new != 1.0:
                     self.segments.append(seg.build())
-                    seg = _SegmentBuilder(_kind(roots_c, k_new), self.mode(_kind(roots_c, k_new)))
+                    seg = self.segment(roots_c, k_new)
                     seg.add(corner, abs(roots_c[k_new].imag), True)
                     sign = sign_new
                 p, lam, k = corner, roots_c, k_new
-                f, t = self.tangents(p, lam)
+                t = self.tangents(p, lam)
                 last = None
                 continue
             # accept the point
+            no_explore = False
             seg.add(p_new, abs(lam_new[k].imag), resolved, err.product_error, err.sum_error)
-            travelled += float(np.linalg.norm(du * tau))
             if not armed and self.scaled_distance(p_new, p1) > 3.0 * close_r:
                 armed = True
             if armed and _segment_distance(p1 / self.W, p / self.W, p_new / self.W) < close_r:
                 seg.points[-1] = np.array(p1, dtype=float)
                 self.segments.append(seg.build())
                 return True
-            p, lam, t, f, last = p_new, lam_new, t_new, f_new, direction
+            p, lam, t, last = p_new, lam_new, t_new, direction
             if hit:
                 self.segments.append(seg.build())
                 limit_seg, crossing, closed = self.walk_limits(p, lam, start_sigma)
@@ -908,12 +982,11 @@ class _Tracer:
                 p, lam, k = crossing
                 if start_sigma is None and self.scaled_distance(p, p1) < close_r and armed:
                     return True
-                seg = _SegmentBuilder(_kind(lam, k), self.mode(_kind(lam, k)))
+                seg = self.segment(lam, k)
                 seg.add(p, abs(lam[k].imag), True)
-                f, t = self.tangents(p, lam)
+                t = self.tangents(p, lam)
                 sign, last = 1.0, None
-                self.ctrl = StepController(self.step0, tolerance=self.tolerance, min_step=self.min_step,
-                                           max_step=self.max_step)
+                self.ctrl = self.new_controller()
         self.segments.append(seg.build())
         return False
 
@@ -922,26 +995,35 @@ class _Tracer:
         seg.trim_beyond(vertex, direction, self.W)
         seg.add(vertex, 0.0, True)
         self.segments.append(seg.build())
-        new = _SegmentBuilder(_kind(roots, k1), self.mode(_kind(roots, k1)))
+        new = self.segment(roots, k1)
         new.add(vertex, 0.0, True)
         new.add(point, abs(roots[k1].imag), True)
-        f, t = self.tangents(point, roots)
-        self.ctrl = StepController(self.step0, tolerance=self.tolerance, min_step=self.min_step,
-                                   max_step=self.max_step)
-        return new, point, roots, k1, f, t
+        self.ctrl = self.new_controller()
+        return new, point, roots, k1, self.tangents(point, roots)
 
-    def _entering(self, lam: np.ndarray, t: np.ndarray, k: int, partner: int | None) -> int | None:
-        """A root other than k (and its conjugate) within the zone of its own zero real part."""
+    def _zone_distance(self, lam: np.ndarray, t: np.ndarray, i: int) -> float:
+        """Re(lambda_i) / |grad Re(lambda_i)|: signed scaled distance to root i's boundary."""
+        g = t[i].real * self.W
+        nrm = float(np.hypot(g[0], g[1]))
+        return float(lam[i].real) / nrm if nrm > 0 and math.isfinite(nrm) else -math.inf
+
+    def _entering(self, lam: np.ndarray, t: np.ndarray, k: int, partner: int | None,
+                  excluded: int | None = None) -> int | None:
+        """A root other than k (and its conjugate, and ``excluded``) within the zone of its
+        own zero real part."""
         gs = self.scaled_gradients(t)
         norms = np.sqrt((gs * gs).sum(axis=1)).tolist()
         values = lam.tolist()
         scale = max(1.0, max(abs(v) for v in values))
         best, best_d = None, math.inf
         for i, (z, nrm) in enumerate(zip(values, norms)):
-            if i == k or i == partner or not math.isfinite(nrm):
+            if i in (k, partner, excluded) or not math.isfinite(nrm):
                 continue
             if z.imag < -1e-9 * scale:
                 continue  # the upper member of a pair stands for both
+            gap = min(abs(z - w) for m, w in enumerate(values) if m != i)
+            if gap < abs(z.real):
+                continue  # nearer another root than the axis: a multiple root inside, not a crossing
             d = z.real / nrm if nrm > 0 else (math.inf if z.real < 0 else -math.inf)
             if -self.zone < d < best_d:
                 best, best_d = i, d
@@ -956,6 +1038,19 @@ def _upper(lam: np.ndarray, k: int) -> int:
     return k
 
 
+def _mutual_nearest(lam: np.ndarray, k: int) -> bool:
+    """Root k's nearest root has k as its own nearest one."""
+    values = lam.tolist()
+    n = len(values)
+    if n < 2:
+        return False
+
+    def nearest(i: int) -> int:
+        return min((m for m in range(n) if m != i), key=lambda m: abs(values[m] - values[i]))
+
+    return nearest(nearest(k)) == k
+
+
 def _meeting_distance(lam: np.ndarray, t: np.ndarray, k: int, step: np.ndarray) -> float:
     """How many ``step`` vectors away root k meets another root.
 
@@ -967,8 +1062,13 @@ def _meeting_distance(lam: np.ndarray, t: np.ndarray, k: int, step: np.ndarray) 
     if not (math.isfinite(move[k].real) and math.isfinite(move[k].imag)):
         return math.inf
     best = math.inf
-    for m in range(len(values)):
+    n = len(values)
+    for m in range(n):
         if m == k:
+            continue
+        # only a root whose nearest neighbour is k can be meeting it (a pair meeting
+        # elsewhere has tangents that blow up without concerning k)
+        if min((i for i in range(n) if i != m), key=lambda i: abs(values[i] - values[m])) != k:
             continue
         diff = values[k] - values[m]
         d = diff * diff
@@ -1023,7 +1123,8 @@ def _check_limits(limits: Sequence[float], base: np.ndarray, names: tuple[str, s
 def stability_map(eq: CharacteristicEquation, x: str, y: str, limits: Sequence[float], *,
                   fixed: Mapping[str, float] | None = None, tolerance: float | None = None,
                   step: float = 1.0 / 40.0, min_step: float = 1.0 / 8192.0, max_step: float = 1.0 / 6.0,
-                  zone: float = 1.0 / 300.0, lines: Sequence[str] = (), line_count: int = 5,
+                  zone: float = 1.0 / 300.0, zone_re: float | None = None, lines: Sequence[str] = (),
+                  line_count: int = 5,
                   ring: int = 24, max_steps: int = 5000) -> StabilityMap:
     """Map the stability region of ``eq`` in the (x, y) plane by boundary tracing (Sec. 4-5).
 
@@ -1045,6 +1146,9 @@ def stability_map(eq: CharacteristicEquation, x: str, y: str, limits: Sequence[f
     zone : float
         Boundary-zone half-width, fraction of the limit widths (the traced points' target
         accuracy).
+    zone_re : float, optional
+        The zone in root terms: the largest |Re lambda| of the zero root at a traced point,
+        1/s (default a quarter of the tolerance). A traced point keeps both.
     lines : sequence of str
         Any of ``"lambda"``, ``"damping"``, ``"frequency"`` (Sec. 4.3).
     line_count : int
@@ -1077,11 +1181,14 @@ def stability_map(eq: CharacteristicEquation, x: str, y: str, limits: Sequence[f
     lim = _check_limits(limits, base, (x, y))
     plane = _Plane(eq, (i, j), x_fixed, lim)
     tr = _Tracer(eq, plane, tolerance=1.0, step=step, min_step=min_step, max_step=max_step, zone=zone,
-                 max_steps=max_steps, ring=ring)
+                 zone_re=1.0, max_steps=max_steps, ring=ring)
     base_roots = tr.solver.solve(x_fixed)
     scale = float(np.max(np.abs(base_roots))) if base_roots.size else 1.0
     tol = float(tolerance if tolerance is not None else 4e-3 * max(scale, 1e-12))
     tr.tolerance = tol
+    tr.zone_re = float(zone_re if zone_re is not None else tol / 4.0)
+    if not tr.zone_re > 0:
+        raise UsageError(f"zone_re must be positive, got {zone_re}")
     base_stable = tr.stable(base_roots)
 
     # 1. the first boundary point, along -x (then +x for an unstable base point)
@@ -1185,10 +1292,10 @@ def _follow_level(tr: _Tracer, seed: np.ndarray, lam0: np.ndarray, k0: int, part
     halves = []
     target = float(lam0[k0].imag if part == "im" else lam0[k0].real)
     for sgn in (1.0, -1.0):
-        ctrl = StepController(tr.step0, tolerance=tr.tolerance, min_step=tr.min_step, max_step=tr.max_step)
+        ctrl = tr.new_controller()
         p, lam, k = seed.copy(), lam0.copy(), k0
         was_complex = _partner(lam, k) is not None
-        f, t = tr.tangents(p, lam)
+        t = tr.tangents(p, lam)
         pts = [p.copy()]
         length = 0.0
         while len(pts) < max_points and length < 6.0:
@@ -1227,7 +1334,7 @@ def _follow_level(tr: _Tracer, seed: np.ndarray, lam0: np.ndarray, k0: int, part
                 break
             pts.append(p_new)
             length += float(np.linalg.norm(du)) * tau
-            p, lam, f = p_new, lam_new, f_new
+            p, lam = p_new, lam_new
             t = tangents_from_coefficients(f_new, df_new, lam_new)
             k = _upper(lam, k) if was_complex else k
             if tau < 1.0:

@@ -136,6 +136,9 @@ class MapVerification:
     coverage_gap : float
         The largest distance from an exact boundary point to the traced boundary: no
         stretch of exact boundary lies farther than this from the trace.
+    max_scaled_distance, scaled_coverage_gap : float
+        The same with each axis divided by its limit width (fractions of the rectangle,
+        the units of the trace's zone), for planes whose axes differ in scale.
     kind_mismatches : int
         Traced points whose segment's crossing kind differs from the exact crossing
         nearest them.
@@ -156,6 +159,8 @@ class MapVerification:
     distances: np.ndarray
     max_distance: float
     coverage_gap: float
+    max_scaled_distance: float
+    scaled_coverage_gap: float
     kind_mismatches: int
     spacing: float
     trace_solves: int
@@ -275,14 +280,16 @@ def distances_to_polylines(points: np.ndarray, polylines: Sequence[np.ndarray]) 
     return best
 
 
-def _projected_distances(ev: _PlaneEval, pts: np.ndarray, width: np.ndarray) -> np.ndarray:
+def _projected_distances(ev: _PlaneEval, pts: np.ndarray, width: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Distance to the exact boundary by Newton projection onto a_0 = 0 and Delta_(n-1) = 0.
 
     A projection counts only where the stability indicator changes within 1e-6 of the
     limit widths around its foot (a point on the stable region's boundary, not on a part
-    of the zero set inside the unstable region).
+    of the zero set inside the unstable region). Returns the distances in parameter
+    units and in fractions of the limit widths.
     """
     best = np.full(pts.shape[0], np.inf)
+    best_scaled = np.full(pts.shape[0], np.inf)
     h = 1e-7 * width
     for which in (0, 1):
         q = pts.copy()
@@ -299,8 +306,10 @@ def _projected_distances(ev: _PlaneEval, pts: np.ndarray, width: np.ndarray) -> 
         st = ev.stable(ring)
         on_boundary = np.any(st, axis=1) & np.any(~st, axis=1)
         d = np.linalg.norm(q - pts, axis=1)
+        d_scaled = np.linalg.norm((q - pts) / width, axis=1)
         best = np.where(on_boundary, np.minimum(best, d), best)
-    return best
+        best_scaled = np.where(on_boundary, np.minimum(best_scaled, d_scaled), best_scaled)
+    return best, best_scaled
 
 
 def brute_force_grid_solves(limits: Sequence[float], accuracy: float) -> int:
@@ -342,12 +351,15 @@ def verify_stability_map(eq: CharacteristicEquation, smap, *, spacing: float | N
     kinds = np.concatenate([[s.crossing] * len(s.points) for s in traced]) if traced else np.zeros(0)
     width = np.array([smap.limits[1] - smap.limits[0], smap.limits[3] - smap.limits[2]])
     mismatches = 0
+    scaled = np.full(pts.shape[0], np.inf)
     if pts.size and exact.points.size:
-        pair = np.linalg.norm(pts[:, None, :] - exact.points[None], axis=-1)
+        diff = pts[:, None, :] - exact.points[None]
+        pair = np.linalg.norm(diff, axis=-1)
         nearest = np.argmin(pair, axis=1)
         d_sample = pair[np.arange(pts.shape[0]), nearest]
-        d_proj = _projected_distances(ev, pts, width)
+        d_proj, d_proj_scaled = _projected_distances(ev, pts, width)
         distances = np.minimum(d_sample, d_proj)
+        scaled = np.minimum(np.min(np.linalg.norm(diff / width, axis=-1), axis=1), d_proj_scaled)
         # a traced point's kind against the exact crossing nearest it, away from corners
         far_from_corner = d_sample < 2.0 * spacing * float(np.max(width))
         ek = exact.kinds[nearest]
@@ -355,12 +367,16 @@ def verify_stability_map(eq: CharacteristicEquation, smap, *, spacing: float | N
                                 & _not_near_kind_change(exact, nearest, spacing * float(np.max(width)))))
     else:
         distances = np.full(pts.shape[0], np.inf)
-    gap = float(np.max(distances_to_polylines(exact.points, polylines))) if exact.points.size and polylines else (
-        0.0 if not exact.points.size else math.inf)
+    if exact.points.size and polylines:
+        gap = float(np.max(distances_to_polylines(exact.points, polylines)))
+        gap_scaled = float(np.max(distances_to_polylines(exact.points / width, [q / width for q in polylines])))
+    else:
+        gap = gap_scaled = 0.0 if not exact.points.size else math.inf
     return MapVerification(
         grid=grid, exact=exact, distances=distances,
         max_distance=float(np.max(distances)) if distances.size else 0.0,
-        coverage_gap=gap, kind_mismatches=mismatches, spacing=spacing, trace_solves=smap.solves,
+        coverage_gap=gap, max_scaled_distance=float(np.max(scaled)) if scaled.size else 0.0,
+        scaled_coverage_gap=gap_scaled, kind_mismatches=mismatches, spacing=spacing, trace_solves=smap.solves,
         brute_force_solves=brute_force_grid_solves(smap.limits, smap.zone),
         evaluations=ev.count + exact.evaluations)
 
