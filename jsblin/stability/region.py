@@ -1311,7 +1311,7 @@ def _follow_level(tr: _Tracer, seed: np.ndarray, lam0: np.ndarray, k0: int, part
             dl = t @ dx
             risk = collision_risk(lam, dl)
             partner = _partner(lam, k)
-            if risk[k] or (partner is not None and risk[partner]):
+            if (risk[k] and _mutual_nearest(lam, k)) or (partner is not None and risk[partner]):
                 if ctrl.halve():
                     continue
                 break  # the root is about to meet another: the line ends (e.g. at zero frequency)
