@@ -44,6 +44,7 @@ __all__ = [
     "generic_config",
     "resolve_config",
     "named_condition",
+    "condition_from_dict",
     "jsbsim_root",
     "build_runtime",
     "cache_dir",
@@ -464,6 +465,25 @@ def named_condition(config: AircraftConfig, condition_id: str, *, cg: str | None
         table_vc_kt=vc,
         notes=tuple(notes),
     )
+
+
+def condition_from_dict(config: AircraftConfig, doc: dict) -> FlightCondition:
+    """The flight condition a result document was made at (its ``condition`` part).
+
+    A named condition is rebuilt from the aircraft folder at the document's c.g. and
+    held speed; explicit flags from the altitude, speed and flight-path angle.
+    """
+    try:
+        if doc.get("id"):
+            return named_condition(config, str(doc["id"]), cg=f"{float(doc['cg_mac'])!r}",
+                                   hold=doc.get("hold", "mach"))
+        from jsblin.conditions import explicit_condition
+        from jsblin.units import m_to_ft
+
+        return explicit_condition(config.name, altitude_ft=m_to_ft(float(doc["altitude_m"])),
+                                  mach=doc.get("mach"), vc_kt=doc.get("vc_kt"), gamma_deg=doc.get("gamma_deg"))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise UsageError(f"the document's condition cannot be rebuilt: {exc}") from None
 
 
 # ----------------------------------------------------------------------------------

@@ -36,6 +36,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--trim-speed-m-s", type=float, metavar="V",
                    help="trim speed, m/s, to scale u, w, v in the participation (default: from x0, "
                         "else estimated from A's kinematic terms)")
+    p.add_argument("--linearity", action="store_true",
+                   help="with MODEL.json: trim the aircraft again at the model's condition, linearize it with "
+                        "the 3-, 5- and 7-point formulas and report the spread of each mode's damping and "
+                        "frequency (TM-78710 p. 9); spreads over 5 %% are flagged")
+    p.add_argument("--root", metavar="DIR", help="with --linearity: the JSBSim root the model came from")
     fmt = p.add_mutually_exclusive_group()
     fmt.add_argument("--json", action="store_true", help="print the mode records as JSON")
     fmt.add_argument("--csv", action="store_true", help="print the mode table as CSV")
@@ -47,6 +52,8 @@ def _run(args: argparse.Namespace) -> int:
 
     if (args.model is None) == (args.matrix is None):
         raise UsageError("give either MODEL.json or --matrix FILE (exactly one)")
+    if args.linearity and args.model is None:
+        raise UsageError("--linearity needs MODEL.json (a bare matrix has no aircraft to linearize again)")
     if args.trim_speed_m_s is not None and not (args.trim_speed_m_s > 0 and math.isfinite(args.trim_speed_m_s)):
         raise UsageError(f"--trim-speed-m-s must be a positive number of m/s, got {args.trim_speed_m_s}")
     if args.model is not None:
@@ -67,15 +74,45 @@ def _run(args: argparse.Namespace) -> int:
     table = analyze_modes(A, states, trim_speed_m_s=speed)
     if table.trim_speed_source == "given" and source != "given":
         table = dataclasses.replace(table, trim_speed_source=source)
+    report = _linearity(doc, args.root) if args.linearity else None
     if args.json:
-        doc = {"states": list(table.states), "trim_speed_m_s": table.trim_speed_m_s,
+        out = {"states": list(table.states), "trim_speed_m_s": table.trim_speed_m_s,
                "trim_speed_source": table.trim_speed_source, "modes": table.to_records()}
-        sys.stdout.write(json.dumps(doc, indent=2) + "\n")
+        if report is not None:
+            out["linearity"] = {"points": list(report.points), "threshold": report.threshold,
+                                "flagged_modes": list(report.flagged_modes),
+                                "rows": [dataclasses.asdict(r) for r in report.rows]}
+        sys.stdout.write(json.dumps(out, indent=2) + "\n")
     elif args.csv:
         sys.stdout.write(mode_table_csv(table))
     else:
         sys.stdout.write(format_mode_table(table))
+    if report is not None and not args.json:
+        from jsblin.linearity import format_linearity
+
+        print("\nlinearity (TM-78710 p. 9): the same trim linearized with the 3-, 5- and 7-point formulas",
+              file=sys.stderr if args.csv else sys.stdout)
+        (sys.stderr if args.csv else sys.stdout).write(format_linearity(report))
     return 0
+
+
+def _linearity(doc: dict, root: str | None):
+    """Trim again at the document's condition and compare the 3-, 5- and 7-point modes."""
+    from jsblin.aircraft import condition_from_dict, resolve_config
+    from jsblin.linearity import linearity_report
+    from jsblin.linearize import linearize
+    from jsblin.modes import modes
+    from jsblin.session import Session
+    from jsblin.trim import trim
+
+    for key in ("aircraft", "condition", "provenance"):
+        if key not in doc:
+            raise UsageError(f"--linearity needs the model's '{key}' (a linear_model.json from trim-and-linearize)")
+    config, jroot = resolve_config(doc["aircraft"], root)
+    session = Session(config, jroot, condition_from_dict(config, doc["condition"]), doc["provenance"].get("fcs", "on"))
+    tp = trim(session)
+    scale = float(doc["provenance"].get("step_scale", 1.0))
+    return linearity_report({p: modes(linearize(session, tp, points=p, step_scale=scale)) for p in (3, 5, 7)})
 
 
 def _read_text(path: str) -> str:

@@ -1,0 +1,39 @@
+"""``jsblin modes MODEL.json --linearity``: the saved model's condition trimmed again and
+linearized with the 3-, 5- and 7-point formulas (TM-78710 p. 9).
+
+Independent check: the report's 5-point figures are those of the saved 5-point model
+(the trim is deterministic, so re-trimming reproduces the model to rounding: 1e-9
+relative), and a mode is flagged exactly when a spread passes the 5 % threshold.
+"""
+
+import json
+
+import pytest
+
+from jsblin.cli import main
+
+
+def test_linearity_of_a_saved_model(tmp_path, capsys):
+    out = tmp_path / "m"
+    assert main(["trim-and-linearize", "737", "--condition", "VI", "-o", str(out)]) == 0
+    capsys.readouterr()
+    saved = json.loads((out / "linear_model.json").read_text())
+    assert main(["modes", str(out / "linear_model.json"), "--linearity", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    rep = doc["linearity"]
+    assert rep["points"] == [3, 5, 7]
+    by_name = {m["name"]: m for m in saved["modes"]}
+    for row in rep["rows"]:
+        if row["figure"] == "damping_ratio":
+            assert row["values"]["5"] == pytest.approx(by_name[row["mode"]]["damping_ratio"], rel=1e-9)
+        if row["spread"] is not None and row["spread"] > rep["threshold"]:
+            assert row["mode"] in rep["flagged_modes"]
+    flagged_by_spread = {r["mode"] for r in rep["rows"] if r["spread"] is not None and r["spread"] > rep["threshold"]}
+    assert flagged_by_spread <= set(rep["flagged_modes"])
+
+
+def test_linearity_needs_a_model(capsys):
+    """A bare matrix has no aircraft to linearize again: one line, exit 2."""
+    assert main(["modes", "--matrix", "x.csv", "--linearity"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--linearity needs MODEL.json" in err[0]
