@@ -1071,7 +1071,12 @@ def _run_local(todo: list[SweepPoint], run_id: str, workers: int, take) -> None:
     from concurrent.futures.process import BrokenProcessPool
 
     chunks = _chunks(todo, workers)
-    pool = ProcessPoolExecutor(max_workers=min(workers, len(chunks)), initializer=_init_worker)
+    import multiprocessing
+
+    # forkserver, not fork: a forked worker would inherit the output directory's lock
+    # and hold it after the parent was killed, until it noticed; a rerun must find it free.
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(chunks)), initializer=_init_worker,
+                               mp_context=multiprocessing.get_context("forkserver"))
     pending = set()
     try:
         pending = {pool.submit(_run_chunk, c, run_id) for c in chunks}
