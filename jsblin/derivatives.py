@@ -45,7 +45,7 @@ import numpy as np
 
 from jsblin.errors import UnknownNameError, UsageError
 from jsblin.linear import BODY_STATES
-from jsblin.units import KG_M2_PER_SLUG_FT2, KG_PER_SLUG, M_PER_FT, N_PER_LBF, PA_PER_PSF
+from jsblin.units import KG_M2_PER_SLUG_FT2, KG_PER_SLUG, M_PER_FT, PA_PER_PSF
 
 __all__ = [
     "LATERAL_DERIVATIVES",
@@ -223,7 +223,9 @@ def _ixz_integral_kg_m2(session) -> float:
     JSBSim 1.3.3 reports the product with the sign it carries in its inertia tensor's
     off-diagonal, i.e. ``-int x z dm`` (measured: a pure rolling-moment increment on
     the 737 gives ``r_dot / p_dot = Ixz / Izz`` only with the sign flipped; the test
-    of the increment patch checks it).
+    of the increment patch checks it). The runtime copy therefore carries Table VI's
+    product negated in ``<ixz>`` (:func:`jsblin.aircraft.build_runtime`), and this equals
+    ``Session.mass_properties().ixz_kg_m2``.
     """
     return -session.get_property("inertia/ixz-slugs_ft2") * KG_M2_PER_SLUG_FT2
 
@@ -668,58 +670,186 @@ def sample_boundary(polylines: Sequence[np.ndarray], count: int = 5,
 
 
 @dataclass(frozen=True)
+class _ZeroSearch:
+    """How a bracketed solve of ``f(s) = 0`` along a line ended (see :func:`_bracketed_zero`)."""
+
+    s: float
+    value: float
+    converged: bool
+    evaluations: int
+    note: str
+
+
+def _bracketed_zero(f, f0: float, guess: float, *, xtol: float, ftol: float, max_evals: int,
+                    max_distance: float, min_step: float) -> _ZeroSearch:
+    """The zero of ``f`` nearest ``s = 0`` (``f(0) = f0`` given): bracket, then Illinois.
+
+    The search steps from 0 by 1.5 ``guess`` (clipped to ``[min_step, max_distance]``), then
+    by secant extrapolations overshot by half again (so a locally linear ``f`` is
+    bracketed by the next step), at most 4 times the previous step; if ``|f|`` grows on
+    the first step it tries the other side once. Inside a sign change it runs the
+    Illinois variant of false position, which keeps the zero bracketed and so converges
+    on any continuous ``f`` (``max Re`` of a set of roots is continuous but has kinks
+    where the largest root changes). Converged when ``|f| <= ftol`` or the bracket is
+    at most ``xtol`` wide; otherwise ``note`` says why not and ``s`` is the last
+    estimate (NaN when no sign change was found). A non-finite ``f`` stops the solve.
+    """
+    if not math.isfinite(f0):
+        return _ZeroSearch(math.nan, f0, False, 0, "f is not finite at the start")
+    if abs(f0) <= ftol:
+        return _ZeroSearch(0.0, f0, True, 0, "already within ftol at the start")
+    evals = 0
+    # the first step overshoots the guess by half, so a good guess brackets at once
+    step = 1.5 * guess if (math.isfinite(guess) and guess != 0.0) else min_step
+    step = math.copysign(min(max(abs(step), min_step), max_distance), step)
+    s_prev, f_prev, s = 0.0, f0, step
+    turned = False
+    while True:
+        if evals >= max_evals:
+            return _ZeroSearch(math.nan, math.nan, False, evals,
+                               f"no sign change after {evals} evaluations (searched to s = {s_prev:+.3g})")
+        fs = f(s)
+        evals += 1
+        if not math.isfinite(fs):
+            return _ZeroSearch(math.nan, fs, False, evals, f"f is not finite at s = {s:+.3g}")
+        if abs(fs) <= ftol:
+            return _ZeroSearch(s, fs, True, evals, "within ftol")
+        if (fs > 0.0) != (f_prev > 0.0):
+            break
+        if abs(fs) < abs(f_prev):
+            last = s - s_prev
+            d = -1.5 * fs * last / (fs - f_prev)  # same sign as last: f approaches zero that way
+            d = math.copysign(min(max(abs(d), xtol), 4.0 * abs(last)), last)
+            s_prev, f_prev, s = s, fs, s + d
+        elif not turned:
+            turned = True
+            s_prev, f_prev, s = 0.0, f0, -step
+        else:
+            return _ZeroSearch(math.nan, math.nan, False, evals,
+                               "|f| grows on both sides of the start: no zero found nearby")
+        if abs(s) > max_distance:
+            return _ZeroSearch(math.nan, math.nan, False, evals,
+                               f"no sign change within {max_distance:.3g} of the start")
+    a, fa, b, fb = s_prev, f_prev, s, fs
+    while abs(b - a) > xtol:
+        if evals >= max_evals:
+            c = b - fb * (b - a) / (fb - fa)
+            return _ZeroSearch(c, math.nan, False, evals,
+                               f"bracket still {abs(b - a):.2g} wide after {evals} evaluations")
+        c = b - fb * (b - a) / (fb - fa)
+        if not min(a, b) < c < max(a, b):
+            c = 0.5 * (a + b)
+        fc = f(c)
+        evals += 1
+        if not math.isfinite(fc):
+            return _ZeroSearch(math.nan, fc, False, evals, f"f is not finite at s = {c:+.3g}")
+        if abs(fc) <= ftol:
+            return _ZeroSearch(c, fc, True, evals, "within ftol")
+        if (fc > 0.0) != (fb > 0.0):
+            a, fa = b, fb
+        else:
+            fa *= 0.5  # Illinois: the end kept twice in a row has its weight halved
+        b, fb = c, fc
+    return _ZeroSearch(b, fb, True, evals, "bracket within xtol")
+
+
+@dataclass(frozen=True)
 class VerificationPoint:
-    """One traced boundary point, re-flown in the patched nonlinear model.
+    """One traced boundary point, projected onto the affine model's exact boundary and
+    re-flown there in the patched nonlinear model.
+
+    Lengths are per rad along ``normal`` in the parameter plane; ``*_scaled`` ones are
+    the same displacements measured as the tracer measures its zone, each axis divided
+    by its limit width.
 
     Attributes
     ----------
+    traced_point : tuple of float
+        The point on the traced polyline, absolute values of the map's two derivatives.
     point : tuple of float
-        Absolute values of the map's two derivatives there, per rad.
-    increments : dict
-        The increments set in the patched model (point minus measured base), per rad.
+        ``traced_point`` moved along ``normal`` to where the affine lateral model's
+        largest real part is zero: the point re-flown.
+    normal : tuple of float
+        Unit normal of the trace there (parameter units).
     crossing : str
         The mode the trace says crosses there (``spiral``, ``dutch_roll``, ...).
-    max_real_part : float
-        Largest real part of the lateral roots (v, p, r, phi block) of the re-trimmed,
-        re-linearized patched model, 1/s. Near 0 on a right boundary.
+    projection_offset : float
+        Signed distance from ``traced_point`` to ``point`` along ``normal``, per rad.
+    projection_scaled : float
+        Its length as a fraction of the limit widths: the trace's accuracy, to compare
+        with the tracer's zone.
+    projection_converged : bool
+    projection_note : str
+        How the projection solve ended.
+    traced_max_real_part : float
+        Largest real part of the affine model's roots at ``traced_point``, 1/s: what the
+        tracer left (not a property of the nonlinear model).
     predicted_max_real_part : float
-        The same from the affine lateral model the map was traced on, 1/s.
+        The same at ``point``, 1/s (about 0 when the projection converged).
+    max_real_part : float
+        Largest real part of the lateral roots (v, p, r, phi block) of the patched model
+        re-trimmed and re-linearized at ``point``, 1/s: near 0 when the increments
+        reproduce the nonlinear model; NaN when the trim failed.
     eigenvalues : tuple of complex
-        The re-linearized lateral roots, 1/s.
-    normal : tuple of float
-        Unit normal of the trace at the point (parameter units).
+        Those re-linearized lateral roots, 1/s.
+    increments : dict
+        The increments set at ``point`` (point minus measured base), per rad.
+    model_offset : float
+        Signed distance along ``normal`` from ``point`` to where the re-linearized
+        models' largest real part is zero (a bracketed solve), per rad: how far the
+        nonlinear model's boundary lies from the affine one. The last estimate when the
+        solve did not converge, NaN when it found no sign change.
     crossing_offset : float
-        Signed distance along ``normal`` from the traced point to where the
-        re-linearized model's largest real part is zero (a secant solve on re-linearized
-        models), per rad; the last secant estimate when the solve ran out of
-        re-linearizations, NaN when it had none.
+        ``projection_offset + model_offset``: the re-linearized crossing's signed
+        distance from the traced boundary, per rad.
+    crossing_scaled : float
+        ``|crossing_offset|`` as a fraction of the limit widths.
     offset_converged : bool
-        The secant steps fell below 1e-6 (or the point's real part was already below 1e-12).
+    offset_note : str
+        How the crossing solve ended (why, when it did not converge).
     relinearizations : int
         Trims and linearizations this point used.
     trim_how : str
-        How the patched model trimmed (``level``, ...).
+        How the patched model trimmed at ``point`` (``level``, ...; ``failed: ...``).
     """
 
+    traced_point: tuple[float, ...]
     point: tuple[float, ...]
-    increments: dict
-    crossing: str
-    max_real_part: float
-    predicted_max_real_part: float
-    eigenvalues: tuple[complex, ...]
     normal: tuple[float, ...]
+    crossing: str
+    projection_offset: float
+    projection_scaled: float
+    projection_converged: bool
+    projection_note: str
+    traced_max_real_part: float
+    predicted_max_real_part: float
+    max_real_part: float
+    eigenvalues: tuple[complex, ...]
+    increments: dict
+    model_offset: float
     crossing_offset: float
+    crossing_scaled: float
     offset_converged: bool
+    offset_note: str
     relinearizations: int
     trim_how: str
 
     def to_dict(self) -> dict:
-        """JSON-ready dict (``eigenvalues`` as ``[re, im]`` pairs)."""
-        return {"point": list(self.point), "increments": dict(self.increments), "crossing": self.crossing,
-                "max_real_part": self.max_real_part, "predicted_max_real_part": self.predicted_max_real_part,
-                "eigenvalues": [[z.real, z.imag] for z in self.eigenvalues], "normal": list(self.normal),
-                "crossing_offset": None if math.isnan(self.crossing_offset) else self.crossing_offset,
-                "offset_converged": self.offset_converged, "relinearizations": self.relinearizations,
+        """JSON-ready dict (``eigenvalues`` as ``[re, im]`` pairs, NaN as null)."""
+        def num(v: float):
+            return None if not math.isfinite(v) else float(v)
+
+        return {"traced_point": list(self.traced_point), "point": list(self.point), "normal": list(self.normal),
+                "crossing": self.crossing, "projection_offset": num(self.projection_offset),
+                "projection_scaled": num(self.projection_scaled),
+                "projection_converged": self.projection_converged, "projection_note": self.projection_note,
+                "traced_max_real_part": num(self.traced_max_real_part),
+                "predicted_max_real_part": num(self.predicted_max_real_part),
+                "max_real_part": num(self.max_real_part),
+                "eigenvalues": [[z.real, z.imag] for z in self.eigenvalues], "increments": dict(self.increments),
+                "model_offset": num(self.model_offset), "crossing_offset": num(self.crossing_offset),
+                "crossing_scaled": num(self.crossing_scaled), "offset_converged": self.offset_converged,
+                "offset_note": self.offset_note, "relinearizations": self.relinearizations,
                 "trim_how": self.trim_how}
 
 
@@ -732,18 +862,36 @@ class BoundaryVerification:
     params : tuple of str
         The map's two derivatives.
     points : tuple of VerificationPoint
+    zone : float
+        The tracer's zone, fraction of the limit widths.
+    scales : tuple of float
+        The limit widths the ``*_scaled`` lengths are divided by, per rad.
     max_abs_real_part : float
-        Largest ``|max_real_part|`` over the points, 1/s.
+        Largest ``|max_real_part|`` over the points, 1/s (NaN if a trim failed).
+    max_projection_scaled : float
+        Largest ``projection_scaled`` (fraction of the limit widths).
     max_abs_offset : float
-        Largest ``|crossing_offset|``, per rad (NaN if a solve failed).
+        Largest ``|crossing_offset|``, per rad (NaN if a solve found no crossing).
+    max_offset_scaled : float
+        Largest ``crossing_scaled``.
+    max_abs_model_offset : float
+        Largest ``|model_offset|``, per rad.
+    converged : bool
+        Every projection and crossing solve converged.
     relinearizations : int
         Trims and linearizations used in all.
     """
 
     params: tuple[str, ...]
     points: tuple[VerificationPoint, ...]
+    zone: float
+    scales: tuple[float, ...]
     max_abs_real_part: float
+    max_projection_scaled: float
     max_abs_offset: float
+    max_offset_scaled: float
+    max_abs_model_offset: float
+    converged: bool
     relinearizations: int
 
     def to_records(self) -> list[dict]:
@@ -761,18 +909,34 @@ def _relinearized_roots(session, trim_kwargs: Mapping, points: int) -> tuple[np.
     return np.linalg.eigvals(np.asarray(model.A)[np.ix_(lat, lat)]), tp.how
 
 
-def verify_points(session, problem: LateralProblem, params: Sequence[str], sample: BoundarySample,
-                  crossings: Sequence[str] | None = None, *, trim_kwargs: Mapping | None = None,
-                  points: int = 5, offset_step: float | None = None, max_solves: int = 4
-                  ) -> BoundaryVerification:
-    """Re-trim and re-linearize the patched aircraft at each sampled boundary point.
+def _worst(values) -> float:
+    values = [abs(v) for v in values]
+    return math.nan if any(math.isnan(v) for v in values) else max(values, default=0.0)
 
-    For each point the increments ``point - base`` are written into ``session``
-    (loaded with :func:`increment_patch`), the aircraft is trimmed and linearized
-    again, and the largest real part of the lateral roots is taken. Then a secant
-    solve along the trace's normal (on re-linearized models, at most ``max_solves``
-    in all) finds where that real part is zero: its distance from the trace is
-    ``crossing_offset``. The increments are reset to zero afterwards.
+
+def verify_points(session, problem: LateralProblem, params: Sequence[str], sample: BoundarySample,
+                  crossings: Sequence[str] | None = None, *, scales: Sequence[float] = (1.0, 1.0),
+                  zone: float = 1.0 / 300.0, trim_kwargs: Mapping | None = None, points: int = 5,
+                  max_solves: int = 10) -> BoundaryVerification:
+    """Check sampled boundary points in the patched, re-trimmed and re-linearized aircraft.
+
+    For each point of ``sample``:
+
+    1. **projection** onto the affine model's exact boundary: along the trace's normal,
+       ``max Re`` of the roots of :func:`lateral_characteristic_equation` is driven to
+       zero by :func:`_bracketed_zero` (pure numpy, to 1e-12 per rad). How far that
+       moves the point is the trace's accuracy (compare with ``zone``);
+    2. the increments ``projected - base`` are written into ``session`` (loaded with
+       :func:`increment_patch`), the aircraft is trimmed and linearized again, and the
+       largest real part of its lateral roots is taken: near 0 when the increments
+       reproduce the nonlinear model;
+    3. a bracketed solve along the same normal on re-linearized models (first step from
+       the affine slope, at most ``max_solves`` re-linearizations per point in all)
+       finds where that real part is zero: ``model_offset`` from the projected point,
+       ``crossing_offset`` from the trace.
+
+    A failed trim ends that point's solve with a note (its ``max_real_part`` is NaN
+    when it fails at the projected point). The increments are reset to zero afterwards.
 
     Parameters
     ----------
@@ -786,80 +950,127 @@ def verify_points(session, problem: LateralProblem, params: Sequence[str], sampl
         From :func:`sample_boundary`.
     crossings : sequence of str, optional
         Mode name of the traced segment at each point.
+    scales : (float, float)
+        The limit widths, per rad: lengths are also reported divided by them.
+    zone : float
+        The tracer's zone (fraction of the limit widths); the solves search up to 20
+        zones from their start.
     trim_kwargs : mapping, optional
         Passed to :func:`jsblin.trim.trim` (``strict``).
     points : int
         Lagrange formula of the re-linearizations.
-    offset_step : float, optional
-        First secant step along the normal, per rad (default 1 % of the map's larger
-        base-point magnitude, at least 1e-3).
     max_solves : int
-        Re-linearizations per point, at least 1 (1: no offset solve).
+        Re-linearizations per point, at least 1 (1: no crossing solve).
     """
+    from jsblin.errors import JsblinError
+
     params = tuple(_check_name(p) for p in params)
     if len(params) != 2:
         raise UsageError(f"a stability map has two parameters, got {len(params)}: {', '.join(params)}")
+    if max_solves < 1:
+        raise UsageError(f"max_solves must be at least 1, got {max_solves}")
+    if not (math.isfinite(zone) and zone > 0):
+        raise UsageError(f"zone must be a positive fraction of the limit widths, got {zone!r}")
+    widths = np.asarray(scales, dtype=float)
+    if widths.shape != (2,) or not np.all(np.isfinite(widths)) or np.any(widths <= 0):
+        raise UsageError(f"scales must be two positive limit widths, got {list(scales)}")
     trim_kwargs = dict(trim_kwargs or {})
+    eq = lateral_characteristic_equation(problem, params)
     base = np.array([problem.derivatives.values[p] for p in params])
-    h0 = offset_step if offset_step is not None else max(1e-3, 0.01 * float(np.max(np.abs(base))))
     crossings = tuple(crossings) if crossings is not None else ("",) * len(sample.points)
+
+    def affine(x: np.ndarray) -> float:
+        return float(np.max(eq.roots(x).real))
+
     out = []
     total = 0
     try:
         for i, (pt, nrm) in enumerate(zip(sample.points, sample.normals)):
-            def flown(s: float) -> tuple[float, np.ndarray, str]:
-                x = pt + s * nrm
-                set_increments(session, {p: float(x[k] - base[k]) for k, p in enumerate(params)})
-                lam, how = _relinearized_roots(session, trim_kwargs, points)
-                return float(np.max(lam.real)), lam, how
+            pt, nrm = np.asarray(pt, dtype=float), np.asarray(nrm, dtype=float)
+            per_scaled = float(np.hypot(*(nrm / widths)))  # scaled length of a unit step along nrm
+            reach = 20.0 * zone / per_scaled  # per rad along nrm
 
-            m0, lam0, how = flown(0.0)
-            solves = 1
-            predicted = float(np.max(problem.roots(dict(zip(params, pt))).real))
-            # secant on s -> max Re along the normal
-            s_prev, m_prev = 0.0, m0
-            s_cur = h0 if m0 <= 0 else -h0
-            offset, converged = float("nan"), False
-            if abs(m0) < 1e-12:
-                offset, converged = 0.0, True
-            while not converged and solves < max_solves:
-                m_cur, _, _ = flown(s_cur)
+            # 1. projection onto the affine model's boundary
+            m_traced = affine(pt)
+            h = 1e-3 * zone / per_scaled
+            slope = (affine(pt + h * nrm) - affine(pt - h * nrm)) / (2.0 * h)
+            proj = _bracketed_zero(lambda s: affine(pt + s * nrm), m_traced, -m_traced / slope if slope else math.nan,
+                                   xtol=1e-12, ftol=1e-15, max_evals=200, max_distance=reach,
+                                   min_step=1e-3 * zone / per_scaled)
+            s_proj = proj.s if math.isfinite(proj.s) else 0.0
+            q = pt + s_proj * nrm
+            predicted = affine(q)
+            slope_q = (affine(q + h * nrm) - affine(q - h * nrm)) / (2.0 * h)
+
+            # 2. the nonlinear model at the projected point
+            failure: list[str] = []
+            last: list = [np.array([], dtype=complex), ""]  # roots and trim of the first flight
+            solves = 0
+
+            def flown(s: float) -> float:
+                nonlocal solves
+                x = q + s * nrm
+                set_increments(session, {p: float(x[k] - base[k]) for k, p in enumerate(params)})
                 solves += 1
-                if m_cur == m_prev:
-                    break
-                s_next = s_cur - m_cur * (s_cur - s_prev) / (m_cur - m_prev)
-                s_prev, m_prev, s_cur = s_cur, m_cur, s_next
-                if abs(s_cur - s_prev) <= 1e-6 * max(1.0, abs(s_cur)):
-                    offset, converged = s_cur, True
-            if not converged and solves >= max_solves and max_solves > 1 and math.isfinite(s_cur):
-                offset = s_cur  # the last secant estimate; flagged as not converged
+                try:
+                    lam, how = _relinearized_roots(session, trim_kwargs, points)
+                except JsblinError as exc:
+                    failure.append(str(exc))
+                    return math.nan
+                if solves == 1:
+                    last[:] = [lam, how]
+                return float(np.max(lam.real))
+
+            m0 = flown(0.0)
+            lam0, how = last if not failure else (np.array([], dtype=complex), f"failed: {failure[0]}")
+
+            # 3. the re-linearized crossing along the normal
+            if max_solves <= 1 or not math.isfinite(m0):
+                cross = _ZeroSearch(math.nan, math.nan, False, 0,
+                                    "not solved (max_solves 1)" if max_solves <= 1 else "the trim failed")
+            else:
+                cross = _bracketed_zero(flown, m0, -m0 / slope_q if slope_q else math.nan,
+                                        xtol=1e-9, ftol=0.0, max_evals=max_solves - 1, max_distance=reach,
+                                        min_step=1e-8)
+                if failure:
+                    cross = _ZeroSearch(cross.s, cross.value, False, cross.evaluations,
+                                        f"{cross.note}; trim failed: {failure[-1]}")
             total += solves
+            offset = s_proj + cross.s
             out.append(VerificationPoint(
-                point=tuple(float(v) for v in pt),
-                increments={p: float(pt[k] - base[k]) for k, p in enumerate(params)},
-                crossing=crossings[i], max_real_part=m0, predicted_max_real_part=predicted,
+                traced_point=tuple(float(v) for v in pt), point=tuple(float(v) for v in q),
+                normal=tuple(float(v) for v in nrm), crossing=crossings[i],
+                projection_offset=float(s_proj), projection_scaled=abs(s_proj) * per_scaled,
+                projection_converged=proj.converged, projection_note=proj.note,
+                traced_max_real_part=m_traced, predicted_max_real_part=predicted, max_real_part=m0,
                 eigenvalues=tuple(complex(z) for z in np.sort_complex(lam0)),
-                normal=tuple(float(v) for v in nrm), crossing_offset=float(offset),
-                offset_converged=converged, relinearizations=solves, trim_how=how))
+                increments={p: float(q[k] - base[k]) for k, p in enumerate(params)},
+                model_offset=float(cross.s), crossing_offset=float(offset),
+                crossing_scaled=abs(offset) * per_scaled, offset_converged=cross.converged,
+                offset_note=cross.note, relinearizations=solves, trim_how=how))
     finally:
         set_increments(session, {p: 0.0 for p in params})
-    offsets = [abs(p.crossing_offset) for p in out]
     return BoundaryVerification(
-        params=params, points=tuple(out),
-        max_abs_real_part=max(abs(p.max_real_part) for p in out),
-        max_abs_offset=float("nan") if any(math.isnan(o) for o in offsets) else max(offsets),
+        params=params, points=tuple(out), zone=float(zone), scales=tuple(float(w) for w in widths),
+        max_abs_real_part=_worst(p.max_real_part for p in out),
+        max_projection_scaled=_worst(p.projection_scaled for p in out),
+        max_abs_offset=_worst(p.crossing_offset for p in out),
+        max_offset_scaled=_worst(p.crossing_scaled for p in out),
+        max_abs_model_offset=_worst(p.model_offset for p in out),
+        converged=all(p.projection_converged and p.offset_converged for p in out),
         relinearizations=total)
 
 
 def verify_boundary_points(session, problem: LateralProblem, stability_map, count: int = 5, *,
                            trim_kwargs: Mapping | None = None, points: int = 5,
-                           max_solves: int = 4) -> BoundaryVerification:
+                           max_solves: int = 10) -> BoundaryVerification:
     """Check ``count`` points of a traced map's boundary against the patched nonlinear model.
 
     The points are spread by arc length over the boundary segments (not the limit
     stretches) of ``stability_map`` (:func:`jsblin.stability.region.stability_map` on
     :func:`lateral_characteristic_equation` of ``problem``), scaled by the limit widths;
-    each is re-flown by :func:`verify_points`.
+    each is projected onto the affine model's boundary and re-flown by
+    :func:`verify_points`, with the map's zone and limit widths.
 
     Parameters
     ----------
@@ -876,10 +1087,11 @@ def verify_boundary_points(session, problem: LateralProblem, stability_map, coun
     if not segs:
         raise UsageError("the map has no traced boundary inside its limits: nothing to verify")
     lim = stability_map.limits
-    sample = sample_boundary([s.points for s in segs], count, scales=(lim[1] - lim[0], lim[3] - lim[2]))
+    widths = (lim[1] - lim[0], lim[3] - lim[2])
+    sample = sample_boundary([s.points for s in segs], count, scales=widths)
     crossings = [segs[k].mode or segs[k].crossing for k in sample.polyline]
-    return verify_points(session, problem, stability_map.names, sample, crossings, trim_kwargs=trim_kwargs,
-                         points=points, max_solves=max_solves)
+    return verify_points(session, problem, stability_map.names, sample, crossings, scales=widths,
+                         zone=stability_map.zone, trim_kwargs=trim_kwargs, points=points, max_solves=max_solves)
 
 
 @dataclass(frozen=True)

@@ -273,3 +273,43 @@ def test_sample_boundary_spreads_points_by_arc_length():
     assert np.allclose(smp.normals[0], [0.0, 1.0]) and np.allclose(smp.normals[1], [-1.0, 0.0])
     with pytest.raises(UsageError, match="no segment"):
         D.sample_boundary([np.array([[0.0, 0.0]])], 3)
+
+
+@settings(max_examples=60, deadline=None)
+@given(root=st.floats(-0.01, 0.01), slope=st.floats(0.05, 50.0) | st.floats(-50.0, -0.05),
+       cubic=st.floats(0.0, 1e4), kink=st.floats(-0.02, 0.02), guess_error=st.floats(-0.9, 3.0))
+def test_bracketed_zero_finds_the_zero_of_a_kinked_line(root, slope, cubic, kink, guess_error):
+    """The crossing solve on f(s) = max(g1, g2), two monotone functions with the same single
+    zero (the largest real part of two roots, with a kink where the larger one changes): from a
+    first guess off by up to 300 %, it converges within xtol of the zero (worked out:
+    f(root) = 0), inside the search range, in at most 60 evaluations, and says so."""
+    def g(s, k):
+        x = s - root
+        return slope * x + math.copysign(cubic, slope) * x ** 3 + (k * x if x * slope > 0 else 0.0)
+
+    f = lambda s: max(g(s, 0.0), g(s, kink * slope))  # noqa: E731
+    f0 = f(0.0)
+    guess = -f0 / slope * (1.0 + guess_error)
+    out = D._bracketed_zero(f, f0, guess, xtol=1e-12, ftol=0.0, max_evals=60, max_distance=0.05, min_step=1e-6)
+    assert out.converged, out.note
+    assert abs(out.s - root) <= 1e-12 + 1e-15
+    assert out.evaluations <= 60
+
+
+def test_bracketed_zero_says_why_it_did_not_converge():
+    """No zero nearby, too few evaluations, a failed evaluation: not converged, with a reason."""
+    out = D._bracketed_zero(lambda s: 1.0 + s * s, 1.0, 0.01, xtol=1e-9, ftol=0.0, max_evals=50,
+                            max_distance=0.1, min_step=1e-4)
+    assert not out.converged and math.isnan(out.s) and "both sides" in out.note
+    out = D._bracketed_zero(lambda s: 1.0 - s, 1.0, 1e-3, xtol=1e-12, ftol=0.0, max_evals=2,
+                            max_distance=10.0, min_step=1e-4)
+    assert not out.converged and "no sign change after 2 evaluations" in out.note
+    out = D._bracketed_zero(lambda s: 1.0 - s, 1.0, 1e-3, xtol=1e-12, ftol=0.0, max_evals=50,
+                            max_distance=0.5, min_step=1e-4)
+    assert not out.converged and "within 0.5" in out.note
+    out = D._bracketed_zero(lambda s: math.nan, 1.0, 0.1, xtol=1e-9, ftol=0.0, max_evals=5,
+                            max_distance=1.0, min_step=1e-4)
+    assert not out.converged and "not finite" in out.note
+    out = D._bracketed_zero(lambda s: 1.0 - (1e3 * s) ** 3, 1.0, 1e-3, xtol=1e-15, ftol=0.0, max_evals=4,
+                            max_distance=1.0, min_step=1e-4)
+    assert not out.converged and "bracket still" in out.note and 0.0 < out.s < 2e-3

@@ -8,7 +8,10 @@ Sources and independent computations:
   re-linearized by TM-78710's JACMAT) for the verification points;
 - the determinant of the lateral matrix written out with numpy: the spiral boundary is
   where a real root is zero, i.e. det A(X) = 0, and det A is affine in (Cnb, Clb)
-  because both only change the v column.
+  because both only change the v column;
+- the Routh-Hurwitz conditions of the quartic (a0 = 0 for a real root at zero, the
+  Hurwitz determinant Delta3 = a3 a2 a1 - a1^2 - a3^2 a0 = 0 for a complex pair on the
+  imaginary axis), from numpy's characteristic polynomial of A(X).
 """
 
 from __future__ import annotations
@@ -44,23 +47,74 @@ def mapped(request):
     return _mapped(request.param, "off")
 
 
+def _hurwitz(prob, cnb: float, clb: float) -> tuple[float, float]:
+    """(a0, Delta3) of the lateral quartic lambda^4 + a3 lambda^3 + a2 lambda^2 + a1 lambda + a0
+    at (Cnb, Clb), written out from numpy's characteristic polynomial of A(X): a real root
+    crosses zero where a0 = det A = 0, a complex pair crosses the imaginary axis where the
+    Hurwitz determinant Delta3 = a3 a2 a1 - a1^2 - a3^2 a0 = 0 (Routh-Hurwitz, quartic)."""
+    _, a3, a2, a1, a0 = np.poly(prob.matrix({"Cnb": cnb, "Clb": clb}))
+    return float(a0), float(a3 * a2 * a1 - a1 * a1 - a3 * a3 * a0)
+
+
 def test_verification_points_are_on_the_nonlinear_boundary(mapped):
-    """Five traced boundary points re-flown in the patched, re-trimmed and re-linearized
-    JSBSim model have |max Re lambda| < 0.005 1/s (issue 7), the re-linearized roots agree
-    with the affine model's at the same point within 1e-5 1/s, and the re-linearized
-    crossing lies within the tracer's zone (1/300 of the limit widths) of the trace."""
-    ver, smap = mapped["verification"], mapped["map"]
+    """Five traced boundary points, each projected along the trace's normal onto the affine
+    model's exact boundary and re-flown there in the patched, re-trimmed and re-linearized
+    JSBSim model:
+
+    - the projection moves each point by less than the tracer's zone (1/300 of the limit
+      widths, measured as the tracer measures it: each axis divided by its width), and the
+      projected point is on the exact boundary: the Routh-Hurwitz function of its crossing
+      (a0 for the spiral, Delta3 for the Dutch roll; numpy's characteristic polynomial)
+      changes sign within 1e-8 per rad along the normal;
+    - |max Re lambda| < 0.005 1/s there after re-linearization (issue 7), and within 1e-5
+      1/s of the affine model's value (about 0): the increments reproduce the nonlinear
+      model;
+    - the re-linearized crossing (bracketed solve, converged) lies within the zone of the
+      traced boundary."""
+    ver, smap, prob = mapped["verification"], mapped["map"], mapped["problem"]
     assert len(ver.points) == 5
     assert {p.crossing for p in ver.points} == {"spiral", "dutch_roll"}
-    zone = smap.zone * min(LIMITS[1] - LIMITS[0], LIMITS[3] - LIMITS[2])
+    assert ver.zone == smap.zone and ver.scales == pytest.approx((LIMITS[1] - LIMITS[0], LIMITS[3] - LIMITS[2]))
     for p in ver.points:
+        assert p.projection_converged, p.projection_note
+        assert p.projection_scaled < smap.zone
+        q, n = np.array(p.point), np.array(p.normal)
+        assert np.allclose(q, np.array(p.traced_point) + p.projection_offset * n, atol=1e-15)
+        which = 0 if p.crossing == "spiral" else 1
+        lo, hi = _hurwitz(prob, *(q - 1e-8 * n))[which], _hurwitz(prob, *(q + 1e-8 * n))[which]
+        assert lo * hi < 0, (p.crossing, lo, hi)
+        assert abs(p.predicted_max_real_part) < 1e-10
         assert abs(p.max_real_part) < 0.005
         assert abs(p.max_real_part - p.predicted_max_real_part) < 1e-5
-        assert p.offset_converged and abs(p.crossing_offset) < zone
+        assert p.offset_converged, p.offset_note
+        assert p.crossing_scaled < smap.zone
+        assert p.crossing_offset == pytest.approx(p.projection_offset + p.model_offset, abs=1e-15)
         assert p.trim_how == mapped["trim"].how
-    assert ver.max_abs_real_part < 0.005
+        assert p.increments == pytest.approx({"Cnb": q[0] - smap.base_point[0], "Clb": q[1] - smap.base_point[1]})
+    assert ver.converged and ver.max_abs_real_part < 0.005 and ver.max_projection_scaled < smap.zone
     # the increments are reset: the session flies the measured aircraft again
     assert all(v == 0.0 for v in D.get_increments(mapped["session"]).values())
+
+
+def test_verification_does_not_depend_on_where_the_trace_put_its_points(mapped):
+    """The same boundary points moved off the trace by half a zone either way along their
+    normals (as a less accurate tracer would leave them) project back onto the same points
+    of the affine boundary (1e-9 per rad), and the re-flown values do not change (1e-9 1/s):
+    the verification checks the model, not the tracer."""
+    smap, ver = mapped["map"], mapped["verification"]
+    widths = np.array(ver.scales)
+    pts = np.array([p.traced_point for p in ver.points])
+    nrm = np.array([p.normal for p in ver.points])
+    for sign in (-1.0, 1.0):
+        shift = sign * 0.5 * smap.zone / np.hypot(*(nrm / widths).T)
+        moved = D.BoundarySample(points=pts + shift[:, None] * nrm, normals=nrm,
+                                 polyline=(0,) * len(pts), segment=(0,) * len(pts))
+        again = D.verify_points(mapped["session"], mapped["problem"], smap.names, moved,
+                                [p.crossing for p in ver.points], scales=ver.scales, zone=ver.zone)
+        for a, b in zip(again.points, ver.points):
+            assert a.projection_converged and 0.4 * smap.zone < a.projection_scaled < 0.6 * smap.zone + b.projection_scaled
+            assert np.allclose(a.point, b.point, rtol=0, atol=1e-9)
+            assert abs(a.max_real_part - b.max_real_part) < 1e-9
 
 
 def _on_rectangle(p: np.ndarray, tol: float = 1e-9) -> bool:
@@ -71,10 +125,10 @@ def _on_rectangle(p: np.ndarray, tol: float = 1e-9) -> bool:
 
 def test_boundary_closes_or_ends_on_the_limits(mapped):
     """As the fighter's Fig. 11: the trace returns to its start, consecutive stretches join,
-    a stretch that is not a limit walk ends at another stretch or on the limit
-    rectangle, and the limit stretches run along the rectangle. The Dutch roll bounds the
-    region on the left (Cnb near 0), the spiral on the upper right, and they meet at a
-    multiple-root point near the origin (within 0.03 in both)."""
+    and the limit stretches run along the limit rectangle. Only the spiral and the Dutch
+    roll bound the region: the spiral above (Clb below 0.03, out to the right limit), the
+    Dutch roll on the left and below, from the multiple-root point near the origin (within
+    0.03 in both) down to the lower limit, where the limit walk takes over."""
     smap = mapped["map"]
     assert smap.closed and smap.base_stable
     segs = smap.boundary
@@ -86,12 +140,35 @@ def test_boundary_closes_or_ends_on_the_limits(mapped):
     modes = [s.mode for s in segs if s.crossing != "limit"]
     assert set(modes) == {"spiral", "dutch_roll"}
     for s in segs:
-        if s.mode == "dutch_roll":
-            assert np.all(np.abs(s.points[:, 0]) < 0.03)
         if s.mode == "spiral":
             assert np.all(s.points[:, 1] < 0.03) and np.max(s.points[:, 0]) == pytest.approx(LIMITS[1])
+    dutch = np.vstack([s.points for s in segs if s.mode == "dutch_roll"])
+    assert np.min(dutch[:, 1]) == pytest.approx(LIMITS[2]) and np.max(dutch[:, 1]) < 0.03
     assert len(smap.multiple_root_points) == 1
     assert np.all(np.abs(smap.multiple_root_points[0].point) < 0.03)
+
+
+def test_dutch_roll_boundary_is_where_the_hurwitz_determinant_vanishes(mapped):
+    """The Dutch-roll stretch against Delta3(Cnb, Clb) = 0 solved directly (numpy's
+    characteristic polynomial, brentq on the largest zero in Cnb at fixed Clb, scanned from
+    Cnb = 0.4 down): at Clb = -0.05, -0.2 and -0.35 the traced Cnb lies within the zone
+    (1/300 of the Cnb width). The boundary's Cnb grows as Clb goes more negative (more
+    dihedral effect needs more weathercock stability)."""
+    from scipy.optimize import brentq
+
+    prob, smap = mapped["problem"], mapped["map"]
+    dutch = np.vstack([s.points for s in smap.boundary if s.mode == "dutch_roll"])
+    order = np.argsort(dutch[:, 1])
+    found = []
+    for clb in (-0.05, -0.2, -0.35):
+        grid = np.linspace(0.4, -0.2, 241)
+        d3 = np.array([_hurwitz(prob, c, clb)[1] for c in grid])
+        k = int(np.flatnonzero(np.sign(d3[1:]) != np.sign(d3[:-1]))[0])
+        cnb = brentq(lambda c: _hurwitz(prob, c, clb)[1], grid[k + 1], grid[k], xtol=1e-12)
+        traced = np.interp(clb, dutch[order, 1], dutch[order, 0])
+        assert abs(traced - cnb) < smap.zone * (LIMITS[1] - LIMITS[0]), (clb, traced, cnb)
+        found.append(cnb)
+    assert found[0] < found[1] < found[2]
 
 
 def test_spiral_boundary_is_where_the_lateral_determinant_vanishes(mapped):
@@ -172,7 +249,14 @@ def test_command_writes_the_map_document_and_figures(tmp_path, capsys, monkeypat
     assert all(len(s["points"]) >= 2 for s in doc["boundary"])
     assert len(doc["verification"]) == 3
     assert all(abs(v["max_real_part"]) < 0.005 for v in doc["verification"])
-    assert doc["exact_check"]["max_distance"] < 0.002
+    zone = doc["exact_check"]["zone"]
+    for v in doc["verification"]:
+        assert v["projection_converged"] and v["offset_converged"]
+        assert v["projection_scaled"] < zone and v["crossing_scaled"] < zone
+        moved = np.array(v["traced_point"]) + v["projection_offset"] * np.array(v["normal"])
+        assert np.allclose(moved, v["point"], atol=1e-12)
+    assert doc["verification_summary"]["converged"] and doc["verification_summary"]["zone"] == zone
+    assert doc["exact_check"]["max_distance"] < 0.002 and doc["exact_check"]["max_scaled_distance"] < zone
     for stem in ("stability_map", "stability_map_complex_roots"):
         assert (out / f"{stem}.png").stat().st_size > 10_000
     assert not (out / "stability_map_real_roots.png").exists()

@@ -112,16 +112,29 @@ def map_document(session, trim_point, model, problem, smap, verification, margin
     doc["verification"] = [] if verification is None else verification.to_records()
     doc["verification_summary"] = None if verification is None else {
         "points": len(verification.points),
-        "max_abs_real_part": verification.max_abs_real_part,
-        "max_abs_crossing_offset": None if math.isnan(verification.max_abs_offset) else verification.max_abs_offset,
+        "max_abs_real_part": _num(verification.max_abs_real_part),
+        "max_projection_scaled": _num(verification.max_projection_scaled),
+        "zone": verification.zone,
+        "max_abs_crossing_offset": _num(verification.max_abs_offset),
+        "max_crossing_scaled": _num(verification.max_offset_scaled),
+        "max_abs_model_offset": _num(verification.max_abs_model_offset),
+        "converged": verification.converged,
         "relinearizations": verification.relinearizations,
-        "how": "increments set in the patched runtime copy (jsblin/delta-* properties), re-trim, re-linearize "
-               "(JACMAT), largest real part of the v, p, r, phi roots; crossing_offset: secant solve along the "
-               "trace's normal on re-linearized models, per rad",
+        "how": "each traced point is projected along the trace's normal onto the affine lateral model's exact "
+               "boundary (max Re of its roots = 0); there the increments are set in the patched runtime copy "
+               "(jsblin/delta-* properties), the aircraft re-trimmed and re-linearized (JACMAT), and "
+               "max_real_part is the largest real part of the v, p, r, phi roots; model_offset: bracketed "
+               "solve along the normal on re-linearized models, per rad; crossing_offset = projection_offset "
+               "+ model_offset, from the trace; *_scaled: lengths divided by the limit widths, to compare "
+               "with zone",
     }
     doc["trim"] = trim_point.to_dict()
     doc["runtime_model"] = {"root": str(session.runtime.root), "patch": session.runtime.patch}
     return doc
+
+
+def _num(value: float) -> float | None:
+    return None if not math.isfinite(value) else float(value)
 
 
 def save_map_figures(smap, out: Path, *, exact=None, verification=None, title: str = "") -> list[Path]:
@@ -199,9 +212,11 @@ def run(args: argparse.Namespace, *, map_to_dict: Callable) -> int:
         verification = D.verify_boundary_points(session, problem, smap, args.verify,
                                                 trim_kwargs={"strict": args.strict}, points=args.points)
     exact_check = {"max_distance": exact.max_distance, "coverage_gap": exact.coverage_gap,
+                   "max_scaled_distance": exact.max_scaled_distance,
+                   "scaled_coverage_gap": exact.scaled_coverage_gap, "zone": smap.zone,
                    "kind_mismatches": int(exact.kind_mismatches),
                    "note": "traced points against the exact Routh-Hurwitz boundary of the same affine model, "
-                           "per rad"}
+                           "per rad (scaled: divided by the limit widths, to compare with zone)"}
     doc = map_document(session, tp, model, problem, smap, verification, margin, exact_check, map_to_dict(smap))
     print(_summary(session, tp, problem, smap, margin, exact, verification))
     if out is not None:
@@ -233,14 +248,25 @@ def _summary(session, tp, problem, smap, margin, exact, verification) -> str:
     along = ", ".join(f"{n} {v:+.4f}" for n, v in margin.along_axes.items() if v is not None)
     lines.append(f"base point to boundary: {margin.distance:.4f} per rad (nearest: {margin.mode} at "
                  f"({margin.nearest_point[0]:+.4f}, {margin.nearest_point[1]:+.4f})); one parameter alone: {along}")
-    lines.append(f"exact check (Routh-Hurwitz): max distance of traced points {exact.max_distance:.1e}, "
-                 f"largest uncovered stretch {exact.coverage_gap:.1e}")
+    lines.append(f"exact check (Routh-Hurwitz): max distance of traced points {exact.max_distance:.1e} per rad "
+                 f"({exact.max_scaled_distance / smap.zone:.2f} zone), largest uncovered stretch "
+                 f"{exact.coverage_gap:.1e}")
     if verification is not None:
-        vrows = [[f"({p.point[0]:+.4f}, {p.point[1]:+.4f})", p.crossing, f"{p.max_real_part:+.2e}",
-                  f"{p.predicted_max_real_part:+.2e}",
-                  "nan" if math.isnan(p.crossing_offset) else f"{p.crossing_offset:+.2e}"] for p in verification.points]
+        def e(v: float) -> str:
+            return "nan" if math.isnan(v) else f"{v:+.1e}"
+
+        vrows = [[f"({p.traced_point[0]:+.4f}, {p.traced_point[1]:+.4f})", p.crossing, e(p.traced_max_real_part),
+                  f"{e(p.projection_offset)} ({p.projection_scaled / verification.zone:.2f})"
+                  + ("" if p.projection_converged else " !"),
+                  e(p.max_real_part), e(p.model_offset),
+                  f"{e(p.crossing_offset)} ({p.crossing_scaled / verification.zone:.2f})"
+                  + ("" if p.offset_converged else " !")] for p in verification.points]
         lines.append(f"verification in the patched nonlinear model ({verification.relinearizations} re-trims and "
-                     "re-linearizations):")
-        lines.append(format_table([f"({x}, {y})", "crossing", "max Re, 1/s", "affine model", "offset, 1/rad"],
-                                  vrows, "llrrr"))
+                     "re-linearizations): each traced point projected onto the affine model's boundary along its "
+                     "normal, re-flown there; offsets per rad (in zones)")
+        lines.append(format_table([f"traced ({x}, {y})", "crossing", "affine max Re", "projection",
+                                   "re-flown max Re, 1/s", "model offset", "crossing offset"], vrows, "llrrrrr"))
+        for k, p in enumerate(verification.points):
+            if not (p.projection_converged and p.offset_converged):
+                lines.append(f"  ! point {k + 1}: projection {p.projection_note}; crossing {p.offset_note}")
     return "\n".join(lines)

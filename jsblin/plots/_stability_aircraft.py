@@ -12,8 +12,9 @@ __all__ = ["plot_verification_points"]
 
 
 def plot_verification_points(verification: Any, ax: Any = None) -> dict[str, Any]:
-    """The boundary points re-flown in the patched nonlinear model, labelled by the largest
-    real part of their re-linearized lateral roots.
+    """The boundary points re-flown in the patched nonlinear model (traced points projected
+    onto the affine model's exact boundary), labelled by the largest real part of their
+    re-linearized lateral roots.
 
     Parameters
     ----------
@@ -32,8 +33,8 @@ def plot_verification_points(verification: Any, ax: Any = None) -> dict[str, Any
     xs = [p.point[0] for p in verification.points]
     ys = [p.point[1] for p in verification.points]
     worst = verification.max_abs_real_part
-    line, = ax.plot(xs, ys, "o", ms=8, mfc="none", mec="k", mew=1.4,
-                    label=f"re-flown in JSBSim: |max Re| <= {worst:.1e} 1/s")
+    what = "a trim failed" if worst != worst else f"|max Re| <= {worst:.1e} 1/s"  # NaN: a failed trim
+    line, = ax.plot(xs, ys, "o", ms=8, mfc="none", mec="k", mew=1.4, label=f"re-flown in JSBSim: {what}")
     labels = [ax.annotate(f"{p.max_real_part:+.0e}", p.point, textcoords="offset points", xytext=(-30, 7),
                           fontsize=7) for p in verification.points]
     return {"points": line, "labels": labels}
