@@ -197,14 +197,16 @@ class _Problem:
         return act
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
-        c = self.s.controls
-        lo = np.array([-math.radians(20), -math.radians(30) if self.free_gamma else (c[self.i_thr].min if self.i_thr is not None else 0),
-                       c[self.i_ele].min, -math.radians(20),
-                       c[self.i_ail].min if self.i_ail is not None else 0, c[self.i_rud].min if self.i_rud is not None else 0])
-        hi = np.array([math.radians(25), math.radians(30) if self.free_gamma else (c[self.i_thr].max if self.i_thr is not None else 0),
-                       c[self.i_ele].max, math.radians(20),
-                       c[self.i_ail].max if self.i_ail is not None else 0, c[self.i_rud].max if self.i_rud is not None else 0])
-        return lo, hi
+        """Bounds of the unknowns: alpha and beta within a plausible envelope, the flight-path
+        angle (when free) within +-30 deg, controls within their travel (0 when absent)."""
+        def travel(i: int | None) -> tuple[float, float]:
+            return (0.0, 0.0) if i is None else (self.s.controls[i].min, self.s.controls[i].max)
+
+        third = (-math.radians(30), math.radians(30)) if self.free_gamma else travel(self.i_thr)
+        pairs = [(-math.radians(20), math.radians(25)), third, travel(self.i_ele),
+                 (-math.radians(20), math.radians(20)), travel(self.i_ail), travel(self.i_rud)]
+        lo, hi = zip(*pairs)
+        return np.array(lo), np.array(hi)
 
 
 def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
