@@ -1085,7 +1085,8 @@ def verify_boundary_points(session, problem: LateralProblem, stability_map, coun
     """
     segs = [s for s in stability_map.boundary if s.crossing != "limit" and len(s.points) > 1]
     if not segs:
-        raise UsageError("the map has no traced boundary inside its limits: nothing to verify")
+        raise UsageError(f"the map has no stability boundary inside the limits {list(stability_map.limits)}: "
+                         "nothing to verify; widen the limits")
     lim = stability_map.limits
     widths = (lim[1] - lim[0], lim[3] - lim[2])
     sample = sample_boundary([s.points for s in segs], count, scales=widths)
@@ -1157,7 +1158,9 @@ def base_point_margin(stability_map) -> BaseMargin:
                     t = (c[other] - a[other]) / (b[other] - a[other])
                     hits[name].append(float(a[axis] + t * (b[axis] - a[axis]) - c[axis]))
     if not by_mode:
-        raise UsageError("the map has no traced boundary inside its limits")
+        raise UsageError(f"the map has no stability boundary inside the limits {list(stability_map.limits)} "
+                         f"(the base point is {'stable' if stability_map.base_stable else 'unstable'} and so is "
+                         "all of it); widen the limits")
     along = {n: (min(v, key=abs) if v else None) for n, v in hits.items()}
     return BaseMargin(distance=float(best[0]), nearest_point=(float(best[1][0]), float(best[1][1])),
                       mode=best[2], by_mode=by_mode, along_axes=along)

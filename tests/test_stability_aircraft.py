@@ -271,6 +271,8 @@ def test_command_writes_the_map_document_and_figures(tmp_path, capsys, monkeypat
     (["--params", "Cnb,Clb", "--verify", "-1"], "--verify takes 0 to 50"),
     (["--params", "Cnb,Clb", "--lines", "spiral"], "--lines: unknown kind 'spiral'"),
     (["--params", "Cnb,Clb", "--limits", "0,1,2"], "--limits takes 4"),
+    (["--params", "Cnb,Clb", "--limits", "0.5,1,0,1"], "must lie inside the limits"),
+    (["--params", "Cnb,Clb", "--limits", "0.2,0.35,-0.2,-0.1"], "no stability boundary inside the limits"),
 ])
 def test_command_usage_errors_are_one_line(argv, message, tmp_path, capsys):
     """Bad parameters get exit status 2, one line on stderr naming the problem, and no output."""
