@@ -770,11 +770,13 @@ class VerificationPoint:
         ``traced_point`` moved along ``normal`` to where the affine lateral model's
         largest real part is zero: the point re-flown.
     normal : tuple of float
-        Unit normal of the trace there (parameter units).
+        Unit normal of the trace there (parameter units), pointing out of the stable
+        region: the affine model's largest real part grows along it.
     crossing : str
         The mode the trace says crosses there (``spiral``, ``dutch_roll``, ...).
     projection_offset : float
-        Signed distance from ``traced_point`` to ``point`` along ``normal``, per rad.
+        Signed distance from ``traced_point`` to ``point`` along ``normal``, per rad
+        (positive: the traced point lay inside the stable region).
     projection_scaled : float
         Its length as a fraction of the limit widths: the trace's accuracy, to compare
         with the tracer's zone.
@@ -994,6 +996,8 @@ def verify_points(session, problem: LateralProblem, params: Sequence[str], sampl
             m_traced = affine(pt)
             h = 1e-3 * zone / per_scaled
             slope = (affine(pt + h * nrm) - affine(pt - h * nrm)) / (2.0 * h)
+            if slope < 0.0:  # orient the normal out of the stable region
+                nrm, slope = -nrm, -slope
             proj = _bracketed_zero(lambda s: affine(pt + s * nrm), m_traced, -m_traced / slope if slope else math.nan,
                                    xtol=1e-12, ftol=1e-15, max_evals=200, max_distance=reach,
                                    min_step=1e-3 * zone / per_scaled)

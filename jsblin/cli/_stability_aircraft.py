@@ -154,7 +154,7 @@ def save_map_figures(smap, out: Path, *, exact=None, verification=None, title: s
                         ("stability_map_complex_roots", ("damping", "frequency"))):
         if group is not None and not kinds & set(group):
             continue
-        fig = Figure(figsize=(7.2, 5.8), layout="constrained")
+        fig = Figure(figsize=(9.6, 5.8), layout="constrained")
         ax = fig.add_subplot()
         if group is None:
             plot_stability_map(smap, ax, verification=exact)
@@ -162,7 +162,8 @@ def save_map_figures(smap, out: Path, *, exact=None, verification=None, title: s
             plot_stability_lines(smap, ax, kinds=group, verification=exact)
         if verification is not None:
             plot_verification_points(verification, ax)
-            ax.legend(fontsize=7, loc="best", framealpha=0.9)
+        # beside the axes: inside, it hides the labels of the re-flown points outside the region
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, framealpha=0.9)
         if title:
             fig.suptitle(title, fontsize=10)
         written.append(write_atomic(out / f"{stem}.png", lambda tmp: fig.savefig(tmp, dpi=100)))

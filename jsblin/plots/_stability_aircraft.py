@@ -35,6 +35,14 @@ def plot_verification_points(verification: Any, ax: Any = None) -> dict[str, Any
     worst = verification.max_abs_real_part
     what = "a trim failed" if worst != worst else f"|max Re| <= {worst:.1e} 1/s"  # NaN: a failed trim
     line, = ax.plot(xs, ys, "o", ms=8, mfc="none", mec="k", mew=1.4, label=f"re-flown in JSBSim: {what}")
-    labels = [ax.annotate(f"{p.max_real_part:+.0e}", p.point, textcoords="offset points", xytext=(-30, 7),
-                          fontsize=7) for p in verification.points]
+    labels = []
+    for p in verification.points:
+        # outside the region, along the (outward) normal as drawn, clear of the lines inside
+        a = ax.transData.transform(p.point)
+        b = ax.transData.transform((p.point[0] + 1e-3 * p.normal[0], p.point[1] + 1e-3 * p.normal[1]))
+        d = (b - a) / max(float(((b - a) ** 2).sum()) ** 0.5, 1e-12)
+        labels.append(ax.annotate(f"{p.max_real_part:+.0e}", p.point, textcoords="offset points",
+                                  xytext=(16 * d[0], 16 * d[1]), fontsize=7,
+                                  ha="left" if d[0] > 0.3 else ("right" if d[0] < -0.3 else "center"),
+                                  va="bottom" if d[1] > 0.3 else ("top" if d[1] < -0.3 else "center")))
     return {"points": line, "labels": labels}
