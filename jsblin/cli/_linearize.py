@@ -98,6 +98,8 @@ def _run(args: argparse.Namespace) -> int:
               f"{ {3: 8, 5: 9, 7: 10}[model.points] }), Appendix B steps x {args.step_scale:g}")
         print("states: " + ", ".join(f"{s} [{u}]" for s, u in zip(model.states, model.state_units)))
         print("inputs: " + ", ".join(f"{s} [{u}]" for s, u in zip(model.inputs, model.input_units)))
+        units = dict(zip(model.states + model.inputs, model.state_units + model.input_units))
+        print("steps:  " + ", ".join(f"{n} {v:.4g} {units.get(n, '')}".rstrip() for n, v in model.steps.items()))
         print()
         print(format_matrix("A", model.A, rows, model.states))
         print()
