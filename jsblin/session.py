@@ -55,6 +55,7 @@ _STATE = ("velocities/u-fps", "velocities/w-fps", "velocities/q-rad_sec", "attit
           "velocities/v-fps", "velocities/p-rad_sec", "velocities/r-rad_sec", "attitude/phi-rad",
           "attitude/psi-rad")
 _GROUND_CLEARANCE_FT = 5000.0
+_STEADY_SOLVES_MAX = 8
 # ft -> m for velocities and their derivatives, 1 for angles and rates.
 _SI = np.array([M_PER_FT, M_PER_FT, 1.0, 1.0, M_PER_FT, 1.0, 1.0, 1.0, 1.0])
 
@@ -193,6 +194,8 @@ class Session:
         self._pm = fdm.get_property_manager()
         self._jsbsim_version = jsbsim.__version__
         self.n_engines = fdm.get_propulsion().get_num_engines()
+        self._propeller_engines = [i for i in range(self.n_engines)
+                                   if self._pm.hasNode(f"propulsion/engine[{i}]/propeller-rpm")]
         self._ic_nodes = [self._node(p) for p in _IC_STATE]
         self._pos_nodes = [self._node(p) for p in ("ic/lat-geod-rad", "ic/long-gc-rad", "ic/h-sl-ft")]
         self._xdot_nodes = [self._node(p) for p in _XDOT]
@@ -210,6 +213,9 @@ class Session:
         self.alt_m = condition.altitude_m
         for i in range(self.n_engines):
             self.set_property(f"propulsion/engine[{i}]/set-running", 1)
+        if self._propeller_engines:
+            # set-running does not start a piston engine; FGPropulsion::InitRunning does.
+            self._fdm.get_propulsion().init_running(-1)
         if condition.flap_deg is not None and config.flap_property:
             self.set_property(config.flap_property, self._flap_norm(condition.flap_deg))
         if condition.gear_down is not None and config.gear_property:
@@ -384,8 +390,31 @@ class Session:
         """
         self.set_controls(u)
         self._write_state(x)
-        self._fdm.run_ic()
+        self._settle()
         return self.read_xdot()
+
+    def _settle(self) -> None:
+        """``run_ic()``; with propellers, at the steady RPM of these controls and airspeed.
+
+        A propeller's RPM is a state of its own that a zero-dt evaluation leaves where the
+        last one put it, so thrust would depend on the evaluation before. FGPropulsion's
+        steady-state solve (what FGTrim uses) converges it, then the models run again.
+        """
+        self._fdm.run_ic()
+        if not self._propeller_engines:
+            return
+        # One solve leaves the engine short of steady by ~1e-5 rad/s^2 in q_dot (its RPM
+        # is converged, other engine states are not); repeating until the accelerations
+        # stop moving takes about 3 solves and leaves ~1e-13.
+        prop = self._fdm.get_propulsion()
+        before = self.read_xdot()
+        for _ in range(_STEADY_SOLVES_MAX):
+            prop.get_steady_state()
+            self._fdm.run_ic()
+            now = self.read_xdot()
+            if np.all(np.abs(now - before) <= 1e-12 * (1.0 + np.abs(now))):
+                return
+            before = now
 
     def evaluate(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """``f(x, u)`` followed by the total thrust (N): a vector of 10.
@@ -464,7 +493,7 @@ class Session:
         self.set_controls(u[0])
         self._write_state(x0)
         self._fdm.set_trim_status(True)
-        self._fdm.run_ic()
+        self._settle()
         # From here the engines and kinematic parts follow their own dynamics.
         self._fdm.set_trim_status(False)
         out = np.empty((n, 9))

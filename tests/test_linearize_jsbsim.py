@@ -136,7 +136,7 @@ def test_other_wheel_aircraft_work_by_explicit_flags(trimmed, plain_fdm, aircraf
     finite; the longitudinal block has a short-period-like pair (complex, > 0.5 rad/s,
     damped); and, as for the 737, the eigenvalues match FGLinearization's 9-state block
     within 0.5 %. (The F-16, whose FCS holds filter states the 9-state model cannot
-    carry, and the piston c172p, which does not trim through jsblin, are not used.)"""
+    carry, is not used; the piston c172p has a test of its own below.)"""
     s, tp = trimmed(aircraft, altitude_ft=alt_ft, mach=mach)
     assert tp.converged and tp.how == "level"
     xd = s.xdot(tp.x, tp.u)
@@ -205,3 +205,30 @@ def test_trim_and_linearize_command_writes_the_documented_files(tmp_path):
     A = np.asarray(doc["A"], dtype=float)
     assert np.array_equal(load_npz(out / "linear_model.npz").A, A)
     assert np.array_equal(load_mat(out / "linear_model.mat").A, A)
+
+
+def test_propeller_aircraft_c172p_by_explicit_flags(trimmed):
+    """The piston c172p by explicit flags (4000 ft, 100 kt CAS). A propeller's RPM is a state
+    the 9-state model does not carry; jsblin evaluates f(x, u) at the steady RPM of each
+    (x, u) (FGPropulsion's steady-state solve, as FGTrim does), so f has no memory of the
+    evaluation before: f(x0) after evaluating a slower, low-throttle point and after a
+    faster, full-throttle one agree within 1e-9 m/s^2 and 1e-9 rad/s^2 (the solve's
+    convergence). Without it the RPM, and with it the thrust, stayed where the last call
+    left it. The trim then converges level within the bounds, thrust responds to the
+    throttle, and the longitudinal block has a short-period-like pair."""
+    s, tp = trimmed("c172p", altitude_ft=4000.0, vc_kt=100.0)
+    assert tp.converged and tp.how == "level"
+    x_slow, u_low = tp.x * np.array([0.8, 1, 1, 1, 1, 1, 1, 1, 1]), tp.u.copy()
+    u_low[s.throttle_index] = 0.3
+    x_fast, u_full = tp.x * np.array([1.2, 1, 1, 1, 1, 1, 1, 1, 1]), tp.u.copy()
+    u_full[s.throttle_index] = 1.0
+    s.xdot(x_slow, u_low)
+    after_slow = s.xdot(tp.x, tp.u)
+    s.xdot(x_fast, u_full)
+    after_fast = s.xdot(tp.x, tp.u)
+    assert np.max(np.abs(after_slow - after_fast)) < 1e-9
+    assert np.max(np.abs(after_fast[[0, 1, 4]])) <= 1e-6 and np.max(np.abs(after_fast[[2, 5, 6]])) <= 1e-7
+    model = linearize(s, tp)
+    k = model.inputs.index("thrust")
+    assert np.all(np.isfinite(model.B)) and model.B[0, k] > 0  # more thrust, more u_dot
+    assert len(_short_period_like(model.A)) == 1
