@@ -1098,7 +1098,13 @@ def _run_on(executor, todo: list[SweepPoint], run_id: str, take) -> None:
     if _is_dask_client(executor):
         from distributed import as_completed as dask_completed
 
-        chunks = _chunks(todo, max(1, len(executor.scheduler_info().get("workers", {})) or 1))
+        n_workers = max(1, len(executor.scheduler_info().get("workers", {})) or 1)
+        # A Dask task costs milliseconds of scheduling and transfer, as much as a point:
+        # two tasks per worker, each of several points (in mass-case order, so a worker
+        # still reuses its sessions), keep that overhead small beside the work.
+        ordered = [p for chunk in _chunks(todo, n_workers) for p in chunk]
+        size = max(1, math.ceil(len(ordered) / (2 * n_workers)))
+        chunks = [ordered[i:i + size] for i in range(0, len(ordered), size)]
         futures = [executor.submit(_run_chunk, c, run_id, key=f"jsblin-sweep-{run_id}-{c[0].name}", pure=False)
                    for c in chunks]
         try:
