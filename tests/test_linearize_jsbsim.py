@@ -11,6 +11,7 @@ leaves the model with dt = 0, so it gets its own FGFDMExec; the linear_model.jso
 from __future__ import annotations
 
 import json
+from pathlib import Path
 import subprocess
 import sys
 
@@ -232,3 +233,31 @@ def test_propeller_aircraft_c172p_by_explicit_flags(trimmed):
     k = model.inputs.index("thrust")
     assert np.all(np.isfinite(model.B)) and model.B[0, k] > 0  # more thrust, more u_dot
     assert len(_short_period_like(model.A)) == 1
+
+
+def test_root_dir_aircraft_work_the_same_way(tmp_path):
+    """`--root DIR` (issue 2): the A320 copied into a JSBSim root of its own (its engines and
+    systems linked from the wheel) trims and linearizes to exactly the matrices of the
+    wheel's A320 at the same flags: the runtime copy is built from whichever root holds the
+    model, and nothing else differs."""
+    import shutil
+
+
+    from jsblin.aircraft import resolve_config
+    from jsblin.conditions import explicit_condition
+    from jsblin.session import Session
+    from jsblin.trim import trim
+
+    wheel = Path(jsbsim.get_default_root_dir())
+    root = tmp_path / "root"
+    (root / "aircraft").mkdir(parents=True)
+    shutil.copytree(wheel / "aircraft" / "A320", root / "aircraft" / "A320")
+    for sub in ("engine", "systems"):
+        (root / sub).symlink_to(wheel / sub)
+    models = []
+    for r in (None, root):
+        config, jroot = resolve_config("A320", r)
+        cond = explicit_condition("A320", altitude_ft=20000.0, mach=0.6, vc_kt=None, gamma_deg=None)
+        s = Session(config, jroot, cond, "on")
+        models.append(linearize(s, trim(s)))
+    assert np.array_equal(models[0].A, models[1].A) and np.array_equal(models[0].B, models[1].B)
