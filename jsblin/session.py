@@ -214,7 +214,10 @@ class Session:
         for i in range(self.n_engines):
             self.set_property(f"propulsion/engine[{i}]/set-running", 1)
         if self._propeller_engines:
-            # set-running does not start a piston engine; FGPropulsion::InitRunning does.
+            # set-running does not start a piston engine; FGPropulsion::InitRunning does,
+            # and it keeps running only with its magnetos on (both: 3).
+            if self.has_property("propulsion/magneto_cmd"):
+                self.set_property("propulsion/magneto_cmd", 3)
             self._fdm.get_propulsion().init_running(-1)
         if condition.flap_deg is not None and config.flap_property:
             self.set_property(config.flap_property, self._flap_norm(condition.flap_deg))

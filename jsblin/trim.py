@@ -271,6 +271,19 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
     return z, r, it, pinned & act
 
 
+def _thrust_is_dead(problem: _Problem, z: np.ndarray) -> bool:
+    """Whether thrust is the same at idle and full throttle at the unknowns ``z``."""
+    thr = problem.s.controls[problem.i_thr]
+    thrusts = []
+    for value in (thr.min, thr.max):
+        zt = z.copy()
+        zt[1] = value
+        x, u, _ = problem.unpack(zt)
+        problem.s.xdot(x, u)
+        thrusts.append(problem.s.thrust_n())
+    return abs(thrusts[1] - thrusts[0]) <= 1e-6 * (1.0 + abs(thrusts[0]))
+
+
 def _jsbsim_seed(session: Session, condition: FlightCondition, vt_m_s: float, gamma_rad: float,
                  problem: _Problem) -> tuple[np.ndarray | None, str]:
     """JSBSim's full trim as a starting point, or None with the reason it failed."""
@@ -370,6 +383,12 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
     ok = bool(np.all(np.abs(r) <= _TOL))
     thr_pinned_hi = (problem.i_thr is not None and pinned[1]
                      and z[1] >= problem.s.controls[problem.i_thr].max)
+    if not ok and thr_pinned_hi and _thrust_is_dead(problem, z):
+        # Not a thrust limit: an engine that does not run would trim a glide.
+        axis, value = _worst(r)
+        raise TrimError(f"no trim at {cond.description or 'this condition'}: the engines give the same thrust "
+                        f"({session.thrust_n():.0f} N) at every throttle (not running?); {axis} residual "
+                        f"{value:+.3g} {_RESIDUAL_UNITS[RESIDUAL_NAMES.index(axis)]}", axis, value)
     if not ok and thr_pinned_hi:
         # Level flight needs more thrust than the engines give: how much short is it?
         zl, rl, _, _ = _newton(problem, z, rows=np.array([1, 2, 3, 4, 5]), fixed=np.array([0, 1, 0, 0, 0, 0], bool))
@@ -393,6 +412,8 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
         names = ["alpha", "throttle" if not problem.free_gamma else "gamma", "elevator", "beta", "aileron", "rudder"]
         limits = [names[i] for i in np.flatnonzero(pinned)]
         lim = f"; at its limit: {', '.join(limits)}" if limits else ""
+        if problem.i_thr is not None and not problem.free_gamma and _thrust_is_dead(problem, z):
+            lim += "; the engines give the same thrust at every throttle (not running?)"
         unit = _RESIDUAL_UNITS[RESIDUAL_NAMES.index(axis)]
         raise TrimError(f"no trim at {cond.description or 'this condition'}: {axis} residual {value:+.3g} {unit} "
                         f"(allowed {_TOL[RESIDUAL_NAMES.index(axis)]:g}){lim}", axis, value)

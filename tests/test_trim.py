@@ -221,3 +221,31 @@ def test_trim_command_hold_vc_prints_table_and_achieved(capsys):
     assert cond["hold"] == "vc" and cond["table_mach"] == 0.9 and cond["table_vc_kt"] == 403.0
     assert cond["achieved"]["vc_kt"] == pytest.approx(403.0, abs=0.5)
     assert cond["achieved"]["mach"] == pytest.approx(0.859, abs=0.002)
+
+
+def test_engine_that_does_not_run_is_not_trimmed_as_a_glide():
+    """A trim whose engines give no thrust at any throttle is a failure, not a thrust limit:
+    the c172p with its magnetos switched off (its engine stops) must not come back as a
+    14-degree 'descent at the thrust limit' but raise TrimError saying the engines give the
+    same thrust at every throttle (independent check: thrust at idle and full throttle are
+    read back equal before the trim)."""
+    import numpy as np
+
+    from jsblin.aircraft import resolve_config
+    from jsblin.conditions import explicit_condition
+    from jsblin.errors import TrimError
+    from jsblin.session import Session
+    from jsblin.trim import trim
+
+    config, root = resolve_config("c172p")
+    s = Session(config, root, explicit_condition("c172p", altitude_ft=4000.0, mach=None, vc_kt=100.0,
+                                                 gamma_deg=None), "on")
+    s.set_property("propulsion/magneto_cmd", 0)
+    x = np.array([51.0, 2.0, 0, 0.04, 0, 0, 0, 0, 0])
+    thrusts = []
+    for throttle in (0.0, 1.0):
+        s.xdot(x, np.array([throttle, 0.0, 0.0, 0.0]))
+        thrusts.append(s.thrust_n())
+    assert thrusts[0] == pytest.approx(thrusts[1], abs=1e-6)
+    with pytest.raises(TrimError, match="same thrust .* at every throttle"):
+        trim(s)
