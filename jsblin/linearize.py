@@ -139,7 +139,7 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
         axes="body",
         points=points,
         steps=step_doc,
-        condition=_condition_doc(trim_point),
+        condition=trim_point.condition_dict(),
         trim=trim_point.to_dict(),
         provenance={
             "jsblin": __version__,
@@ -159,14 +159,6 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
         },
     )
     return model if axes == "body" else to_axes(model, axes)
-
-
-def _condition_doc(tp) -> dict:
-    doc = tp.condition.to_dict()
-    doc["achieved"] = {"altitude_m": tp.altitude_m, "mach": tp.mach, "vc_kt": tp.vc_kt, "vt_m_s": tp.vt_m_s,
-                       "gamma_deg": tp.gamma_deg, "alpha_deg": tp.alpha_deg, "weight_kg": tp.mass.weight_kg,
-                       "cg_mac": tp.mass.cg_mac}
-    return doc
 
 
 def error_flags(model: LinearModel, rel_tol: float = 0.01) -> list[str]:

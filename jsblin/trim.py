@@ -110,6 +110,14 @@ class TrimPoint:
     properties: dict
     notes: tuple[str, ...] = field(default_factory=tuple)
 
+    def condition_dict(self) -> dict:
+        """The ``condition`` part of the result document: asked for, and ``achieved``."""
+        doc = self.condition.to_dict()
+        doc["achieved"] = {"altitude_m": self.altitude_m, "mach": self.mach, "vc_kt": self.vc_kt,
+                           "vt_m_s": self.vt_m_s, "gamma_deg": self.gamma_deg, "alpha_deg": self.alpha_deg,
+                           "weight_kg": self.mass.weight_kg, "cg_mac": self.mass.cg_mac}
+        return doc
+
     def to_dict(self) -> dict:
         """The ``trim`` part of the result document (JSON-ready)."""
         return {

@@ -20,10 +20,7 @@ def add_parser(sub) -> None:
 
 def trim_document(session, tp) -> dict:
     """The ``condition`` and ``trim`` parts of jsblin's result document."""
-    cond = tp.condition.to_dict()
-    cond["achieved"] = {"altitude_m": tp.altitude_m, "mach": tp.mach, "vc_kt": tp.vc_kt, "vt_m_s": tp.vt_m_s,
-                        "gamma_deg": tp.gamma_deg, "weight_kg": tp.mass.weight_kg, "cg_mac": tp.mass.cg_mac}
-    return {"aircraft": session.config.name, "fcs": session.fcs, "condition": cond, "trim": tp.to_dict(),
+    return {"aircraft": session.config.name, "fcs": session.fcs, "condition": tp.condition_dict(), "trim": tp.to_dict(),
             "runtime_model": {"root": str(session.runtime.root), "patch": session.runtime.patch}}
 
 
