@@ -40,6 +40,7 @@ __all__ = [
     "AircraftConfig",
     "RuntimeModel",
     "known_aircraft",
+    "aircraft_file",
     "load_config",
     "generic_config",
     "resolve_config",
@@ -173,6 +174,11 @@ def _data_roots() -> list[Path]:
     return extra + [_data_root()]
 
 
+def aircraft_file(name: str) -> Path | None:
+    """The ``<name>/aircraft.toml`` that wins in :func:`_data_roots`' order, or None."""
+    return next((r / name / "aircraft.toml" for r in _data_roots() if (r / name / "aircraft.toml").is_file()), None)
+
+
 def known_aircraft() -> list[str]:
     """Names of the aircraft that have a jsblin folder (see :func:`_data_roots`)."""
     return sorted({p.parent.name for root in _data_roots() for p in root.glob("*/aircraft.toml")})
@@ -275,9 +281,8 @@ def load_config(name: str) -> AircraftConfig:
     AircraftFileError
         The TOML is broken (file and line) or lacks what jsblin needs.
     """
-    path = next((r / name / "aircraft.toml" for r in _data_roots() if (r / name / "aircraft.toml").is_file()),
-                _data_root() / name / "aircraft.toml")
-    if not path.is_file():
+    path = aircraft_file(name)
+    if path is None:
         raise UnknownNameError(f"unknown aircraft {name!r}; jsblin folders: {', '.join(known_aircraft())}")
     return parse_config_file(path)
 

@@ -154,3 +154,18 @@ def test_lateral_errors(fighter):
         lateral_matrix(fighter, {"Cmq": 1.0})
     with pytest.raises(UsageError, match="must be 4x4"):
         lateral_equation(fighter, base_matrix=np.eye(3))
+
+
+def test_lateral_data_set_in_the_aircraft_path_is_found(tmp_path, monkeypatch):
+    """A lateral data set in a ``$JSBLIN_AIRCRAFT_PATH`` folder is found the way the JSBSim
+    aircraft folders are (one lookup serves both): a copy of the twin-jet fighter under
+    another name lists and loads with the same derivatives."""
+    import shutil
+
+    from jsblin.aircraft import aircraft_file
+    from jsblin.stability.lateral import lateral_aircraft_names, load_lateral_aircraft
+
+    shutil.copytree(aircraft_file("twinjet-fighter").parent, tmp_path / "my-fighter")
+    monkeypatch.setenv("JSBLIN_AIRCRAFT_PATH", str(tmp_path))
+    assert "my-fighter" in lateral_aircraft_names()
+    assert load_lateral_aircraft("my-fighter").derivatives == load_lateral_aircraft("twinjet-fighter").derivatives

@@ -26,7 +26,6 @@ from __future__ import annotations
 import math
 import tomllib
 from dataclasses import dataclass, field
-from importlib import resources
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -240,23 +239,20 @@ def lateral_equation(aircraft: LateralAircraft, derivatives: Mapping[str, float]
 
 # -- aircraft data files -------------------------------------------------------------------
 
-def _data_root():
-    return resources.files("jsblin.aircraft_data")
-
-
 def lateral_aircraft_names() -> list[str]:
-    """Aircraft folders whose ``aircraft.toml`` is a lateral-derivative data set."""
+    """Aircraft folders whose ``aircraft.toml`` is a lateral-derivative data set (searched
+    as :func:`jsblin.aircraft.known_aircraft` searches, ``$JSBLIN_AIRCRAFT_PATH`` first)."""
+    from jsblin.aircraft import aircraft_file, known_aircraft
+
     names = []
-    for entry in _data_root().iterdir():
-        toml = entry / "aircraft.toml"
-        if toml.is_file():
-            try:
-                doc = tomllib.loads(toml.read_text(encoding="utf-8"))
-            except tomllib.TOMLDecodeError:
-                continue
-            if doc.get("kind") == "lateral-derivatives":
-                names.append(entry.name)
-    return sorted(names)
+    for name in known_aircraft():
+        try:
+            doc = tomllib.loads(aircraft_file(name).read_text(encoding="utf-8"))
+        except tomllib.TOMLDecodeError:
+            continue
+        if doc.get("kind") == "lateral-derivatives":
+            names.append(name)
+    return names
 
 
 def _number(table: Mapping, key: str, where: str) -> float:
@@ -278,10 +274,12 @@ def load_lateral_aircraft(name: str) -> LateralAircraft:
     AircraftFileError
         The file lacks a key or has a bad value (file and key named).
     """
-    path = _data_root() / name / "aircraft.toml"
+    from jsblin.aircraft import aircraft_file
+
     known = lateral_aircraft_names()
     if name not in known:
         raise UnknownNameError(f"unknown lateral aircraft {name!r}; allowed: {', '.join(known)}")
+    path = aircraft_file(name)
     where = f"aircraft/{name}/aircraft.toml"
     try:
         doc = tomllib.loads(path.read_text(encoding="utf-8"))
