@@ -1,5 +1,5 @@
 """Aircraft that jsblin knows by name: one folder per aircraft (TOML and reference data).
 
 Shipped inside the package as ``jsblin.aircraft_data`` so an installed jsblin never
-reads the source tree or ``../shared`` at run time.
+reads the source tree at run time.
 """

@@ -8,6 +8,9 @@
   ``session.xdot`` / ``evaluate`` on it (evaluations do not depend on each other) but
   must not change its configuration or run ``simulate`` (that burns fuel): use
   ``fresh_trimmed`` for those.
+- ``test_root`` is a JSBSim root holding the project's own test aircraft
+  (``tests/data/jsbsim/aircraft/*``) beside the wheel's engines and systems: use it as
+  ``--root`` / ``resolve_config(name, test_root)``.
 - ``plain_fdm(runtime)`` is a bare ``jsbsim.FGFDMExec`` on a runtime copy, for checks
   against JSBSim's own tools.
 """
@@ -19,7 +22,8 @@ from pathlib import Path
 
 import pytest
 
-REFERENCE_DIR = Path(__file__).resolve().parents[2] / "shared" / "reference"
+from _data import JSBSIM_AIRCRAFT_DIR, REFERENCE_DIR
+
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -37,9 +41,7 @@ def jsblin_cache(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def reference_dir() -> Path:
-    """``../shared/reference`` (the transcribed seed tables)."""
-    if not REFERENCE_DIR.is_dir():
-        pytest.skip(f"reference tables not found at {REFERENCE_DIR}")
+    """``tests/data/reference`` (the transcribed seed tables)."""
     return REFERENCE_DIR
 
 
@@ -98,3 +100,22 @@ def plain_fdm(jsblin_cache):
         return fdm
 
     return make
+
+
+@pytest.fixture(scope="session")
+def test_root(tmp_path_factory) -> Path:
+    """A JSBSim root with the test aircraft of ``tests/data/jsbsim/aircraft`` (copied) and the
+    wheel's ``engine/`` and ``systems/`` folders (linked), for ``--root``."""
+    import shutil
+
+    import jsbsim
+
+    wheel = Path(jsbsim.get_default_root_dir())
+    root = tmp_path_factory.mktemp("jsbsim-root")
+    (root / "aircraft").mkdir()
+    for folder in sorted(JSBSIM_AIRCRAFT_DIR.iterdir()) if JSBSIM_AIRCRAFT_DIR.is_dir() else ():
+        if folder.is_dir():
+            shutil.copytree(folder, root / "aircraft" / folder.name)
+    for sub in ("engine", "systems"):
+        (root / sub).symlink_to(wheel / sub)
+    return root

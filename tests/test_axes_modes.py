@@ -2,7 +2,7 @@
 
 Source: TM-78710's similarity transform (A_D = S^-1 A S) leaves the eigenvalues
 unchanged, so the named modes of the transformed model must be the body model's, root
-for root. Checked on Table II's A matrix (shared/reference/tcv_b737_approach.json) with
+for root. Checked on Table II's A matrix (tests/data/reference/tcv_b737_approach.json) with
 Table I's trim state.
 """
 
@@ -15,7 +15,9 @@ import pytest
 from jsblin.linear import BODY_STATE_UNITS, BODY_STATES, LinearModel, to_axes
 from jsblin.modes import modes
 
-REF = Path(__file__).resolve().parents[2] / "shared" / "reference" / "tcv_b737_approach.json"
+from _data import REFERENCE_DIR
+
+REF = REFERENCE_DIR / "tcv_b737_approach.json"
 
 
 def _table_ii_model() -> LinearModel:

@@ -1,6 +1,6 @@
 """The 737's flight conditions against TM-78710 Table VI, and the ISA / Mach-CAS conversions.
 
-Sources: ../shared/reference/b737_conditions_table_vi.csv and
+Sources: tests/data/reference/b737_conditions_table_vi.csv and
 b737_mass_properties_table_vi.json (TM-78710 Table VI), ICAO Doc 7488 (standard
 atmosphere), DESIGN.md, and JSBSim's own standard atmosphere as an independent
 implementation.

@@ -37,7 +37,9 @@ from jsblin.linear import (
     to_control,
 )
 
-REF = Path(__file__).resolve().parents[2] / "shared" / "reference"
+from _data import REFERENCE_DIR
+
+REF = REFERENCE_DIR
 IU, IW, IQ, ITH, IV, IP, IR, IPHI, IPSI = range(9)
 
 

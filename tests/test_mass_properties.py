@@ -1,6 +1,6 @@
 """Mass properties read back from JSBSim match TM-78710 Table VI, for I-IX at both c.g.s.
 
-Sources: ../shared/reference/b737_conditions_table_vi.csv (weight, c.g.) and
+Sources: tests/data/reference/b737_conditions_table_vi.csv (weight, c.g.) and
 b737_mass_properties_table_vi.json (footnote a inertias, for 40 823 kg); issue 2 item 3
 (inertias within 0.5 %, c.g. within 0.002 MAC). Condition IX has no inertias in Table VI:
 jsblin scales footnote a's by the weight ratio (radii of gyration kept, as

@@ -16,7 +16,9 @@ from jsblin.errors import UnknownNameError, UsageError
 from jsblin.linear import LinearModel
 from jsblin.modes import analyze_modes, format_mode_table, mode_figures, mode_table_csv, modes
 
-REF = Path(__file__).resolve().parents[2] / "shared" / "reference"
+from _data import REFERENCE_DIR
+
+REF = REFERENCE_DIR
 
 
 @pytest.fixture(scope="module")

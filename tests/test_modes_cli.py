@@ -15,7 +15,9 @@ import pytest
 
 from jsblin.cli import main
 
-REF = Path(__file__).resolve().parents[2] / "shared" / "reference"
+from _data import REFERENCE_DIR
+
+REF = REFERENCE_DIR
 TABLE_IV_SP = complex(-0.6145, 1.110)
 
 

@@ -21,7 +21,9 @@ from hypothesis import strategies as st
 
 from jsblin.modes import analyze_modes
 
-REF = Path(__file__).resolve().parents[2] / "shared" / "reference"
+from _data import REFERENCE_DIR
+
+REF = REFERENCE_DIR
 STATES = ("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")
 V = 60.0
 SCALE = np.array([V, V, 1, 1, V, 1, 1, 1, 1], dtype=float)

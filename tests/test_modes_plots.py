@@ -20,7 +20,9 @@ from jsblin.modes import analyze_modes  # noqa: E402
 from jsblin.plots import plot_mode_comparison, plot_modes  # noqa: E402
 from jsblin.reference import compare_modes, load_reference  # noqa: E402
 
-REF = Path(__file__).resolve().parents[2] / "shared" / "reference"
+from _data import REFERENCE_DIR
+
+REF = REFERENCE_DIR
 
 
 @pytest.fixture(scope="module")

@@ -14,7 +14,9 @@ from hypothesis import strategies as st
 from jsblin.errors import UsageError
 from jsblin.perturbation import FLOOR_FRACTION, appendix_b_state_steps, control_steps
 
-REF = Path(__file__).resolve().parents[2] / "shared" / "reference"
+from _data import REFERENCE_DIR
+
+REF = REFERENCE_DIR
 G = 9.80665
 
 

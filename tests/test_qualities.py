@@ -20,7 +20,9 @@ from jsblin.errors import UsageError
 from jsblin.modes import analyze_modes
 from jsblin.qualities import flight_phase_category, flying_qualities, format_qualities
 
-REF = Path(__file__).resolve().parents[2] / "shared" / "reference"
+from _data import REFERENCE_DIR
+
+REF = REFERENCE_DIR
 
 
 def _pair_matrix(zeta, wn):

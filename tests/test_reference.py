@@ -1,7 +1,7 @@
 """The shipped Table VII / VIII reference data and the comparison of jsblin's modes with them.
 
-Sources: TM-78710 Tables VII and VIII (the seed text ``001_83605857e201491f.txt``) and
-their transcription in ``shared/reference``; the package ships a copy of the CSVs.
+Sources: TM-78710 Tables VII and VIII (the seed text ``tests/data/seeds/001_83605857e201491f.txt``) and
+their transcription in ``tests/data/reference``; the package ships a copy of the CSVs.
 """
 
 from __future__ import annotations
@@ -26,15 +26,16 @@ from jsblin.reference import (
     load_reference,
 )
 
-SHARED = Path(__file__).resolve().parents[2] / "shared"
-REF = SHARED / "reference"
-SEED = SHARED / "seeds" / "001_83605857e201491f.txt"
+from _data import REFERENCE_DIR, TM_78710
+
+REF = REFERENCE_DIR
+SEED = TM_78710
 FILES = {"boeing": "b737_modes_boeing_table_vii.csv", "langley": "b737_modes_langley_table_viii.csv"}
 CONDITIONS = ("I", "II", "III", "IV", "V", "VI", "VII", "VIII", "IX")
 
 
 def test_shipped_copies_are_the_transcriptions():
-    """The package data are byte-for-byte the shared transcriptions, comments included."""
+    """The package data are byte-for-byte the transcriptions in tests/data/reference, comments included."""
     from importlib import resources
 
     for filename in FILES.values():

@@ -1,6 +1,6 @@
 """The lateral characteristic equation of AEDC-TR-75 Sec. 5.4 / Appendix A (twin-jet fighter).
 
-Sources: ``shared/reference/twinjet_fighter_lateral.json`` (base derivatives, aircraft
+Sources: ``tests/data/reference/twinjet_fighter_lateral.json`` (base derivatives, aircraft
 data and the four base roots printed in Sec. 5.4) and Appendix A's coefficient functions
 F_3 .. F_0, written out below with numpy from the report's formulas (print errors mended
 as listed in aircraft/twinjet-fighter/aircraft.toml) as an independent computation.
@@ -26,7 +26,9 @@ from jsblin.stability.lateral import (
 )
 from jsblin.units import G0_M_S2, KG_PER_SLUG, M_PER_FT
 
-REF = Path(__file__).resolve().parents[2] / "shared" / "reference"
+from _data import REFERENCE_DIR
+
+REF = REFERENCE_DIR
 SOURCE = json.loads((REF / "twinjet_fighter_lateral.json").read_text())
 
 

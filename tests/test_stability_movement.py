@@ -75,12 +75,14 @@ def test_error_estimates_see_a_moved_root(roots, real_root, delta):
 @given(st.floats(-2.0, 2.0), st.floats(0.2, 2.0), st.floats(-1.0, 1.0), st.floats(-1.0, 1.0))
 def test_tangent_matrix_against_finite_differences(a, b, c, d):
     """Eq. 20 for G = lambda^2 + (x1 + c x2) lambda + (x1 x2 + d): d lambda/dx against
-    central differences of np.roots (step 1e-6), where the roots are simple."""
+    central differences of np.roots (step 1e-6), where the roots are at least 0.1 apart: near a
+    double root lambda''' grows as (separation)^-5, and at 0.01 apart the differences' own
+    h^2 lambda'''/6 error (2e-3) passed the 1e-5 relative tolerance."""
     eq = CharacteristicEquation.from_coefficients(lambda x: (x[0] * x[1] + d, x[0] + c * x[1], np.ones_like(x[0])),
                                                   ("x1", "x2"), (a, b))
     x = eq.base_values
     lam = eq.roots(x)
-    assume(abs(lam[0] - lam[1]) > 1e-2)
+    assume(abs(lam[0] - lam[1]) > 0.1)
     t = tangent_matrix(eq, x, lam)
     h = 1e-6
     for j in range(2):

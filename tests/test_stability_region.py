@@ -2,7 +2,7 @@
 
 Sources: Table 3 / Fig. 3 (Example II: the trace from (2, 2) up x1 = x2 to (5, 5), along
 the limit x1 = 5 to (5, -5), down x1 = -x2 to the origin and up x1 = x2 again; rows in
-``shared/reference/taylor_example2_table3.csv``), Sec. 5.4 / Fig. 11 (the twin-jet
+``tests/data/reference/taylor_example2_table3.csv``), Sec. 5.4 / Fig. 11 (the twin-jet
 fighter's Cn_beta-Cl_beta map, its origin a multiple-root point) and the issue's
 acceptance figures (0.002, 0.01, 20x). The exact side is the Routh-Hurwitz region
 (jsblin.stability.routh, no roots solved) and, for the multiple-root point, the
@@ -23,7 +23,9 @@ from jsblin.stability.polynomial import CharacteristicEquation
 from jsblin.stability.region import stability_map, stacked_stability_maps
 from jsblin.stability.routh import brute_force_grid_solves, distances_to_polylines, verify_stability_map
 
-REF = Path(__file__).resolve().parents[2] / "shared" / "reference"
+from _data import REFERENCE_DIR
+
+REF = REFERENCE_DIR
 LIMITS_F = (-0.3, 0.3, -0.3, 0.3)
 
 

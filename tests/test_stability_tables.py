@@ -1,7 +1,7 @@
 """AEDC-TR-75 Tables 1-3 (Examples I and II) against jsblin's root movement.
 
-Source: ``shared/reference/taylor_example1_tables.csv`` (Tables 1-2) and
-``taylor_example2_table3.csv`` (Table 3), transcribed from seed 000_61d35095e472d55d.txt.
+Source: ``tests/data/reference/taylor_example1_tables.csv`` (Tables 1-2) and
+``taylor_example2_table3.csv`` (Table 3), transcribed from the seed tests/data/seeds/000_61d35095e472d55d.txt.
 G = lambda^2 + (x1 - x2) lambda + 0.25 (x1 + x2).
 
 "Printed precision" is one unit in the last printed digit: the tables both round and
@@ -24,7 +24,9 @@ import pytest
 from jsblin.stability.movement import error_estimates, march, tangent_matrix
 from jsblin.stability.polynomial import CharacteristicEquation
 
-REF = Path(__file__).resolve().parents[2] / "shared" / "reference"
+from _data import REFERENCE_DIR
+
+REF = REFERENCE_DIR
 _NUM = r"[-+]?\d+(?:\.\d*)?"
 
 
