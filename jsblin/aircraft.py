@@ -193,9 +193,9 @@ def jsbsim_root(root: str | os.PathLike | None = None) -> Path:
         if not (path / "aircraft").is_dir():
             raise UsageError(f"--root {root}: not a JSBSim root (it has no aircraft/ directory)")
         return path.resolve()
-    import jsbsim  # only for its data directory
+    from jsblin.session import default_jsbsim_root  # late: it needs jsbsim, loading jsblin.aircraft does not
 
-    return Path(jsbsim.get_default_root_dir())
+    return default_jsbsim_root()
 
 
 def _jsbsim_models(root: Path) -> list[str]:

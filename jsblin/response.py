@@ -36,10 +36,10 @@ from __future__ import annotations
 
 import math
 import re
-from contextlib import contextmanager
+from contextlib import nullcontext
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Iterator, Mapping, Sequence
+from typing import Any, ContextManager, Mapping, Sequence
 
 import numpy as np
 
@@ -859,25 +859,10 @@ def validity_envelope(runs_by_amplitude: Mapping[float, ResponseRun] | Sequence[
                     limit_scale=tuple(limits), status=tuple(status))
 
 
-@contextmanager
-def _constant_mass(session: Any) -> Iterator[None]:
-    """Freeze fuel burn while JSBSim flies, then restore the setting.
-
-    The linear model is for a constant mass, and JSBSim keeps the fuel it burns across
-    runs: at condition VI the 737 burns about 2 lb/s, so each 20 s run starts 40 lb
-    lighter than the last, off its trim, and the unforced drift grows run after run.
-    """
-    prop = "propulsion/fuel_freeze"
-    has = getattr(session, "has_property", None)
-    if has is None or not has(prop):
-        yield
-        return
-    old = session.get_property(prop)
-    session.set_property(prop, 1.0)
-    try:
-        yield
-    finally:
-        session.set_property(prop, old)
+def _constant_mass(session: Any) -> ContextManager[None]:
+    """The session's fuel freeze while JSBSim flies (see ``Session.constant_mass``), if it has one."""
+    freeze = getattr(session, "constant_mass", None)
+    return nullcontext() if freeze is None else freeze()
 
 
 def run_response(session: Any, trim_point: Any, model: Any, specs: Sequence[InputSpec],

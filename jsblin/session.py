@@ -15,6 +15,11 @@ ignored by JSBSim, and a misspelt property is silently created, so every propert
 jsblin writes is checked to exist first. Trim status is held on during evaluations so
 kinematic components (flaps, gear, speedbrake) sit at their commanded positions and
 turbines at the steady thrust of their throttle.
+
+This is jsblin's one door to JSBSim: no other module of the package imports jsbsim,
+names a JSBSim property (besides the aircraft descriptions of :mod:`jsblin.aircraft`) or
+sees JSBSim's ft/lbf/slug units; what they need (JSBSim's own trim as a seed, the
+properties that recreate a point, fuel freezing) is a method here, in SI.
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ import tempfile
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 
@@ -42,7 +48,7 @@ from jsblin.units import (
 
 )
 
-__all__ = ["Session", "MassProperties"]
+__all__ = ["Session", "MassProperties", "JsbsimTrimSeed", "default_jsbsim_root"]
 
 _IC_STATE = ("ic/u-fps", "ic/w-fps", "ic/q-rad_sec", "ic/theta-rad", "ic/v-fps",
              "ic/p-rad_sec", "ic/r-rad_sec", "ic/phi-rad", "ic/psi-true-rad")
@@ -90,6 +96,39 @@ class MassProperties:
     def to_dict(self) -> dict:
         """JSON-ready dict."""
         return dict(self.__dict__)
+
+
+@dataclass(frozen=True)
+class JsbsimTrimSeed:
+    """What JSBSim's own full trim (FGTrim) reached, in radians and control units.
+
+    Attributes
+    ----------
+    status : str
+        ``"converged"``, or ``"failed (<JSBSim's reason>)"``.
+    alpha_rad, beta_rad : float or None
+        Angle of attack and sideslip FGTrim ended at, rad (None if it failed).
+    u : ndarray, shape (m,), or None
+        The controls it ended at, in ``Session.controls`` order and control units, with
+        the pitch trim it moved folded into the ``elevator`` (None if it failed).
+    """
+
+    status: str
+    alpha_rad: float | None = None
+    beta_rad: float | None = None
+    u: np.ndarray | None = None
+
+    @property
+    def converged(self) -> bool:
+        """Whether FGTrim reported success."""
+        return self.u is not None
+
+
+def default_jsbsim_root() -> Path:
+    """The JSBSim root directory of the installed jsbsim wheel (imports jsbsim)."""
+    import jsbsim
+
+    return Path(jsbsim.get_default_root_dir())
 
 
 @contextmanager
@@ -468,6 +507,132 @@ class Session:
             # JSBSim's inertia/ixz-slugs_ft2 is the tensor element, -int(x z dm).
             ixz_kg_m2=-self.get_property("inertia/ixz-slugs_ft2") * KG_M2_PER_SLUG_FT2,
         )
+
+    # -- JSBSim's own trim, and the point in plain JSBSim ----------------------------------
+
+    def jsbsim_trim_seed(self, vt_m_s: float, gamma_rad: float, u_start: np.ndarray) -> JsbsimTrimSeed:
+        """Run JSBSim's full trim (FGTrim mode 1) from wings-level flight and read its answer.
+
+        FGTrim starts at the session's altitude, true airspeed ``vt_m_s`` and flight-path
+        angle ``gamma_rad``, with zero bank, sideslip, heading and body rates, and the
+        controls ``u_start``. It stops at body accelerations of about 1e-3 ft/s^2, so its
+        answer is a starting point for a finer solve, not a trim.
+
+        FGTrim balances pitch with the pitch-trim command, which the FCS adds to the
+        elevator command: on success that command is folded into the ``elevator`` control
+        of the answer and zeroed in JSBSim, and so are the roll- and yaw-trim commands, so
+        that later evaluations see ``u`` alone. On failure FGTrim itself has put the
+        commands back where it found them.
+
+        Parameters
+        ----------
+        vt_m_s : float
+            True airspeed, m/s.
+        gamma_rad : float
+            Flight-path angle, rad.
+        u_start : ndarray, shape (m,)
+            Controls to start from, control units.
+
+        Returns
+        -------
+        JsbsimTrimSeed
+            Its status, and on success the angle of attack, sideslip and controls reached.
+        """
+        import jsbsim
+
+        self.set_property("ic/h-sl-ft", self.alt_m / M_PER_FT)
+        self.set_property("ic/vt-fps", vt_m_s / M_PER_FT)
+        self.set_property("ic/gamma-deg", math.degrees(gamma_rad))
+        for p in ("ic/phi-rad", "ic/beta-rad", "ic/psi-true-rad", "ic/p-rad_sec", "ic/q-rad_sec", "ic/r-rad_sec"):
+            self.set_property(p, 0.0)
+        self.set_controls(u_start)
+        self._fdm.run_ic()
+        try:
+            # Through FGFDMExec.do_trim: a write of simulation/do_simple_trim would let the
+            # C++ exception abort. FGTrim prints its verdicts on stdout, which --json
+            # output must not carry.
+            with _quiet_fds():
+                self._fdm.do_trim(1)
+        except jsbsim.TrimFailureError as exc:
+            return JsbsimTrimSeed(f"failed ({str(exc).strip() or 'TrimFailureError'})")
+        except Exception as exc:  # noqa: BLE001 - JSBSim raises its own BaseError
+            return JsbsimTrimSeed(f"failed ({exc})")
+        finally:
+            # FGTrim ends by switching trim status off; the session's evaluations need it
+            # on, or kinematic parts (the speedbrake) move one frame per f(x, u) and every
+            # evaluation depends on the one before.
+            self._fdm.set_trim_status(True)
+        alpha = self.get_property("aero/alpha-rad")
+        beta = self.get_property("aero/beta-rad")
+        u = []
+        for c in self.controls:
+            norm = self.get_property(c.properties[0])
+            if c.name == "elevator" and self.has_property("fcs/pitch-trim-cmd-norm"):
+                norm += self.get_property("fcs/pitch-trim-cmd-norm")
+                self.set_property("fcs/pitch-trim-cmd-norm", 0.0)
+            u.append(norm * c.per_property)
+        for p in ("fcs/roll-trim-cmd-norm", "fcs/yaw-trim-cmd-norm"):
+            if self.has_property(p):
+                self.set_property(p, 0.0)
+        return JsbsimTrimSeed("converged", alpha, beta, np.array(u))
+
+    def recreate_properties(self, x: np.ndarray, u: np.ndarray) -> dict[str, float]:
+        """Property values that put a fresh FGFDMExec of the runtime copy at ``(x, u)`` on ``run_ic()``.
+
+        Besides the state and the controls: the terrain the session put far below the
+        aircraft (without it TM-78710's condition I, at 0 m, sits on the runway), the
+        engines running, and the positions of kinematic parts (a plain ``run_ic()``
+        without trim status moves the gear, flaps and speedbrake only one frame from the
+        model's initial positions).
+
+        Parameters
+        ----------
+        x : ndarray, shape (9,)
+            Body-axis states, SI.
+        u : ndarray, shape (m,)
+            Controls in ``self.controls`` order, control units.
+
+        Returns
+        -------
+        dict
+            JSBSim property name -> value in JSBSim's units (ft, rad, normalized commands).
+        """
+        props = {"ic/terrain-elevation-ft": self.get_property("ic/terrain-elevation-ft"),
+                 "ic/lat-geod-rad": 0.0, "ic/long-gc-rad": 0.0, "ic/h-sl-ft": self.alt_m / M_PER_FT}
+        for i in range(self.n_engines):
+            props[f"propulsion/engine[{i}]/set-running"] = 1.0
+        for name, value in zip(_IC_STATE, x / _SI):
+            props[name] = float(value)
+        for c, value in zip(self.controls, u):
+            for p in c.properties:
+                props[p] = float(value) / c.per_property
+        if self.condition.flap_deg is not None and self.config.flap_property:
+            props[self.config.flap_property] = self.get_property(self.config.flap_property)
+        if self.condition.gear_down is not None and self.config.gear_property:
+            props[self.config.gear_property] = self.get_property(self.config.gear_property)
+        for name in self.kinematic_outputs:
+            props[name] = self.get_property(name)
+        return props
+
+    @contextmanager
+    def constant_mass(self) -> Iterator[None]:
+        """Freeze fuel burn while JSBSim flies inside the block, then restore the setting.
+
+        A linear model is for a constant mass, and JSBSim keeps the fuel it burns across
+        runs: at TM-78710's condition VI the 737 burns about 2 lb/s, so each 20 s run
+        would start 40 lb lighter than the last, off its trim, and the unforced drift
+        would grow run after run. A model without ``propulsion/fuel_freeze`` is left alone.
+        """
+        prop = "propulsion/fuel_freeze"
+        if not self.has_property(prop):
+            yield
+            return
+        old = self.get_property(prop)
+        self.set_property(prop, 1.0)
+        try:
+            yield
+        finally:
+            self.set_property(prop, old)
 
     # -- the nonlinear simulation -------------------------------------------------------
 

@@ -1,7 +1,7 @@
 """Trim: steady wings-level flight at a flight condition, to machine-level residuals.
 
-JSBSim's own full trim (``simulation/do_simple_trim = 1``) stops when the body
-accelerations are below about 1e-3 ft/s^2, too coarse for a Jacobian whose smallest
+JSBSim's own full trim (FGTrim, run by ``Session.jsbsim_trim_seed``) stops when the
+body accelerations are below about 1e-3 ft/s^2, too coarse for a Jacobian whose smallest
 entries are 1e-5. jsblin takes JSBSim's answer as a starting point (when it has one)
 and solves the six body-axis balances itself by Newton's method on ``f(x, u)``:
 
@@ -26,8 +26,7 @@ import numpy as np
 
 from jsblin.conditions import FlightCondition
 from jsblin.errors import TrimError
-from jsblin.session import MassProperties, Session, _quiet_fds
-from jsblin.units import M_PER_FT
+from jsblin.session import MassProperties, Session
 
 __all__ = ["TrimPoint", "trim", "TRIM_TOL_LINEAR_M_S2", "TRIM_TOL_ANGULAR_RAD_S2", "RESIDUAL_NAMES"]
 
@@ -292,49 +291,22 @@ def _thrust_is_dead(problem: _Problem, z: np.ndarray) -> bool:
     return abs(thrusts[1] - thrusts[0]) <= 1e-6 * (1.0 + abs(thrusts[0]))
 
 
-def _jsbsim_seed(session: Session, condition: FlightCondition, vt_m_s: float, gamma_rad: float,
+def _jsbsim_seed(session: Session, vt_m_s: float, gamma_rad: float,
                  problem: _Problem) -> tuple[np.ndarray | None, str]:
-    """JSBSim's full trim as a starting point, or None with the reason it failed."""
-    import jsbsim
+    """JSBSim's full trim as a starting point for the unknowns, or None with the reason it failed.
 
-    s = session
-    s.set_property("ic/h-sl-ft", condition.altitude_m / M_PER_FT)
-    s.set_property("ic/vt-fps", vt_m_s / M_PER_FT)
-    s.set_property("ic/gamma-deg", math.degrees(gamma_rad))
-    for p in ("ic/phi-rad", "ic/beta-rad", "ic/psi-true-rad", "ic/p-rad_sec", "ic/q-rad_sec", "ic/r-rad_sec"):
-        s.set_property(p, 0.0)
-    s.set_controls(problem.u_base)
-    s.fdm.run_ic()
-    try:
-        # Through FGFDMExec.do_trim: a property write would let the C++ exception abort.
-        # FGTrim prints its verdicts on stdout, which --json output must not carry.
-        with _quiet_fds():
-            s.fdm.do_trim(1)
-    except jsbsim.TrimFailureError as exc:
-        return None, f"failed ({str(exc).strip() or 'TrimFailureError'})"
-    except Exception as exc:  # noqa: BLE001 - JSBSim raises its own BaseError
-        return None, f"failed ({exc})"
-    finally:
-        # FGTrim ends by switching trim status off; the session's evaluations need it on,
-        # or kinematic parts (the speedbrake) move one frame per f(x, u) and every
-        # evaluation depends on the one before.
-        s.fdm.set_trim_status(True)
-    alpha = s.get_property("aero/alpha-rad")
-    beta = s.get_property("aero/beta-rad")
-    c = s.controls
-    thr = s.get_property(c[problem.i_thr].properties[0]) * c[problem.i_thr].per_property if problem.i_thr is not None else 0.0
-    # FGTrim moves pitch trim, which the FCS adds to the elevator command.
-    ele_norm = s.get_property(c[problem.i_ele].properties[0])
-    if s.has_property("fcs/pitch-trim-cmd-norm"):
-        ele_norm += s.get_property("fcs/pitch-trim-cmd-norm")
-        s.set_property("fcs/pitch-trim-cmd-norm", 0.0)
-    ele = ele_norm * c[problem.i_ele].per_property
-    ail = s.get_property(c[problem.i_ail].properties[0]) * c[problem.i_ail].per_property if problem.i_ail is not None else 0.0
-    rud = s.get_property(c[problem.i_rud].properties[0]) * c[problem.i_rud].per_property if problem.i_rud is not None else 0.0
-    for p in ("fcs/roll-trim-cmd-norm", "fcs/yaw-trim-cmd-norm"):
-        if s.has_property(p):
-            s.set_property(p, 0.0)
-    return np.array([alpha, thr, ele, beta, ail, rud]), "converged"
+    A control the aircraft lacks starts at 0, as in ``_Problem.unpack``.
+    """
+    found = session.jsbsim_trim_seed(vt_m_s, gamma_rad, problem.u_base)
+    if not found.converged:
+        return None, found.status
+    u = found.u
+
+    def control(i: int | None) -> float:
+        return u[i] if i is not None else 0.0
+
+    return np.array([found.alpha_rad, control(problem.i_thr), u[problem.i_ele], found.beta_rad,
+                     control(problem.i_ail), control(problem.i_rud)]), found.status
 
 
 def _worst(r: np.ndarray) -> tuple[str, float]:
@@ -379,7 +351,7 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
     jsb = "not needed"
     thr_pinned = problem.i_thr is not None and pinned[1]
     if not np.all(np.abs(r) <= _TOL) and not thr_pinned:
-        jseed, jsb = _jsbsim_seed(session, cond, vt, gamma, problem)
+        jseed, jsb = _jsbsim_seed(session, vt, gamma, problem)
         if jseed is not None:
             z2, r2, more, pinned2 = _newton(problem, jseed)
             iters += more
@@ -430,7 +402,7 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
     air = session.air_data()
     thrusts = tuple(session.engine_thrusts_n())
     residuals = dict(zip(RESIDUAL_NAMES, xdot[_RESIDUAL_ROWS].tolist()))
-    props = _recreate_properties(session, x, u)
+    props = session.recreate_properties(x, u)
     if cond.table_mach is not None and cond.table_vc_kt is not None:
         notes.append(f"table: Mach {cond.table_mach:.3f}, {cond.table_vc_kt:.0f} kt; achieved: Mach {air['mach']:.3f}, "
                      f"{air['vc_kt']:.1f} kt (held {'Mach' if cond.hold == 'mach' else 'airspeed'})")
@@ -442,31 +414,3 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
         altitude_m=session.alt_m, qbar_pa=air["qbar_pa"], thrust_n=thrusts, level_deficit_m_s2=deficit,
         iterations=iters, jsbsim_trim=jsb, mass=session.mass_properties(), properties=props, notes=tuple(notes),
     )
-
-
-def _recreate_properties(session: Session, x: np.ndarray, u: np.ndarray) -> dict:
-    """Property values that put a fresh FGFDMExec of the runtime copy at the trim on ``run_ic()``.
-
-    Besides the state and the controls: the terrain the session put far below the
-    aircraft (without it condition I, at 0 m, sits on the runway), the engines running,
-    and the positions of kinematic parts (a plain ``run_ic()`` without trim status moves
-    the gear, flaps and speedbrake only one frame from the model's initial positions).
-    """
-    from jsblin.session import _IC_STATE, _SI
-
-    props = {"ic/terrain-elevation-ft": session.get_property("ic/terrain-elevation-ft"),
-             "ic/lat-geod-rad": 0.0, "ic/long-gc-rad": 0.0, "ic/h-sl-ft": session.alt_m / M_PER_FT}
-    for i in range(session.n_engines):
-        props[f"propulsion/engine[{i}]/set-running"] = 1.0
-    for name, value in zip(_IC_STATE, x / _SI):
-        props[name] = float(value)
-    for c, value in zip(session.controls, u):
-        for p in c.properties:
-            props[p] = float(value) / c.per_property
-    if session.condition.flap_deg is not None and session.config.flap_property:
-        props[session.config.flap_property] = session.get_property(session.config.flap_property)
-    if session.condition.gear_down is not None and session.config.gear_property:
-        props[session.config.gear_property] = session.get_property(session.config.gear_property)
-    for name in session.kinematic_outputs:
-        props[name] = session.get_property(name)
-    return props

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import math
+from contextlib import contextmanager
 from types import SimpleNamespace
 
 import matplotlib
@@ -121,35 +122,35 @@ def test_linear_side_reproduces_an_identical_zoh_system():
     assert all(m.normalized_rms < 1e-3 for m in mm if m.excursion > 0)
 
 
-class _PropertySession(FakeSession):
-    """A fake with JSBSim-like properties, recording fuel_freeze while it flies."""
+class _FreezingSession(FakeSession):
+    """A fake with Session's ``constant_mass`` block, recording whether each run flies inside it."""
 
     def __init__(self, model):
         super().__init__(model)
-        self.props = {"propulsion/fuel_freeze": 0.0}
-        self.freeze_seen = []
+        self.frozen = False
+        self.frozen_seen = []
 
-    def has_property(self, name):
-        return name in self.props
-
-    def get_property(self, name):
-        return self.props[name]
-
-    def set_property(self, name, value):
-        self.props[name] = value
+    @contextmanager
+    def constant_mass(self):
+        self.frozen = True
+        try:
+            yield
+        finally:
+            self.frozen = False
 
     def simulate(self, x0, u, dt_s):
-        self.freeze_seen.append(self.props["propulsion/fuel_freeze"])
+        self.frozen_seen.append(self.frozen)
         return super().simulate(x0, u, dt_s)
 
 
 def test_fuel_is_frozen_while_flying_and_restored():
     """JSBSim keeps fuel burnt across runs (2 lb/s for the 737 at condition VI), which moves each
-    later run off its trim; run_response freezes it during both runs and restores the setting."""
+    later run off its trim; run_response flies both runs inside the session's constant_mass block
+    and leaves it afterwards (what the block does in JSBSim: tests/test_session_methods.py)."""
     model = _model()
-    session = _PropertySession(model)
+    session = _FreezingSession(model)
     run_response(session, _trim(model), model, _specs("elevator:pulse:1deg"), 2.0)
-    assert session.freeze_seen == [1.0, 1.0] and session.props["propulsion/fuel_freeze"] == 0.0
+    assert session.frozen_seen == [True, True] and not session.frozen
 
 
 def test_thrust_input_goes_through_the_input_map():

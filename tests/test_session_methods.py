@@ -1,0 +1,99 @@
+"""The SI methods Session offers the rest of the package in JSBSim's place.
+
+Each is checked against plain JSBSim (a bare FGFDMExec of the same runtime copy, driven by
+property names and converted with this file's own ft -> m factor) or against a measured
+JSBSim behaviour.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from jsblin.aircraft import named_condition, resolve_config
+from jsblin.session import Session
+
+_M_PER_FT = 0.3048
+_XDOT = ("accelerations/udot-ft_sec2", "accelerations/wdot-ft_sec2", "accelerations/qdot-rad_sec2",
+         "velocities/thetadot-rad_sec", "accelerations/vdot-ft_sec2", "accelerations/pdot-rad_sec2",
+         "accelerations/rdot-rad_sec2", "velocities/phidot-rad_sec", "velocities/psidot-rad_sec")
+_XDOT_SI = np.array([_M_PER_FT, _M_PER_FT, 1.0, 1.0, _M_PER_FT, 1.0, 1.0, 1.0, 1.0])
+
+
+def test_jsbsim_trim_seed_is_fgtrims_own_answer(plain_fdm):
+    """Session.jsbsim_trim_seed at Table VI condition VI gives what FGTrim (do_trim(1)) gives on a
+    plain FGFDMExec started alike, to 1e-12 (rad, control units), with the pitch trim folded into
+    the elevator and zeroed; its accelerations are within FGTrim's own tolerances (FGTrim.cpp:
+    1e-3 ft/s^2, and a tenth of it for the rates)."""
+    config, root = resolve_config("737")
+    s = Session(config, root, named_condition(config, "VI"), "off")
+    vt_m_s = s.true_airspeed_m_s(mach=s.condition.mach)
+    u_start = np.array([0.0 if c.min <= 0.0 <= c.max else c.min for c in s.controls])
+    seed = s.jsbsim_trim_seed(vt_m_s, 0.0, u_start)
+    assert seed.converged and seed.status == "converged"
+    assert s.get_property("fcs/pitch-trim-cmd-norm") == 0.0
+
+    fdm = plain_fdm(s.runtime)
+    fdm["ic/terrain-elevation-ft"] = s.get_property("ic/terrain-elevation-ft")
+    for i in range(s.n_engines):
+        fdm[f"propulsion/engine[{i}]/set-running"] = 1
+    for name in (config.flap_property, config.gear_property, *s.kinematic_outputs):
+        if name:  # the condition's flap and gear commands, and where they put the parts
+            fdm[name] = s.get_property(name)
+    fdm["ic/h-sl-ft"] = s.alt_m / _M_PER_FT
+    fdm["ic/vt-fps"] = vt_m_s / _M_PER_FT
+    fdm["ic/gamma-deg"] = 0.0
+    for c, value in zip(s.controls, u_start):
+        for p in c.properties:
+            fdm[p] = value / c.per_property
+    fdm.run_ic()
+    fdm.do_trim(1)
+    assert seed.alpha_rad == pytest.approx(fdm["aero/alpha-rad"], abs=1e-12)
+    assert seed.beta_rad == pytest.approx(fdm["aero/beta-rad"], abs=1e-12)
+    assert fdm["fcs/pitch-trim-cmd-norm"] != 0.0  # so the folding is exercised
+    for c, value in zip(s.controls, seed.u):
+        plain = fdm[c.properties[0]] + (fdm["fcs/pitch-trim-cmd-norm"] if c.name == "elevator" else 0.0)
+        assert value == pytest.approx(plain * c.per_property, abs=1e-12), c.name
+
+    a, b = seed.alpha_rad, seed.beta_rad
+    x = np.array([vt_m_s * math.cos(a) * math.cos(b), vt_m_s * math.sin(a) * math.cos(b), 0.0, a,
+                  vt_m_s * math.sin(b), 0.0, 0.0, 0.0, 0.0])
+    xd = s.xdot(x, seed.u)
+    assert np.all(np.abs(xd[[0, 1, 4]]) <= 1e-3 * _M_PER_FT), xd
+    assert np.all(np.abs(xd[[2, 5, 6]]) <= 1e-4), xd
+
+
+def test_recreate_properties_recreate_any_point_in_plain_jsbsim(fresh_trimmed, plain_fdm):
+    """Session.recreate_properties at a point well off the trim (every state and the three surfaces
+    moved; condition I with flaps 40 and gear down, and condition VI clean), set on a plain
+    FGFDMExec followed by run_ic(), gives Session.xdot's nine derivatives to 1e-10 SI."""
+    for cid in ("I", "VI"):
+        s, tp = fresh_trimmed("737", condition=cid)
+        x = tp.x + np.array([2.0, -1.0, 0.01, 0.02, 1.5, 0.02, -0.01, 0.05, 0.3])
+        u = tp.u.copy()
+        for name, du in (("elevator", 0.5), ("aileron", -0.8), ("rudder", 1.0)):
+            u[s.control_index(name)] += du
+        xd = s.xdot(x, u)
+        fdm = plain_fdm(s.runtime)
+        for name, value in s.recreate_properties(x, u).items():
+            fdm[name] = value
+        fdm.run_ic()
+        plain = np.array([fdm[n] for n in _XDOT]) * _XDOT_SI
+        np.testing.assert_allclose(plain, xd, rtol=0, atol=1e-10, err_msg=cid)
+
+
+def test_constant_mass_keeps_the_fuel_and_restores_the_setting(fresh_trimmed):
+    """Inside Session.constant_mass a 2 s flight at Table VI condition VI leaves the weight exactly
+    as it was and the fuel-freeze setting is restored after; the control, the same flight outside
+    it, burns fuel (about 2 lb/s measured, so more than 0.5 kg in 2 s)."""
+    s, tp = fresh_trimmed("737", condition="VI")
+    u = np.tile(tp.u, (241, 1))
+    before_kg = s.mass_properties().weight_kg
+    with s.constant_mass():
+        s.simulate(tp.x, u)
+    assert s.mass_properties().weight_kg == before_kg
+    assert s.get_property("propulsion/fuel_freeze") == 0.0
+    s.simulate(tp.x, u)
+    assert before_kg - s.mass_properties().weight_kg > 0.5
