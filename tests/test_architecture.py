@@ -74,6 +74,17 @@ def test_the_check_above_sees_a_nested_import():
     assert sorted(m for _, m in _imported_modules(tree)) == ["jsbsim", "jsbsim._jsbsim"]
 
 
+def test_nothing_reaches_into_the_session():
+    """No module of jsblin/ imports a private name (``_quiet_fds``, ``_IC_STATE``, ``_SI``, ...) from
+    jsblin.session: what others need from JSBSim is a public, documented Session method. Exact."""
+    offenders = [f"{name}:{node.lineno} imports {alias.name}"
+                 for name, tree in _modules() if name != DOOR
+                 for node in ast.walk(tree)
+                 if isinstance(node, ast.ImportFrom) and node.module == "jsblin.session"
+                 for alias in node.names if alias.name.startswith("_")]
+    assert offenders == []
+
+
 def test_property_names_stay_behind_the_session():
     """No string literal that is a JSBSim property name (``ic/...``, ``aero/...``, ``fcs/...``, the
     leading part of an f-string included) appears outside session.py and the modules listed in
