@@ -123,6 +123,11 @@ class JsbsimTrimSeed:
         """Whether FGTrim reported success."""
         return self.u is not None
 
+    def to_dict(self) -> dict:
+        """JSON-ready dict (``u`` as a list, or None)."""
+        return {"status": self.status, "alpha_rad": self.alpha_rad, "beta_rad": self.beta_rad,
+                "u": None if self.u is None else self.u.tolist()}
+
 
 def default_jsbsim_root() -> Path:
     """The JSBSim root directory of the installed jsbsim wheel (imports jsbsim)."""

@@ -97,3 +97,20 @@ def test_constant_mass_keeps_the_fuel_and_restores_the_setting(fresh_trimmed):
     assert s.get_property("propulsion/fuel_freeze") == 0.0
     s.simulate(tp.x, u)
     assert before_kg - s.mass_properties().weight_kg > 0.5
+
+
+def test_a_failed_jsbsim_trim_says_so_and_leaves_the_controls():
+    """Where FGTrim fails (measured: the stock 737 at 35000 ft, Mach 0.84, which jsblin's own Newton
+    trims), jsbsim_trim_seed returns no answer, a status naming the failure, and the controls and
+    pitch trim exactly where they started (FGTrim.cpp DoTrim restores its commands on failure)."""
+    from jsblin.conditions import explicit_condition
+
+    config, root = resolve_config("737")
+    s = Session(config, root, explicit_condition("737", altitude_ft=35000.0, mach=0.84, vc_kt=None,
+                                                 gamma_deg=0.0), "on")
+    u_start = np.array([0.3, -0.1, 0.0, 0.0, 0.0])
+    seed = s.jsbsim_trim_seed(s.true_airspeed_m_s(mach=0.84), 0.0, u_start)
+    assert not seed.converged and seed.u is None and seed.alpha_rad is None
+    assert seed.status.startswith("failed (") and len(seed.status) > len("failed ()")
+    assert [s.get_property(c.properties[0]) * c.per_property for c in s.controls] == u_start.tolist()
+    assert s.get_property("fcs/pitch-trim-cmd-norm") == 0.0
