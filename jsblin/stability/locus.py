@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from jsblin.errors import UsageError
-from jsblin.stability.movement import MultipleRoot, _Solver, march, match_roots, tangents_from_coefficients
+from jsblin.stability.movement import MultipleRoot, RootSolver, march, match_roots, tangents_from_coefficients
 from jsblin.stability.polynomial import CharacteristicEquation
 
 __all__ = ["Crossing", "LocusBranch", "RootLocus", "root_locus", "locus_zeros"]
@@ -175,7 +175,7 @@ def locus_zeros(eq: CharacteristicEquation, name: str, point: np.ndarray | None 
     return np.roots(h[::-1]).astype(complex)
 
 
-def _crossing(eq: CharacteristicEquation, solver: _Solver, x0: np.ndarray, j: int, values: np.ndarray,
+def _crossing(eq: CharacteristicEquation, solver: RootSolver, x0: np.ndarray, j: int, values: np.ndarray,
               roots: np.ndarray) -> Crossing | None:
     """First passage of a root into Re > 0 along a branch that starts stable.
 
@@ -269,7 +269,7 @@ def root_locus(eq: CharacteristicEquation, name: str, *, value_range: tuple[floa
     j = eq.index(name)
     x0 = eq.base_values.copy()
     v0 = float(x0[j])
-    solver = _Solver(eq)
+    solver = RootSolver(eq)
     poles = solver.solve(x0)
     zeros = locus_zeros(eq, name)
     if value_range is not None:

@@ -40,6 +40,7 @@ __all__ = [
     "ErrorEstimate",
     "MultipleRoot",
     "RootMovement",
+    "RootSolver",
     "StepController",
     "error_estimates",
     "tangent_matrix",
@@ -305,14 +306,31 @@ class StepController:
         return True
 
 
-class _Solver:
-    """Counts characteristic-equation solves (the cost the report economizes)."""
+class RootSolver:
+    """Solves G for its roots and counts the solves (the cost the report economizes).
+
+    One solver can serve several marches and searches, so that their solves add up in
+    one count (a locus or a map reports the total).
+
+    Parameters
+    ----------
+    eq : CharacteristicEquation
+        The equation to solve.
+
+    Attributes
+    ----------
+    eq : CharacteristicEquation
+    count : int
+        Solves so far.
+    """
 
     def __init__(self, eq: CharacteristicEquation):
         self.eq = eq
         self.count = 0
 
     def solve(self, x: np.ndarray) -> np.ndarray:
+        """G's roots at the design parameters ``x`` (absolute, shape (l,)), shape (n,), complex;
+        counted."""
         self.count += 1
         return self.eq.roots(x)
 
@@ -352,7 +370,7 @@ def _discriminant(lam: np.ndarray, i: int, j: int) -> float:
     return float(((lam[i] - lam[j]) ** 2).real)
 
 
-def _locate_multiple_root(solver: _Solver, start: np.ndarray, direction: np.ndarray,
+def _locate_multiple_root(solver: RootSolver, start: np.ndarray, direction: np.ndarray,
                           s_a: float, roots_a: np.ndarray, s_b: float, roots_b: np.ndarray,
                           pair: tuple[int, int]) -> MultipleRoot:
     """The multiple-root point between two path points, by the discriminant's sign change.
@@ -385,7 +403,7 @@ def march(eq: CharacteristicEquation, start: np.ndarray, direction: np.ndarray, 
           step: float | None = None, tolerance: float, min_step: float | None = None,
           max_step: float | None = None, roots: np.ndarray | None = None,
           stop: Callable[[float, np.ndarray, np.ndarray, np.ndarray], bool] | None = None,
-          max_points: int = 10000, solver: _Solver | None = None,
+          max_points: int = 10000, solver: RootSolver | None = None,
           evaluate: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None) -> RootMovement:
     """Follow the roots of G along X(s) = start + s * direction by Eq. 21 (Sec. 3).
 
@@ -417,6 +435,9 @@ def march(eq: CharacteristicEquation, start: np.ndarray, direction: np.ndarray, 
         with that point.
     max_points : int
         Safety bound on the number of points.
+    solver : RootSolver, optional
+        The solver to count this march's solves on (a new one when omitted);
+        ``RootMovement.solves`` is this march's share either way.
     evaluate : callable, optional
         ``x -> (F, dF/ds)``: the coefficients and their derivatives along the path at a
         point, when the caller has a faster way than ``eq.gradient``.
@@ -429,7 +450,7 @@ def march(eq: CharacteristicEquation, start: np.ndarray, direction: np.ndarray, 
     e = np.asarray(direction, dtype=float)
     if (length is None) == (s_values is None):
         raise UsageError("march needs exactly one of length and s_values")
-    solver = solver or _Solver(eq)
+    solver = solver or RootSolver(eq)
     count0 = solver.count
     schedule = None
     if s_values is not None:
