@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 from jsblin.errors import UsageError
 from jsblin.stability.locus import root_locus
 from jsblin.stability.movement import (
+    RootSolver,
     StepController,
     collision_risk,
     error_estimates,
@@ -144,6 +145,19 @@ def test_automatic_march_restarts_past_the_multiple_root():
     # the moved roots stay within the tolerance of the solved ones wherever not re-solved
     exact = np.array([match_roots(r, eq.roots(x)) for r, x in zip(mv.roots, mv.points)])
     assert np.max(np.abs(mv.roots - exact)) < 0.1
+
+
+def test_one_solver_counts_the_solves_of_several_marches():
+    """A RootSolver shared by two marches of Example I counts every solve once: its count is
+    the sum of the marches' own ``solves`` (exact), and its roots are numpy's roots of G (1e-12)."""
+    eq = example_one()
+    solver = RootSolver(eq)
+    x = np.array([3.0, 2.0])
+    assert np.allclose(np.sort_complex(solver.solve(x)), np.sort_complex(np.roots([1.0, 1.0, 1.25])), atol=1e-12)
+    a = march(eq, x, np.array([1.0, 0.0]), length=4.0, tolerance=1e-3, solver=solver)
+    b = march(eq, x, np.array([0.0, -1.0]), length=1.0, tolerance=1e-3, solver=solver)
+    assert a.solves > 0 and b.solves > 0
+    assert solver.count == 1 + a.solves + b.solves
 
 
 def test_root_locus_of_example_one_decreasing():
