@@ -11,6 +11,9 @@
 - ``test_root`` is a JSBSim root holding the project's own test aircraft
   (``tests/data/jsbsim/aircraft/*``) beside the wheel's engines and systems: use it as
   ``--root`` / ``resolve_config(name, test_root)``.
+- ``run_cli(argv) -> (status, stdout, stderr)`` runs ``jsblin.cli.main`` in this process
+  (an argparse exit becomes its status) and returns what that call wrote to file
+  descriptors 1 and 2 (so JSBSim's own output counts too).
 - ``plain_fdm(runtime)`` is a bare ``jsbsim.FGFDMExec`` on a runtime copy, for checks
   against JSBSim's own tools.
 """
@@ -86,6 +89,26 @@ def trimmed(jsblin_cache):
 def fresh_trimmed(jsblin_cache):
     """Like ``trimmed`` but a new session each call (for tests that change it)."""
     return lambda aircraft="737", **flags: _load_and_trim(aircraft, **flags)
+
+
+@pytest.fixture
+def run_cli(capfd):
+    """``run_cli(argv) -> (status, out, err)``: ``jsblin.cli.main(argv)`` with its output captured.
+
+    Any exception other than SystemExit escapes, so a traceback fails the test.
+    """
+    from jsblin.cli import main
+
+    def run(argv):
+        capfd.readouterr()  # only this call's output
+        try:
+            status = main([str(a) for a in argv])
+        except SystemExit as exc:
+            status = exc.code
+        out, err = capfd.readouterr()
+        return status, out, err
+
+    return run
 
 
 @pytest.fixture(scope="session")

@@ -13,8 +13,6 @@ import sys
 
 import pytest
 
-from jsblin.cli import main
-
 _BAD_TOML = 'name = "bad"\njsbsim_model = "737"\n[[controls]\nname = "elevator"\n'
 
 
@@ -33,16 +31,6 @@ def roots(tmp_path_factory):
     (base / "folders" / "bad").mkdir(parents=True)
     (base / "folders" / "bad" / "aircraft.toml").write_text(_BAD_TOML, encoding="utf-8")
     return base
-
-
-def _run(capfd, argv):
-    """Run the CLI in-process; any exception other than SystemExit escapes (a traceback)."""
-    try:
-        status = main(argv)
-    except SystemExit as exc:
-        status = exc.code
-    out, err = capfd.readouterr()
-    return status, out, err
 
 
 def _check_one_line(status, out, err, want_status, *fragments):
@@ -95,7 +83,7 @@ _CASES = {
 
 @pytest.mark.parametrize("command", ["trim", "trim-and-linearize"])
 @pytest.mark.parametrize("case", list(_CASES))
-def test_bad_input_gives_one_line_and_no_output(capfd, roots, tmp_path, case, command):
+def test_bad_input_gives_one_line_and_no_output(run_cli, roots, tmp_path, case, command):
     """Each bad input: exit 2 for usage errors, 1 for a model that does not load or a trim
     that cannot be reached; exactly one stderr line naming the value and what is allowed;
     nothing on stdout; and with `-o DIR`, DIR is not created."""
@@ -105,11 +93,11 @@ def test_bad_input_gives_one_line_and_no_output(capfd, roots, tmp_path, case, co
     out_dir = tmp_path / "out"
     if command == "trim-and-linearize":
         argv += ["-o", str(out_dir), "--format", "json,npz,mat"]
-    _check_one_line(*_run(capfd, argv), status, *fragments)
+    _check_one_line(*run_cli(argv), status, *fragments)
     assert not out_dir.exists()
 
 
-def test_broken_aircraft_toml_names_file_and_line(capfd, roots, monkeypatch, tmp_path):
+def test_broken_aircraft_toml_names_file_and_line(run_cli, roots, monkeypatch, tmp_path):
     """An aircraft folder on $JSBLIN_AIRCRAFT_PATH whose aircraft.toml is broken on line 3:
     `trim`, `trim-and-linearize -o DIR` and `conditions` each exit 2 with one line naming
     the file and the line; no output written."""
@@ -119,16 +107,16 @@ def test_broken_aircraft_toml_names_file_and_line(capfd, roots, monkeypatch, tmp
     for argv in (["trim", "bad", "--condition", "I"],
                  ["trim-and-linearize", "bad", "--condition", "I", "-o", str(out_dir)],
                  ["conditions", "bad"]):
-        _check_one_line(*_run(capfd, argv), 2, toml, "line 3")
+        _check_one_line(*run_cli(argv), 2, toml, "line 3")
     assert not out_dir.exists()
 
 
-def test_unknown_aircraft_for_conditions_lists_the_known(capfd):
+def test_unknown_aircraft_for_conditions_lists_the_known(run_cli):
     """`jsblin conditions nosuch`: exit 2, one line listing the jsblin folders (737)."""
-    _check_one_line(*_run(capfd, ["conditions", "nosuch"]), 2, "'nosuch'", "737")
+    _check_one_line(*run_cli(["conditions", "nosuch"]), 2, "'nosuch'", "737")
 
 
-def test_bad_linearize_options(capfd, tmp_path):
+def test_bad_linearize_options(run_cli, tmp_path):
     """trim-and-linearize's own options: --format outside json,npz,mat, --points not 3/5/7,
     --step-scale not positive, -o naming a file: exit 2, one line, the file untouched."""
     a_file = tmp_path / "a_file"
@@ -138,7 +126,7 @@ def test_bad_linearize_options(capfd, tmp_path):
                             (["--points", "4"], "choose from 3, 5, 7"),
                             (["--step-scale", "-1"], "--step-scale"),
                             (["-o", str(a_file)], "not a directory")):
-        _check_one_line(*_run(capfd, base + extra), 2, fragment)
+        _check_one_line(*run_cli(base + extra), 2, fragment)
     assert a_file.read_text(encoding="utf-8") == "keep"
     assert not (tmp_path / "o").exists()
 

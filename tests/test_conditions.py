@@ -138,13 +138,11 @@ def test_cas_against_jsbsim_atmosphere_at_table_vi_altitudes(reference_dir, atmo
         assert vc_kt_to_mach(vc, alt_m) == pytest.approx(mach_jsb, abs=1e-3), row["condition"]
 
 
-def test_conditions_command_lists_table_vi(reference_dir, capsys):
+def test_conditions_command_lists_table_vi(reference_dir, run_cli):
     """`jsblin conditions 737` prints one aligned row per Table VI condition (I-IX) with its
     weight, c.g. range, altitude, Mach and airspeed as the reference CSV has them."""
-    from jsblin.cli import main
-
-    assert main(["conditions", "737"]) == 0
-    out = capsys.readouterr().out
+    status, out, _ = run_cli(["conditions", "737"])
+    assert status == 0
     lines = out.splitlines()
     for row in _table_vi(reference_dir):
         hits = [ln for ln in lines if ln.split()[:1] == [row["condition"]]]

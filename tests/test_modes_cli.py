@@ -13,7 +13,6 @@ from pathlib import Path
 
 import pytest
 
-from jsblin.cli import main
 
 from _data import REFERENCE_DIR
 
@@ -26,25 +25,19 @@ def tcv():
     return json.loads((REF / "tcv_b737_approach.json").read_text())
 
 
-def _run(capsys, *argv):
-    status = main(list(argv))
-    out, err = capsys.readouterr()
-    return status, out, err
-
-
-def test_model_json_prints_the_table(tmp_path, capsys, tcv):
+def test_model_json_prints_the_table(tmp_path, run_cli, tcv):
     """A linear_model.json (states, A, x0) gives Table IV's modes; V comes from x0."""
     doc = {"aircraft": "tcv", "states": ["u", "w", "q", "theta", "v", "p", "r", "phi", "psi"], "A": tcv["A"],
            "x0": [tcv["trim_states"][s] for s in tcv["states"]], "B": tcv["B"]}
     path = tmp_path / "linear_model.json"
     path.write_text(json.dumps(doc))
-    status, out, err = _run(capsys, "modes", str(path))
+    status, out, err = run_cli(["modes", str(path)])
     assert status == 0 and err == ""
     lines = out.splitlines()
     assert [ln.split()[0] for ln in lines[1:7]] == ["short_period", "phugoid", "dutch_roll", "roll", "spiral",
                                                     "heading"]
     assert "63.11 m/s (x0)" in out
-    status, out, _ = _run(capsys, "modes", str(path), "--json")
+    status, out, _ = run_cli(["modes", str(path), "--json"])
     rec = json.loads(out)
     sp = rec["modes"][0]
     assert sp["name"] == "short_period"
@@ -52,7 +45,7 @@ def test_model_json_prints_the_table(tmp_path, capsys, tcv):
     assert rec["trim_speed_source"] == "x0"
 
 
-def test_bare_matrix_json_and_csv(tmp_path, capsys, tcv):
+def test_bare_matrix_json_and_csv(tmp_path, run_cli, tcv):
     """--matrix takes JSON {A, states} or CSV with a header of state names; --csv output parses."""
     jpath = tmp_path / "a.json"
     jpath.write_text(json.dumps({"A": tcv["A"], "states": tcv["states"], "trim_speed_m_s": 63.09}))
@@ -61,7 +54,7 @@ def test_bare_matrix_json_and_csv(tmp_path, capsys, tcv):
                      + "\n".join(",".join(repr(float(x)) for x in row) for row in tcv["A"]) + "\n")
     outputs = []
     for path in (jpath, cpath):
-        status, out, err = _run(capsys, "modes", "--matrix", str(path), "--csv")
+        status, out, err = run_cli(["modes", "--matrix", str(path), "--csv"])
         assert status == 0, err
         rows = list(csv.DictReader(io.StringIO(out)))
         assert [r["name"] for r in rows] == ["short_period", "phugoid", "dutch_roll", "roll", "spiral", "heading"]
@@ -71,7 +64,7 @@ def test_bare_matrix_json_and_csv(tmp_path, capsys, tcv):
         assert float(a["eigenvalue_1_re"]) == pytest.approx(float(b["eigenvalue_1_re"]), abs=1e-12)
     roll = outputs[0][3]
     assert float(roll["time_constant_s"]) == pytest.approx(0.4960, abs=1e-3)  # Table IV
-    status, out, _ = _run(capsys, "modes", "--matrix", str(cpath))
+    status, out, _ = run_cli(["modes", "--matrix", str(cpath)])
     assert "estimated from A[w,q]" in out
 
 
@@ -81,16 +74,16 @@ def test_bare_matrix_json_and_csv(tmp_path, capsys, tcv):
     ({"states": ["p"]}, "needs 'A'"),
     ({"A": [[-1.0]], "states": "p"}, "'states' must be a list"),
 ])
-def test_bad_matrix_files_are_one_line_usage_errors(tmp_path, capsys, content, needle):
+def test_bad_matrix_files_are_one_line_usage_errors(tmp_path, run_cli, content, needle):
     """Non-square A, unknown state names, missing keys: exit 2, one line on stderr."""
     path = tmp_path / "bad.json"
     path.write_text(json.dumps(content))
-    status, out, err = _run(capsys, "modes", "--matrix", str(path))
+    status, out, err = run_cli(["modes", "--matrix", str(path)])
     assert status == 2 and out == ""
     assert len(err.strip().splitlines()) == 1 and needle in err
 
 
-def test_usage_errors(tmp_path, capsys):
+def test_usage_errors(tmp_path, run_cli):
     """Neither or both inputs, a missing file, broken JSON, CSV text cells: exit 2, one line."""
     broken = tmp_path / "broken.json"
     broken.write_text("{not json")
@@ -105,6 +98,6 @@ def test_usage_errors(tmp_path, capsys):
         (("modes", "--matrix", str(csvbad), "--trim-speed-m-s", "-3"), "positive"),
     ]
     for argv, needle in cases:
-        status, out, err = _run(capsys, *argv)
+        status, out, err = run_cli(argv)
         assert status == 2 and out == "", argv
         assert len(err.strip().splitlines()) == 1 and needle in err, (argv, err)

@@ -10,16 +10,14 @@ import json
 
 import pytest
 
-from jsblin.cli import main
 
-
-def test_linearity_of_a_saved_model(tmp_path, capsys):
+def test_linearity_of_a_saved_model(tmp_path, run_cli):
     out = tmp_path / "m"
-    assert main(["trim-and-linearize", "737", "--condition", "VI", "-o", str(out)]) == 0
-    capsys.readouterr()
+    assert run_cli(["trim-and-linearize", "737", "--condition", "VI", "-o", str(out)])[0] == 0
     saved = json.loads((out / "linear_model.json").read_text())
-    assert main(["modes", str(out / "linear_model.json"), "--linearity", "--json"]) == 0
-    doc = json.loads(capsys.readouterr().out)
+    status, stdout, _ = run_cli(["modes", str(out / "linear_model.json"), "--linearity", "--json"])
+    assert status == 0
+    doc = json.loads(stdout)
     rep = doc["linearity"]
     assert rep["points"] == [3, 5, 7]
     by_name = {m["name"]: m for m in saved["modes"]}
@@ -32,8 +30,9 @@ def test_linearity_of_a_saved_model(tmp_path, capsys):
     assert flagged_by_spread <= set(rep["flagged_modes"])
 
 
-def test_linearity_needs_a_model(capsys):
+def test_linearity_needs_a_model(run_cli):
     """A bare matrix has no aircraft to linearize again: one line, exit 2."""
-    assert main(["modes", "--matrix", "x.csv", "--linearity"]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
+    status, _, stderr = run_cli(["modes", "--matrix", "x.csv", "--linearity"])
+    assert status == 2
+    err = stderr.strip().splitlines()
     assert len(err) == 1 and "--linearity needs MODEL.json" in err[0]

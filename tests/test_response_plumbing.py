@@ -247,18 +247,17 @@ def _fake_loader(quad: float = 0.0):
     return lambda args: (session, _trim(model), model)
 
 
-def test_cli_writes_csv_and_figures(tmp_path, monkeypatch, capsys):
+def test_cli_writes_csv_and_figures(tmp_path, monkeypatch, run_cli):
     """`jsblin response ... -o DIR` writes response.csv (time, <state>_nonlinear/_linear, controls),
     response.png and .svg, and prints the mismatch table."""
     import jsblin.cli._response as cli_response
-    from jsblin.cli import main
 
     monkeypatch.setattr(cli_response, "_load_model", _fake_loader(quad=2.0))
     out = tmp_path / "out"
-    status = main(["response", "737", "--condition", "VI", "--input", "elevator:doublet:0.5deg:2s@1s",
-                   "--input", "throttle:step:1000N", "--duration", "5", "--states", "q,theta,u", "-o", str(out)])
+    status, text, _ = run_cli(["response", "737", "--condition", "VI", "--input", "elevator:doublet:0.5deg:2s@1s",
+                               "--input", "throttle:step:1000N", "--duration", "5", "--states", "q,theta,u",
+                               "-o", str(out)])
     assert status == 0
-    text = capsys.readouterr().out
     assert "rms/excursion" in text and "theta" in text
     with open(out / "response.csv", newline="") as fh:
         rows = list(csv.reader(fh))
@@ -272,17 +271,16 @@ def test_cli_writes_csv_and_figures(tmp_path, monkeypatch, capsys):
     assert not list(out.glob(".*"))  # no temporary files left behind
 
 
-def test_cli_envelope(tmp_path, monkeypatch, capsys):
+def test_cli_envelope(tmp_path, monkeypatch, run_cli):
     """--amplitudes repeats the run at each factor and writes the envelope table and figure."""
     import jsblin.cli._response as cli_response
-    from jsblin.cli import main
 
     monkeypatch.setattr(cli_response, "_load_model", _fake_loader(quad=40.0))
     out = tmp_path / "env"
-    status = main(["response", "737", "--condition", "VI", "--input", "elevator:doublet:0.5deg:2s",
-                   "--duration", "6", "--dt", "0.05", "--amplitudes", "0.5,2,5", "--states", "q,theta", "-o", str(out)])
+    status, text, _ = run_cli(["response", "737", "--condition", "VI", "--input", "elevator:doublet:0.5deg:2s",
+                               "--duration", "6", "--dt", "0.05", "--amplitudes", "0.5,2,5", "--states", "q,theta",
+                               "-o", str(out)])
     assert status == 0
-    text = capsys.readouterr().out
     assert "validity envelope" in text and "x0.5" in text
     for name in ("envelope.csv", "envelope.png", "envelope.svg", "response_x0.5.csv", "response_x5.png"):
         assert (out / name).exists(), name
@@ -294,15 +292,13 @@ def test_cli_envelope(tmp_path, monkeypatch, capsys):
     (["--input", "elevator:doublet:1deg", "--amplitudes", "1,-2"], "--amplitudes"),
     (["--input", "elevator:step:40deg"], "beyond its range"),
 ])
-def test_cli_usage_errors_exit_2_with_one_line(tmp_path, monkeypatch, capsys, argv, words):
+def test_cli_usage_errors_exit_2_with_one_line(tmp_path, monkeypatch, run_cli, argv, words):
     """Usage errors: exit status 2, one line on stderr, nothing written."""
     import jsblin.cli._response as cli_response
-    from jsblin.cli import main
 
     monkeypatch.setattr(cli_response, "_load_model", _fake_loader())
     out = tmp_path / "nothing"
-    status = main(["response", "737", "--condition", "VI", "--duration", "2", "-o", str(out), *argv])
-    err = capsys.readouterr().err
+    status, _, err = run_cli(["response", "737", "--condition", "VI", "--duration", "2", "-o", str(out), *argv])
     assert status == 2
     assert words in err and err.count("\n") == 1
     assert not out.exists()

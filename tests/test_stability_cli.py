@@ -95,11 +95,10 @@ def test_stability_map_command_writes_the_map(map_run):
     (["root-locus", "twinjet-fighter", "--param", "Clb", "--range", "0,0.3"], "must contain its base value"),
     (["root-locus", "twinjet-fighter", "--param", "Clb", "--tolerance", "-1"], "--tolerance must be a positive"),
 ])
-def test_bad_arguments_are_one_line_usage_errors(argv, message, tmp_path, capsys):
+def test_bad_arguments_are_one_line_usage_errors(argv, message, tmp_path, run_cli):
     """Exit status 2, one line on stderr naming what was wrong, no traceback, no output."""
     out = tmp_path / "out"
-    status = main(argv + ["-o", str(out)])
-    err = capsys.readouterr().err
+    status, _, err = run_cli(argv + ["-o", str(out)])
     assert status == 2
     assert message in err and err.count("\n") == 1 and "Traceback" not in err
     assert not out.exists()

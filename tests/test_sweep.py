@@ -184,14 +184,6 @@ def test_bad_selections_fail_before_any_work(kwargs, fragment):
         build_points("737", **kwargs)
 
 
-def _cli(argv, capsys):
-    from jsblin.cli import main
-
-    status = main(argv)
-    captured = capsys.readouterr()
-    return status, captured.out, captured.err
-
-
 @pytest.mark.parametrize("extra, fragment", [
     (["--altitude-ft", "0:40000:-5000", "--mach", "0.3"], "step"),
     (["--altitude-ft", "0", "--mach", "0.8:0.3:0.1"], "runs backwards"),
@@ -200,8 +192,8 @@ def _cli(argv, capsys):
     (["--conditions", "V", "--scheduler", "127.0.0.1:8786"], "tcp://HOST:PORT"),
     (["--conditions", "V", "--points", "4"], "3, 5 or 7"),
 ])
-def test_cli_usage_errors_are_one_line(extra, fragment, tmp_path, capsys):
-    status, out, err = _cli(["sweep", "737", "-o", str(tmp_path / "out")] + extra, capsys)
+def test_cli_usage_errors_are_one_line(extra, fragment, tmp_path, run_cli):
+    status, out, err = run_cli(["sweep", "737", "-o", str(tmp_path / "out")] + extra)
     assert status == 2
     assert err.count("\n") == 1 and fragment in err and "Traceback" not in err
     assert not (tmp_path / "out").exists()

@@ -190,17 +190,16 @@ def test_trim_properties_recreate_the_trim_in_plain_jsbsim(trimmed, plain_fdm):
         assert worst <= 1e-6, (flags, {a: fdm[a] for a in accel})
 
 
-def test_trim_command_says_where_it_departs_from_level_flight(capsys):
+def test_trim_command_says_where_it_departs_from_level_flight(run_cli):
     """`jsblin trim 737 --altitude-ft 20000 --mach 0.9 --fcs on` says in plain words that
     level flight needs more thrust, with the axial deficit and the flight-path angle it
     flew (issue 2 item 5); `--json` carries the same numbers in DESIGN.md's `trim` part."""
-    from jsblin.cli import main
-
     argv = ["trim", "737", "--altitude-ft", "20000", "--mach", "0.9", "--fcs", "on"]
-    assert main(argv) == 0
-    text = capsys.readouterr().out
-    assert main(argv + ["--json"]) == 0
-    doc = json.loads(capsys.readouterr().out)
+    status, text, _ = run_cli(argv)
+    assert status == 0
+    status, out, _ = run_cli(argv + ["--json"])
+    assert status == 0
+    doc = json.loads(out)
     t = doc["trim"]
     assert t["how"] == "descent_at_thrust_limit" and t["converged"] is True
     assert "NOT LEVEL" in text and "needs more thrust" in text
@@ -209,14 +208,13 @@ def test_trim_command_says_where_it_departs_from_level_flight(capsys):
     assert set(t["residuals"]) == {"u_dot", "w_dot", "q_dot", "v_dot", "p_dot", "r_dot"}
 
 
-def test_trim_command_hold_vc_prints_table_and_achieved(capsys):
+def test_trim_command_hold_vc_prints_table_and_achieved(run_cli):
     """`jsblin trim 737 --condition V --hold vc --json`: the document says airspeed was
     held, the table's Mach 0.900 and 403 kt, and the achieved airspeed within 0.5 kt of
     403 kt with the Mach it gave (about 0.859, DESIGN.md)."""
-    from jsblin.cli import main
-
-    assert main(["trim", "737", "--condition", "V", "--hold", "vc", "--json"]) == 0
-    doc = json.loads(capsys.readouterr().out)
+    status, out, _ = run_cli(["trim", "737", "--condition", "V", "--hold", "vc", "--json"])
+    assert status == 0
+    doc = json.loads(out)
     cond = doc["condition"]
     assert cond["hold"] == "vc" and cond["table_mach"] == 0.9 and cond["table_vc_kt"] == 403.0
     assert cond["achieved"]["vc_kt"] == pytest.approx(403.0, abs=0.5)
