@@ -4,6 +4,10 @@ Every error is a :class:`JsblinError` and also a subclass of the builtin it rese
 so callers may catch either. Messages name the thing, what was expected and what came,
 with units. The CLI maps :class:`UsageError` to exit status 2 and every other
 :class:`JsblinError` to exit status 1.
+
+A library error names the Python parameter (``step_scale``, ``dt_s``); the one that
+carries it in :attr:`UsageError.parameter` is shown by the CLI with the flag's name
+instead (``--step-scale``, ``--dt``: ``jsblin.cli._common.FLAGS``).
 """
 
 from __future__ import annotations
@@ -24,7 +28,18 @@ class JsblinError(Exception):
 
 
 class UsageError(JsblinError, ValueError):
-    """A value or a combination of options the user gave is not allowed (exit status 2)."""
+    """A value or a combination of options the user gave is not allowed (exit status 2).
+
+    Attributes
+    ----------
+    parameter : tuple of str
+        The parameters the message names by their Python names (e.g. ``("dt_s",
+        "duration_s")``); empty when it names none.
+    """
+
+    def __init__(self, message: str = "", *, parameter: str | tuple[str, ...] = ()):
+        super().__init__(message)
+        self.parameter = (parameter,) if isinstance(parameter, str) else tuple(parameter)
 
 
 class UnknownNameError(UsageError, LookupError):

@@ -34,7 +34,6 @@ __all__ = [
     "axes_transform",
     "to_axes",
     "to_control",
-    "model_to_dict",
     "model_from_dict",
     "save_json",
     "load_json",
@@ -119,6 +118,53 @@ class LinearModel:
     def to_control(self):
         """A python-control ``StateSpace`` with named signals (:func:`to_control`)."""
         return to_control(self)
+
+    def to_dict(self, extra: dict[str, Any] | None = None) -> dict[str, Any]:
+        """The JSON document of a model (DESIGN.md's ``linear_model.json``).
+
+        Keys: ``schema``, ``aircraft``, ``condition``, ``trim``, ``axes``, ``states``,
+        ``state_units``, ``inputs``, ``input_units``, ``x0``, ``u0``, ``xdot0``, ``A``,
+        ``B``, ``A_error``, ``B_error`` (rows of lists), ``jacobian`` (``points``,
+        ``steps``), ``provenance``, then the keys of ``extra`` (e.g. ``modes``).
+        Floats are Python floats (``json`` writes their shortest round-trip repr, so they
+        load back bit for bit); NaN and infinities become ``null``.
+
+        Parameters
+        ----------
+        extra : dict, optional
+            More top-level keys; they may not reuse a model key.
+
+        Raises
+        ------
+        UsageError
+            An ``extra`` key that is a model key.
+        """
+        extra = extra or {}
+        clash = sorted(set(extra) & _MODEL_KEYS)
+        if clash:
+            raise UsageError(f"extra keys must not replace model keys; got {', '.join(clash)}")
+        doc: dict[str, Any] = {
+            "schema": SCHEMA,
+            "aircraft": str(self.aircraft),
+            "condition": _jsonable(self.condition),
+            "trim": _jsonable(self.trim),
+            "axes": str(self.axes),
+            "states": [str(s) for s in self.states],
+            "state_units": [str(s) for s in self.state_units],
+            "inputs": [str(s) for s in self.inputs],
+            "input_units": [str(s) for s in self.input_units],
+            "x0": _matrix_list(self.x0),
+            "u0": _matrix_list(self.u0),
+            "xdot0": _matrix_list(self.xdot0),
+            "A": _matrix_list(self.A),
+            "B": _matrix_list(self.B),
+            "A_error": _matrix_list(self.A_error),
+            "B_error": _matrix_list(self.B_error),
+            "jacobian": {"points": int(self.points), "steps": _jsonable(dict(self.steps))},
+            "provenance": _jsonable(self.provenance),
+        }
+        doc.update(_jsonable(extra))
+        return doc
 
 
 # --------------------------------------------------------------------------- axes
@@ -354,55 +400,6 @@ def _matrix_list(a: np.ndarray) -> list:
     return _jsonable(np.asarray(a, dtype=float))
 
 
-def model_to_dict(model: LinearModel, extra: dict[str, Any] | None = None) -> dict[str, Any]:
-    """The JSON document of a model (DESIGN.md's ``linear_model.json``).
-
-    Keys: ``schema``, ``aircraft``, ``condition``, ``trim``, ``axes``, ``states``,
-    ``state_units``, ``inputs``, ``input_units``, ``x0``, ``u0``, ``xdot0``, ``A``,
-    ``B``, ``A_error``, ``B_error`` (rows of lists), ``jacobian`` (``points``,
-    ``steps``), ``provenance``, then the keys of ``extra`` (e.g. ``modes``).
-    Floats are Python floats (``json`` writes their shortest round-trip repr, so they
-    load back bit for bit); NaN and infinities become ``null``.
-
-    Parameters
-    ----------
-    model : LinearModel
-    extra : dict, optional
-        More top-level keys; they may not reuse a model key.
-
-    Raises
-    ------
-    UsageError
-        An ``extra`` key that is a model key.
-    """
-    extra = extra or {}
-    clash = sorted(set(extra) & _MODEL_KEYS)
-    if clash:
-        raise UsageError(f"extra keys must not replace model keys; got {', '.join(clash)}")
-    doc: dict[str, Any] = {
-        "schema": SCHEMA,
-        "aircraft": str(model.aircraft),
-        "condition": _jsonable(model.condition),
-        "trim": _jsonable(model.trim),
-        "axes": str(model.axes),
-        "states": [str(s) for s in model.states],
-        "state_units": [str(s) for s in model.state_units],
-        "inputs": [str(s) for s in model.inputs],
-        "input_units": [str(s) for s in model.input_units],
-        "x0": _matrix_list(model.x0),
-        "u0": _matrix_list(model.u0),
-        "xdot0": _matrix_list(model.xdot0),
-        "A": _matrix_list(model.A),
-        "B": _matrix_list(model.B),
-        "A_error": _matrix_list(model.A_error),
-        "B_error": _matrix_list(model.B_error),
-        "jacobian": {"points": int(model.points), "steps": _jsonable(dict(model.steps))},
-        "provenance": _jsonable(model.provenance),
-    }
-    doc.update(_jsonable(extra))
-    return doc
-
-
 def _array(doc: dict, key: str, shape: tuple[int, ...], source: str) -> np.ndarray:
     raw = doc[key]
     try:
@@ -417,7 +414,7 @@ def _array(doc: dict, key: str, shape: tuple[int, ...], source: str) -> np.ndarr
 
 
 def model_from_dict(doc: dict[str, Any], source: str = "<dict>") -> LinearModel:
-    """Rebuild a :class:`LinearModel` from :func:`model_to_dict`'s document.
+    """Rebuild a :class:`LinearModel` from :meth:`LinearModel.to_dict`'s document.
 
     Keys outside the model (``schema``, ``modes``, ...) are ignored. ``A_error`` and
     ``B_error`` may be absent (older or foreign files): they load as NaN.
@@ -467,9 +464,9 @@ def model_from_dict(doc: dict[str, Any], source: str = "<dict>") -> LinearModel:
 def save_json(model: LinearModel, path: str | os.PathLike, extra: dict[str, Any] | None = None) -> Path:
     """Write ``model`` (plus ``extra`` keys) as ``linear_model.json``, atomically.
 
-    See :func:`model_to_dict` for the document. Returns the path written.
+    See :meth:`LinearModel.to_dict` for the document. Returns the path written.
     """
-    return write_json_atomic(path, model_to_dict(model, extra))
+    return write_json_atomic(path, model.to_dict(extra))
 
 
 def _read_error(path: str | os.PathLike, exc: Exception, what: str) -> UsageError:

@@ -11,12 +11,15 @@ or frequency (or real root) spreads by more than 5 %.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import Any, Mapping
 
 from jsblin.errors import UsageError
 
-__all__ = ["LinearityRow", "LinearityReport", "linearity_report", "format_linearity"]
+__all__ = ["LinearityRow", "LinearityReport", "linearity_report", "linearity_at", "linearity_of_model",
+           "format_linearity"]
+
+_POINTS = (3, 5, 7)
 
 _SKIP = ("heading", "other")  # heading is the zero root of psi; "other" has no identity
 
@@ -72,6 +75,11 @@ class LinearityReport:
     threshold: float
     rows: tuple[LinearityRow, ...]
     flagged_modes: tuple[str, ...]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``linearity`` part of ``linear_model.json`` and of ``jsblin modes --json``."""
+        return {"points": list(self.points), "threshold": self.threshold, "flagged_modes": list(self.flagged_modes),
+                "rows": [asdict(r) for r in self.rows]}
 
 
 def _kind(mode: Any) -> str:
@@ -137,6 +145,62 @@ def linearity_report(tables_by_points: Mapping[int, Any], *, threshold: float = 
                                      spread > threshold, ""))
     flagged = tuple(dict.fromkeys(r.mode for r in rows if r.flagged))
     return LinearityReport(points, float(threshold), tuple(rows), flagged)
+
+
+def linearity_at(session: Any, trim_point: Any, *, step_scale: float = 1.0, axes: str = "body",
+                 known: Mapping[int, Any] | None = None) -> LinearityReport:
+    """Linearize one trim point with the 3-, 5- and 7-point formulas and compare their modes.
+
+    Parameters
+    ----------
+    session : jsblin.session.Session
+    trim_point : jsblin.trim.TrimPoint
+    step_scale : float
+        Factor on the Appendix B steps, as :func:`jsblin.linearize.linearize` takes it.
+    axes : {"body", "stability", "wind"}
+        Axes of the models whose modes are named.
+    known : mapping of int to ModeTable, optional
+        Mode tables already computed at this point, by formula; those are not linearized again.
+
+    Returns
+    -------
+    LinearityReport
+    """
+    from jsblin.linearize import linearize
+    from jsblin.modes import modes
+
+    known = known or {}
+    return linearity_report({p: known[p] if p in known else
+                             modes(linearize(session, trim_point, points=p, step_scale=step_scale, axes=axes))
+                             for p in _POINTS})
+
+
+def linearity_of_model(doc: Mapping[str, Any], root: str | None = None) -> LinearityReport:
+    """Trim again at a ``linear_model.json``'s condition and compare its 3-, 5- and 7-point modes.
+
+    Parameters
+    ----------
+    doc : mapping
+        A ``linear_model.json`` document (it needs ``aircraft``, ``condition`` and
+        ``provenance``; ``provenance.fcs`` and ``provenance.step_scale`` are used).
+    root : str, optional
+        The JSBSim root the model came from (default: the wheel's).
+
+    Returns
+    -------
+    LinearityReport
+        Of the body-axis models.
+    """
+    from jsblin.aircraft import condition_from_dict, resolve_config
+    from jsblin.session import Session
+    from jsblin.trim import trim
+
+    for key in ("aircraft", "condition", "provenance"):
+        if key not in doc:
+            raise UsageError(f"the model document has no '{key}' (a linear_model.json from trim-and-linearize has)")
+    config, jroot = resolve_config(doc["aircraft"], root)
+    session = Session(config, jroot, condition_from_dict(config, doc["condition"]), doc["provenance"].get("fcs", "on"))
+    return linearity_at(session, trim(session), step_scale=float(doc["provenance"].get("step_scale", 1.0)))
 
 
 def _spread(values: dict[int, float], ref_points: int) -> float:

@@ -23,7 +23,7 @@ import numpy as np
 
 from jsblin.jacobian import flag_large_errors, jacobian_with_error
 from jsblin.linear import BODY_STATE_UNITS, BODY_STATES, LinearModel
-from jsblin.perturbation import appendix_b_state_steps, control_steps
+from jsblin.perturbation import appendix_b_state_steps, check_step_scale, control_steps
 
 __all__ = ["linearize", "error_flags", "ModelAnalysis", "analyze_model"]
 
@@ -58,7 +58,7 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     points : {3, 5, 7}
         Lagrange formula (TM-78710 Eq. 8, 9, 10).
     step_scale : float
-        Multiplies every Appendix B step (``--step-scale``).
+        Multiplies every Appendix B step (``--step-scale``); in (0, 100).
     axes : {"body", "stability", "wind"}
         Axes of the returned model (TM-78710's similarity transform).
 
@@ -67,10 +67,16 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     LinearModel
         States u, w, q, theta, v, p, r, phi, psi (or their transformed set), SI;
         inputs the aircraft's controls in their units, the throttle as ``thrust`` in N.
+
+    Raises
+    ------
+    UsageError
+        ``points`` not 3, 5 or 7, or ``step_scale`` outside (0, 100) (named in ``parameter``).
     """
     from jsblin import __version__
     from jsblin.linear import to_axes
 
+    check_step_scale(step_scale)
     x0 = np.asarray(trim_point.x, dtype=float)
     u0 = np.asarray(trim_point.u, dtype=float)
     n, m = x0.size, u0.size
@@ -190,22 +196,25 @@ class ModelAnalysis:
         Why that category.
     warnings : tuple of str
         Entries of A and B whose error estimate passes 1 % of their size.
+    linearity : jsblin.linearity.LinearityReport or None
+        The spread of the modes across the 3-, 5- and 7-point models, when asked for.
     """
 
     modes: Any
     qualities: Any
     category_reason: str
     warnings: tuple[str, ...]
+    linearity: Any = None
 
-    def to_extra(self) -> dict:
-        """The ``modes``, ``flying_qualities`` and ``error_warnings`` parts of the document."""
-        extra: dict = {"modes": self.modes.to_records(), "error_warnings": list(self.warnings)}
+    def to_dict(self) -> dict:
+        """What ``linear_model.json`` holds beside the model: ``modes``, ``error_warnings``,
+        ``flying_qualities`` (with a condition) and ``linearity`` (when computed)."""
+        doc: dict = {"modes": self.modes.to_dict()["modes"], "error_warnings": list(self.warnings)}
         if self.qualities is not None:
-            q = self.qualities
-            extra["flying_qualities"] = {"specification": "MIL-F-8785C", "aircraft_class": q.aircraft_class,
-                                         "category": q.category, "category_reason": self.category_reason,
-                                         "levels": dict(q.levels), "checks": [dict(c.__dict__) for c in q.checks]}
-        return extra
+            doc["flying_qualities"] = self.qualities.to_dict(self.category_reason)
+        if self.linearity is not None:
+            doc["linearity"] = self.linearity.to_dict()
+        return doc
 
 
 def analyze_model(model: LinearModel, condition=None) -> ModelAnalysis:

@@ -287,7 +287,7 @@ class Mode:
         """True when every root has a negative real part."""
         return all(x.real < 0 for x in self.eigenvalues)
 
-    def to_record(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         """This mode as a JSON-ready object (DESIGN.md's ``modes`` entries)."""
         rec: dict[str, Any] = {
             "name": self.name,
@@ -354,9 +354,11 @@ class ModeTable:
         """The mode names in table order."""
         return tuple(m.name for m in self.modes)
 
-    def to_records(self) -> list[dict[str, Any]]:
-        """The ``modes`` list of ``linear_model.json`` (DESIGN.md)."""
-        return [m.to_record() for m in self.modes]
+    def to_dict(self) -> dict[str, Any]:
+        """The document of ``jsblin modes --json``: ``states``, ``trim_speed_m_s``,
+        ``trim_speed_source`` and ``modes`` (the list ``linear_model.json`` also holds)."""
+        return {"states": list(self.states), "trim_speed_m_s": self.trim_speed_m_s,
+                "trim_speed_source": self.trim_speed_source, "modes": [m.to_dict() for m in self.modes]}
 
 
 # --------------------------------------------------------------------------- analysis

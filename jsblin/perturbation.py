@@ -50,6 +50,8 @@ __all__ = [
     "StateSteps",
     "appendix_b_state_steps",
     "control_steps",
+    "check_step_scale",
+    "MAX_STEP_SCALE",
     "DEG_PER_RAD_APPENDIX_B",
     "FLOOR_FRACTION",
     "PHI_MIN_RAD",
@@ -64,7 +66,18 @@ PHI_MIN_RAD = 2.0 / DEG_PER_RAD_APPENDIX_B
 FLOOR_FRACTION = 1e-3
 """Smallest step allowed, as a fraction of its natural scale (dV_T, or g dphi / V_T)."""
 
+MAX_STEP_SCALE = 100.0
+"""Largest factor on the Appendix B steps a linearization accepts (exclusive)."""
+
 _CONTROL_FRACTION = 0.01
+
+
+def check_step_scale(step_scale: float) -> float:
+    """``step_scale`` if it is in (0, :data:`MAX_STEP_SCALE`), else a UsageError naming it."""
+    if not (math.isfinite(step_scale) and 0 < step_scale < MAX_STEP_SCALE):
+        raise UsageError(f"step_scale must be between 0 and {MAX_STEP_SCALE:g}, got {step_scale:g}",
+                         parameter="step_scale")
+    return step_scale
 
 
 @dataclass(frozen=True)

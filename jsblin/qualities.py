@@ -216,6 +216,18 @@ class QualitiesReport:
     checks: tuple[QualityCheck, ...]
     levels: dict[str, int | None]
 
+    def to_dict(self, category_reason: str | None = None) -> dict[str, Any]:
+        """The ``flying_qualities`` part of ``linear_model.json``.
+
+        ``category_reason`` (:attr:`FlightPhase.reason`) is written after ``category`` when given.
+        """
+        doc: dict[str, Any] = {"specification": "MIL-F-8785C", "aircraft_class": self.aircraft_class,
+                               "category": self.category}
+        if category_reason is not None:
+            doc["category_reason"] = category_reason
+        doc.update(levels=dict(self.levels), checks=[dict(c.__dict__) for c in self.checks])
+        return doc
+
 
 # A value on a limit meets it: eigenvalues carry round-off of ~1e-15.
 _SLACK = 1e-9

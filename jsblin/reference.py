@@ -18,9 +18,9 @@ import io
 import math
 import re
 import statistics
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from importlib import resources
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from jsblin.errors import UnknownNameError, UsageError
 
@@ -37,6 +37,8 @@ __all__ = [
     "ConsistencyIssue",
     "check_consistency",
     "compare_modes",
+    "REFERENCE_CGS_MAC",
+    "reference_mode_tables",
     "format_comparison",
     "comparison_csv",
 ]
@@ -70,6 +72,9 @@ REFERENCE_FIGURES = {
 }
 
 _CG_TOL = 0.005
+
+REFERENCE_CGS_MAC = (0.10, 0.30)
+"""The c.g. positions, fractions of MAC, at which Tables VII and VIII give every condition."""
 
 
 @dataclass(frozen=True)
@@ -272,6 +277,13 @@ class Comparison:
     by_mode: tuple[ComparisonSummary, ...]
     comments: tuple[str, ...]
 
+    def to_dict(self) -> dict[str, Any]:
+        """The comparison as JSON-ready data: ``reference``, ``source``, ``rows`` (the columns of
+        :func:`comparison_csv`), ``by_figure``, ``by_mode`` and ``comments``."""
+        return {"reference": self.reference, "source": self.source, "rows": [asdict(r) for r in self.rows],
+                "by_figure": [asdict(s) for s in self.by_figure], "by_mode": [asdict(s) for s in self.by_mode],
+                "comments": list(self.comments)}
+
 
 def _figure_value(mode: Any, figure: str) -> float | None:
     if mode is None:
@@ -334,6 +346,58 @@ def compare_modes(tables_by_condition: Mapping[tuple[str, float], Any], referenc
         by_mode.append(_summary(mode_name, "*", [r for r in rows if r.mode == mode_name]))
     return Comparison(reference.name, reference.source, tuple(rows), tuple(by_figure), tuple(by_mode),
                       reference.comments)
+
+
+def reference_mode_tables(aircraft: str, *, points: int = 5, fcs: str | None = None,
+                          progress: Callable[[int, int, str, float], None] | None = None,
+                          ) -> tuple[dict[tuple[str, float], Any], tuple[str, ...]]:
+    """Trim, linearize and name the modes of every named condition at :data:`REFERENCE_CGS_MAC`.
+
+    Parameters
+    ----------
+    aircraft : str
+        An aircraft with a jsblin folder (the 737 for Tables VII and VIII).
+    points : {3, 5, 7}
+        Lagrange formula.
+    fcs : {"on", "off"}, optional
+        Default: the aircraft's own (off for the 737: the tables are bare-airframe data).
+    progress : callable, optional
+        Called as ``progress(done_before, total, condition, cg_mac)`` before each point.
+
+    Returns
+    -------
+    tables : dict of (condition, cg_mac) to ModeTable or None
+        For :func:`compare_modes`; None where the point could not be trimmed.
+    failures : tuple of str
+        ``"V c.g. 0.30: <why>"`` per point that failed.
+    """
+    from jsblin.aircraft import load_config, named_condition, resolve_config
+    from jsblin.errors import JsblinError
+    from jsblin.linearize import linearize
+    from jsblin.modes import modes
+    from jsblin.session import Session
+    from jsblin.trim import trim
+
+    config = load_config(aircraft)
+    config, root = resolve_config(config.name)
+    fcs = fcs or config.default_fcs
+    tables: dict[tuple[str, float], Any] = {}
+    failures = []
+    ids = config.condition_ids()
+    for n, cid in enumerate(ids):
+        for k, cg in enumerate(REFERENCE_CGS_MAC):
+            if progress is not None:
+                progress(n * len(REFERENCE_CGS_MAC) + k, len(ids) * len(REFERENCE_CGS_MAC), cid, cg)
+            condition = named_condition(config, cid, cg=f"{cg}")
+            try:
+                session = Session(config, root, condition, fcs)
+                model = linearize(session, trim(session), points=points)
+            except JsblinError as exc:
+                failures.append(f"{cid} c.g. {cg:.2f}: {exc}")
+                tables[(cid, cg)] = None
+                continue
+            tables[(cid, cg)] = modes(model)
+    return tables, tuple(failures)
 
 
 def _lookup(tables, condition, cg):

@@ -66,7 +66,12 @@ __all__ = [
     "mismatch",
     "run_mismatch",
     "validity_envelope",
+    "check_timing",
+    "thrust_per_control_unit",
     "run_response",
+    "run_responses",
+    "format_mismatch",
+    "format_envelope",
 ]
 
 SHAPES = ("doublet", "step", "pulse", "sweep", "csv")
@@ -265,6 +270,30 @@ class ResponseRun:
     dt_s: float
     aircraft: str = ""
 
+    def _columns(self) -> list[tuple[str, np.ndarray]]:
+        cols = [("time_s", self.t_s)]
+        for j, s in enumerate(self.states):
+            cols += [(f"{s}_nonlinear", self.x_nonlinear[:, j]), (f"{s}_linear", self.x_linear[:, j])]
+        cols += [(f"{c}_{u}", self.u[:, i]) for i, (c, u) in enumerate(zip(self.controls, self.control_units))]
+        cols += [(f"{s}_reference", self.x_reference[:, j]) for j, s in enumerate(self.states)]
+        return cols
+
+    def to_dict(self) -> dict[str, Any]:
+        """The run as JSON-ready data: what it is (``aircraft``, ``inputs``, ``method``,
+        ``input_rate``, ``reference``, ``dt_s``) and ``columns``, the columns of :meth:`to_csv`."""
+        return {"aircraft": self.aircraft, "inputs": [s.text for s in self.inputs], "method": self.method,
+                "input_rate": self.input_rate, "reference": self.reference, "dt_s": self.dt_s,
+                "columns": {name: [float(v) for v in col] for name, col in self._columns()}}
+
+    def to_csv(self) -> str:
+        """``response.csv``: ``time_s``, ``<state>_nonlinear`` and ``<state>_linear`` per state,
+        the controls (``<control>_<unit>``), then ``<state>_reference``; SI, 10 digits."""
+        cols = self._columns()
+        table = np.column_stack([c for _, c in cols])
+        lines = [",".join(name for name, _ in cols)]
+        lines += [",".join(f"{v:.10g}" for v in row) for row in table]
+        return "\n".join(lines) + "\n"
+
 
 @dataclass(frozen=True)
 class Mismatch:
@@ -293,6 +322,10 @@ class Mismatch:
     excursion: float
     normalized_rms: float
     normalized_peak: float
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as a JSON-ready dict (NaN stays NaN)."""
+        return {f: getattr(self, f) for f in self.__dataclass_fields__}
 
 
 @dataclass(frozen=True, eq=False)
@@ -329,6 +362,22 @@ class Envelope:
     threshold: float
     limit_scale: tuple[float, ...]
     status: tuple[str, ...]
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as a JSON-ready dict, the arrays as lists of rows (one per scale)."""
+        return {"scales": list(self.scales), "inputs": list(self.inputs), "states": list(self.states),
+                "normalized_rms": self.normalized_rms.tolist(), "normalized_peak": self.normalized_peak.tolist(),
+                "threshold": self.threshold, "limit_scale": list(self.limit_scale), "status": list(self.status)}
+
+    def to_csv(self) -> str:
+        """``envelope.csv``: ``scale``, then ``<state>_normalized_rms`` and ``<state>_normalized_peak``."""
+        lines = ["scale," + ",".join(f"{s}_normalized_rms,{s}_normalized_peak" for s in self.states)]
+        for i, scale in enumerate(self.scales):
+            vals = []
+            for j in range(len(self.states)):
+                vals += [self.normalized_rms[i, j], self.normalized_peak[i, j]]
+            lines.append(f"{scale:g}," + ",".join(f"{v:.6g}" for v in vals))
+        return "\n".join(lines) + "\n"
 
 
 # ---------------------------------------------------------------- input specs
@@ -859,6 +908,31 @@ def validity_envelope(runs_by_amplitude: Mapping[float, ResponseRun] | Sequence[
                     limit_scale=tuple(limits), status=tuple(status))
 
 
+def check_timing(duration_s: float, dt_s: float) -> None:
+    """A UsageError naming ``duration_s`` or ``dt_s`` unless ``0 < 2 dt_s <= duration_s < inf``."""
+    if not (duration_s > 0.0 and math.isfinite(duration_s)):
+        raise UsageError(f"duration_s must be a positive number of seconds, got {duration_s:g}",
+                         parameter="duration_s")
+    if not (dt_s > 0.0 and dt_s <= duration_s / 2.0):
+        raise UsageError(f"dt_s must be > 0 s and at most half of duration_s, got {dt_s:g} s",
+                         parameter=("dt_s", "duration_s"))
+
+
+def thrust_per_control_unit(model: Any) -> dict[str, float]:
+    """Thrust per control unit, N, of each control the model takes as a thrust (N) input.
+
+    From ``provenance.input_map`` (:func:`jsblin.linearize.linearize`), for
+    :func:`parse_input_spec`'s ``newton_per_unit``.
+    """
+    imap = (getattr(model, "provenance", None) or {}).get("input_map", {}) or {}
+    out = {}
+    for inp, entry in imap.items():
+        j = list(model.inputs).index(inp) if inp in model.inputs else None
+        if j is not None and model.input_units[j] == "N" and entry.get("control") not in (None, inp):
+            out[entry["control"]] = float(entry.get("per_control_unit", 0.0))
+    return out
+
+
 def _constant_mass(session: Any) -> ContextManager[None]:
     """The session's fuel freeze while JSBSim flies (see ``Session.constant_mass``), if it has one."""
     freeze = getattr(session, "constant_mass", None)
@@ -956,3 +1030,74 @@ def run_response(session: Any, trim_point: Any, model: Any, specs: Sequence[Inpu
                        controls=names, control_units=tuple(str(c.unit) for c in controls), u=u, du=du,
                        inputs=tuple(specs), method=method, input_rate=input_rate_kind, dt_s=float(dt_s),
                        aircraft=str(getattr(model, "aircraft", "")))
+
+
+def run_responses(session: Any, trim_point: Any, model: Any, specs: Sequence[InputSpec], duration_s: float,
+                  dt_s: float = 1.0 / 120.0, *, scales: Sequence[float] | None = None, method: str = "exact",
+                  input_rate_kind: str = "zero", reference: str = "unforced") -> dict[float, ResponseRun]:
+    """:func:`run_response` at each amplitude factor in ``scales`` (default just 1).
+
+    JSBSim's unforced run does not depend on the amplitude: it is flown once and reused.
+
+    Returns
+    -------
+    dict of float to ResponseRun
+        By factor, in the order of ``scales``; feed it to :func:`validity_envelope`.
+    """
+    check_timing(duration_s, dt_s)
+    unforced = None
+    runs = {}
+    for factor in scales or [1.0]:
+        run = run_response(session, trim_point, model, [s.scaled(factor) for s in specs], duration_s, dt_s,
+                           method=method, input_rate_kind=input_rate_kind, reference=reference,
+                           x_unforced=unforced)
+        if reference == "unforced":
+            unforced = run.x_reference
+        runs[factor] = run
+    return runs
+
+
+# ---------------------------------------------------------------- text
+
+def _fmt(value: float, digits: int = 4) -> str:
+    return "-" if not math.isfinite(value) else f"{value:.{digits}g}"
+
+
+def _pct(value: float) -> str:
+    return "-" if not math.isfinite(value) else f"{100.0 * value:.2f} %"
+
+
+def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
+    right = [i > 1 for i in range(len(header))]
+
+    def line(cells: Sequence[str]) -> str:
+        return "  ".join(c.rjust(w) if r else c.ljust(w) for c, w, r in zip(cells, widths, right)).rstrip()
+
+    return "\n".join([line(header), line(["-" * w for w in widths]), *(line(r) for r in rows)])
+
+
+def format_mismatch(run: ResponseRun, mismatches: Sequence[Mismatch], states: Sequence[str] | None = None) -> str:
+    """The mismatch per state as aligned text, with the drift of the reference trajectory.
+
+    Columns: state, unit, excursion, rms, peak, rms/excursion, peak/excursion, drift
+    (the largest distance of the reference from its first value); ``states`` picks rows.
+    """
+    states = run.states if states is None else states
+    drift = np.max(np.abs(run.x_reference - run.x_reference[0]), axis=0)
+    rows = [[m.state, m.unit, _fmt(m.excursion), _fmt(m.rms), _fmt(m.peak), _pct(m.normalized_rms),
+             _pct(m.normalized_peak), _fmt(float(drift[j]), 3)] for j, m in enumerate(mismatches) if m.state in states]
+    return _table(["state", "unit", "excursion", "rms", "peak", "rms/excursion", "peak/excursion", "drift"], rows)
+
+
+def format_envelope(env: Envelope) -> str:
+    """The envelope as aligned text: per state its status, the normalized RMS at each factor,
+    and the factor where it passes the threshold."""
+    header = ["state", "status"] + [f"x{s:g}" for s in env.scales] + [f"{100 * env.threshold:g} % at x"]
+    rows = []
+    for j, name in enumerate(env.states):
+        cells = [name, env.status[j]] + [_pct(v) for v in env.normalized_rms[:, j]]
+        cells.append(_fmt(env.limit_scale[j], 3) if env.status[j] == "crosses" else
+                     {"holds": f"> {env.scales[-1]:g}", "fails": f"< {env.scales[0]:g}"}.get(env.status[j], "-"))
+        rows.append(cells)
+    return _table(header, rows)

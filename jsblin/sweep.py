@@ -318,16 +318,17 @@ def build_points(aircraft: str, *, conditions: str | Sequence[str] | None = None
     if gamma_deg is not None and conditions is not None and not grid:
         raise UsageError("--gamma-deg applies to grids (named conditions are level)")
     if not points:
-        raise UsageError("--points needs at least one of 3, 5, 7")
+        raise UsageError("points needs at least one of 3, 5, 7", parameter="points")
     for p in points:
         if p not in (3, 5, 7):
-            raise UsageError(f"--points takes 3, 5 or 7, got {p}")
+            raise UsageError(f"points takes 3, 5 or 7, got {p}", parameter="points")
     if len(set(points)) != len(points):
-        raise UsageError(f"--points: a formula appears twice in {list(points)}")
+        raise UsageError(f"points: a formula appears twice in {list(points)}", parameter="points")
     if axes not in ("body", "stability", "wind"):
-        raise UsageError(f"--axes must be body, stability or wind, got {axes!r}")
-    if not (math.isfinite(step_scale) and 0 < step_scale < 100):
-        raise UsageError(f"--step-scale must be between 0 and 100, got {step_scale:g}")
+        raise UsageError(f"axes must be body, stability or wind, got {axes!r}", parameter="axes")
+    from jsblin.perturbation import check_step_scale
+
+    check_step_scale(step_scale)
     fcs = fcs or config.default_fcs
     if fcs not in ("on", "off"):
         raise UsageError(f"--fcs must be on or off, got {fcs!r}")
@@ -602,7 +603,7 @@ def _compute_point(point: SweepPoint, run_id: str) -> tuple[SweepResult, str, st
     Any exception of the point's own work becomes a failure record: one point must
     not stop the others.
     """
-    from jsblin.linear import model_to_dict, to_axes
+    from jsblin.linear import to_axes
     from jsblin.linearize import analyze_model, error_flags, linearize
     from jsblin.trim import trim
 
@@ -616,13 +617,13 @@ def _compute_point(point: SweepPoint, run_id: str) -> tuple[SweepResult, str, st
         model = linearize(session, tp, points=point.points, step_scale=point.step_scale)
         # Modes from the body-axis model: the roots do not depend on the axes, and the
         # mode namer knows the body-axis state names.
-        extra = analyze_model(model, condition).to_extra()
+        extra = analyze_model(model, condition).to_dict()
         if point.axes != "body":
             model = to_axes(model, point.axes)
             extra["modes_axes"] = "body"
         extra["error_warnings"] = error_flags(model)
         extra["sweep"] = _sweep_block(point, run_id, time.perf_counter() - t0)
-        doc = model_to_dict(model, extra)
+        doc = model.to_dict(extra)
         # Compact: json's C encoder; indent= falls back to the pure-Python one (+2.5 ms a point).
         text = json.dumps(doc, allow_nan=False) + "\n"
         return _result_from_model_doc(point, doc, MODEL_FILE, True), MODEL_FILE, text

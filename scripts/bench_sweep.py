@@ -49,7 +49,6 @@ def _breakdown(points, repeat: int) -> dict[str, float]:
     """Median ms per point of each phase, in this process, sessions already loaded."""
     import json
 
-    from jsblin.linear import model_to_dict
     from jsblin.linearize import analyze_model, error_flags, linearize
     from jsblin.sweep import _config, _session, point_condition
     from jsblin.trim import trim
@@ -66,9 +65,9 @@ def _breakdown(points, repeat: int) -> dict[str, float]:
             t2 = time.perf_counter()
             model = linearize(s, tp, points=p.points)
             t3 = time.perf_counter()
-            extra = analyze_model(model, cond).to_extra()
+            extra = analyze_model(model, cond).to_dict()
             t4 = time.perf_counter()
-            doc = model_to_dict(model, extra)
+            doc = model.to_dict(extra)
             t5 = time.perf_counter()
             json.dumps(doc)
             t6 = time.perf_counter()

@@ -29,7 +29,6 @@ from jsblin.linear import (
     load_mat,
     load_npz,
     model_from_dict,
-    model_to_dict,
     save_json,
     save_mat,
     save_npz,
@@ -307,8 +306,8 @@ def test_json_schema_and_extra(tmp_path):
     assert doc["modes"] == [{"name": "phugoid"}]
     assert doc["A"][1][2] == 63.01435
     with pytest.raises(UsageError, match="A"):
-        model_to_dict(m, extra={"A": 1})
-    _assert_same_bits(m, model_from_dict(model_to_dict(m)))
+        m.to_dict(extra={"A": 1})
+    _assert_same_bits(m, model_from_dict(m.to_dict()))
 
 
 def test_json_nan_is_null(tmp_path):
@@ -341,12 +340,12 @@ def test_loading_a_foreign_file_names_file_and_key(tmp_path):
     p.write_text('{"hello": 1}')
     with pytest.raises(UsageError, match=r"other\.json.*'aircraft'"):
         load_json(p)
-    doc = model_to_dict(_tcv_model())
+    doc = _tcv_model().to_dict()
     del doc["B"]
     p.write_text(json.dumps(doc))
     with pytest.raises(UsageError, match=r"other\.json.*'B'"):
         load_json(p)
-    doc = model_to_dict(_tcv_model())
+    doc = _tcv_model().to_dict()
     doc["A"] = doc["A"][:3]
     p.write_text(json.dumps(doc))
     with pytest.raises(UsageError, match="'A' must have shape"):

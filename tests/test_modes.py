@@ -142,8 +142,8 @@ def test_modes_of_linear_model_uses_x0_speed(tcv):
 
 
 def test_records_follow_design_schema(table):
-    """to_records() gives DESIGN.md's mode objects: [re, im] pairs and null where n/a."""
-    recs = json.loads(json.dumps(table.to_records()))
+    """to_dict()['modes'] gives DESIGN.md's mode objects: [re, im] pairs and null where n/a."""
+    recs = json.loads(json.dumps(table.to_dict()["modes"]))
     keys = {"name", "eigenvalues", "damping_ratio", "natural_frequency_rad_s", "damped_frequency_rad_s",
             "period_s", "t_half_s", "t_double_s", "time_constant_s", "cycles_to_half", "split", "confidence",
             "mixed", "participation", "longitudinal_fraction", "eigenvectors"}

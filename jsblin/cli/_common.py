@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from typing import Callable
 
 from jsblin._text import format_table
 from jsblin.errors import JsblinError, UsageError
 
-__all__ = ["ArgumentParser", "run_command", "add_condition_flags", "add_output_dir", "parse_float_list",
+__all__ = ["FLAGS", "ArgumentParser", "run_command", "flag_message", "add_condition_flags", "add_output_dir", "parse_float_list",
            "session_from_args", "load_trimmed", "format_table"]
 
 
@@ -21,13 +22,43 @@ class ArgumentParser(argparse.ArgumentParser):
                   if self.prog != "jsblin" else f"jsblin: error: {message}\n")
 
 
+FLAGS = {
+    "altitude_ft": "--altitude-ft",
+    "mach": "--mach",
+    "vc_kt": "--vc-kts",
+    "points": "--points",
+    "axes": "--axes",
+    "step_scale": "--step-scale",
+    "duration_s": "--duration",
+    "dt_s": "--dt",
+    "states": "--states",
+    "scales": "--amplitudes",
+    "threshold": "--threshold",
+    "trim_speed_m_s": "--trim-speed-m-s",
+}
+"""The flag of each library parameter that a :class:`UsageError` may name."""
+
+
+def flag_message(exc: UsageError) -> str:
+    """The message of ``exc`` with every parameter it names written as its flag."""
+    text = str(exc)
+    for name in exc.parameter:
+        flag = FLAGS.get(name)
+        if flag is not None:
+            text = re.sub(rf"(?<![\w-]){re.escape(name)}(?![\w-])", flag, text)
+    return text
+
+
 def run_command(args: argparse.Namespace) -> int:
-    """Call ``args.func(args)`` and turn jsblin's errors into one line and an exit status."""
+    """Call ``args.func(args)`` and turn jsblin's errors into one line and an exit status.
+
+    A :class:`UsageError` naming library parameters is shown with their flags (:data:`FLAGS`).
+    """
     func: Callable[[argparse.Namespace], int | None] = args.func
     try:
         status = func(args)
     except UsageError as exc:
-        print(f"jsblin {args.command}: error: {exc}", file=sys.stderr)
+        print(f"jsblin {args.command}: error: {flag_message(exc)}", file=sys.stderr)
         return 2
     except JsblinError as exc:
         print(f"jsblin {args.command}: error: {exc}", file=sys.stderr)

@@ -8,10 +8,6 @@ import sys
 
 from jsblin.cli._common import add_output_dir
 
-# Tables VII and VIII give every condition at these two c.g. positions (fractions of MAC).
-_CGS = (0.10, 0.30)
-
-
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "compare", help="modes at Table VI's conditions beside TM-78710 Table VII or VIII",
@@ -30,34 +26,13 @@ def add_parser(sub) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from jsblin.aircraft import load_config, named_condition, resolve_config
-    from jsblin.errors import JsblinError
-    from jsblin.linearize import linearize
-    from jsblin.modes import modes
-    from jsblin.reference import compare_modes, comparison_csv, format_comparison, load_reference
-    from jsblin.session import Session
-    from jsblin.trim import trim
+    from jsblin.reference import compare_modes, comparison_csv, format_comparison, load_reference, reference_mode_tables
+
+    def progress(done: int, total: int, cid: str, cg: float) -> None:
+        print(f"\r[{done + 1}/{total}] condition {cid} c.g. {cg:.2f}", end="", file=sys.stderr, flush=True)
 
     reference = load_reference(args.reference)
-    config = load_config(args.aircraft)
-    config, root = resolve_config(config.name)
-    fcs = args.fcs or config.default_fcs
-    tables = {}
-    failures = []
-    ids = config.condition_ids()
-    for n, cid in enumerate(ids):
-        for cg in _CGS:
-            print(f"\r[{n * len(_CGS) + _CGS.index(cg) + 1}/{len(ids) * len(_CGS)}] condition {cid} c.g. {cg:.2f}",
-                  end="", file=sys.stderr, flush=True)
-            condition = named_condition(config, cid, cg=f"{cg}")
-            try:
-                session = Session(config, root, condition, fcs)
-                model = linearize(session, trim(session), points=args.points)
-            except JsblinError as exc:
-                failures.append(f"{cid} c.g. {cg:.2f}: {exc}")
-                tables[(cid, cg)] = None
-                continue
-            tables[(cid, cg)] = modes(model)
+    tables, failures = reference_mode_tables(args.aircraft, points=args.points, fcs=args.fcs, progress=progress)
     print("\r" + " " * 40 + "\r", end="", file=sys.stderr, flush=True)
     comparison = compare_modes(tables, reference)
     print(comparison_csv(comparison) if args.csv else format_comparison(comparison), end="")

@@ -56,40 +56,33 @@ def _run(args: argparse.Namespace) -> int:
     from jsblin.errors import UsageError
     from jsblin.linearize import linearize
 
+    from jsblin.perturbation import check_step_scale
+
     formats = _formats(args.format)
     if args.output is None and args.format != "json":
         raise UsageError("--format needs -o DIR")
-    if not (args.step_scale > 0 and args.step_scale < 100):
-        raise UsageError(f"--step-scale must be between 0 and 100, got {args.step_scale:g}")
+    check_step_scale(args.step_scale)  # before the trim, which takes seconds
     if args.output is not None and os.path.exists(args.output) and not os.path.isdir(args.output):
         raise UsageError(f"-o {args.output}: exists and is not a directory")
     session, tp = load_trimmed(args)
     model = linearize(session, tp, points=args.points, step_scale=args.step_scale, axes=args.axes)
     from jsblin.linearize import analyze_model
-    from jsblin.modes import format_mode_table, modes
+    from jsblin.modes import format_mode_table
 
     analysis = analyze_model(model, tp.condition)
-    table, fq, warnings = analysis.modes, analysis.qualities, analysis.warnings
-    extra = analysis.to_extra()
-    report = None
     if args.linearity:
-        from dataclasses import asdict
+        from dataclasses import replace
 
-        from jsblin.linearity import linearity_report
+        from jsblin.linearity import linearity_at
 
-        tables = {p: (table if p == args.points else
-                      modes(linearize(session, tp, points=p, step_scale=args.step_scale, axes=args.axes)))
-                  for p in (3, 5, 7)}
-        report = linearity_report(tables)
-        extra["linearity"] = {"points": list(report.points), "threshold": report.threshold,
-                              "flagged_modes": list(report.flagged_modes),
-                              "rows": [asdict(r) for r in report.rows]}
+        analysis = replace(analysis, linearity=linearity_at(session, tp, step_scale=args.step_scale, axes=args.axes,
+                                                           known={args.points: analysis.modes}))
+    table, fq, warnings, report = analysis.modes, analysis.qualities, analysis.warnings, analysis.linearity
+    extra = analysis.to_dict()
     if args.json:
         import json
 
-        from jsblin.linear import model_to_dict
-
-        print(json.dumps(model_to_dict(model, extra), indent=2))
+        print(json.dumps(model.to_dict(extra), indent=2))
     else:
         print(format_trim(session, tp))
         print()

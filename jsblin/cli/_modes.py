@@ -76,12 +76,9 @@ def _run(args: argparse.Namespace) -> int:
         table = dataclasses.replace(table, trim_speed_source=source)
     report = _linearity(doc, args.root) if args.linearity else None
     if args.json:
-        out = {"states": list(table.states), "trim_speed_m_s": table.trim_speed_m_s,
-               "trim_speed_source": table.trim_speed_source, "modes": table.to_records()}
+        out = table.to_dict()
         if report is not None:
-            out["linearity"] = {"points": list(report.points), "threshold": report.threshold,
-                                "flagged_modes": list(report.flagged_modes),
-                                "rows": [dataclasses.asdict(r) for r in report.rows]}
+            out["linearity"] = report.to_dict()
         sys.stdout.write(json.dumps(out, indent=2) + "\n")
     elif args.csv:
         sys.stdout.write(mode_table_csv(table))
@@ -98,21 +95,12 @@ def _run(args: argparse.Namespace) -> int:
 
 def _linearity(doc: dict, root: str | None):
     """Trim again at the document's condition and compare the 3-, 5- and 7-point modes."""
-    from jsblin.aircraft import condition_from_dict, resolve_config
-    from jsblin.linearity import linearity_report
-    from jsblin.linearize import linearize
-    from jsblin.modes import modes
-    from jsblin.session import Session
-    from jsblin.trim import trim
+    from jsblin.linearity import linearity_of_model
 
     for key in ("aircraft", "condition", "provenance"):
         if key not in doc:
             raise UsageError(f"--linearity needs the model's '{key}' (a linear_model.json from trim-and-linearize)")
-    config, jroot = resolve_config(doc["aircraft"], root)
-    session = Session(config, jroot, condition_from_dict(config, doc["condition"]), doc["provenance"].get("fcs", "on"))
-    tp = trim(session)
-    scale = float(doc["provenance"].get("step_scale", 1.0))
-    return linearity_report({p: modes(linearize(session, tp, points=p, step_scale=scale)) for p in (3, 5, 7)})
+    return linearity_of_model(doc, root)
 
 
 def _read_text(path: str) -> str:

@@ -5,9 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
-from typing import Any, Sequence
-
-import numpy as np
+from typing import Any
 
 from jsblin.cli._common import add_condition_flags, add_output_dir, parse_float_list
 from jsblin.errors import UnknownNameError, UsageError
@@ -74,80 +72,6 @@ def _load_model(args: argparse.Namespace) -> tuple[Any, Any, Any]:
     return session, trim_point, model
 
 
-def _newton_per_unit(model: Any) -> dict[str, float]:
-    """Thrust per control unit for controls the model takes as a thrust (N) input."""
-    imap = (getattr(model, "provenance", None) or {}).get("input_map", {}) or {}
-    out = {}
-    for inp, entry in imap.items():
-        j = list(model.inputs).index(inp) if inp in model.inputs else None
-        if j is not None and model.input_units[j] == "N" and entry.get("control") not in (None, inp):
-            out[entry["control"]] = float(entry.get("per_control_unit", 0.0))
-    return out
-
-
-def _fmt(value: float, digits: int = 4) -> str:
-    return "-" if not math.isfinite(value) else f"{value:.{digits}g}"
-
-
-def _pct(value: float) -> str:
-    return "-" if not math.isfinite(value) else f"{100.0 * value:.2f} %"
-
-
-def _table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
-    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
-    right = [i > 1 for i in range(len(header))]
-
-    def line(cells: Sequence[str]) -> str:
-        return "  ".join(c.rjust(w) if r else c.ljust(w) for c, w, r in zip(cells, widths, right)).rstrip()
-
-    return "\n".join([line(header), line(["-" * w for w in widths]), *(line(r) for r in rows)])
-
-
-def _mismatch_table(run: Any, mm: Sequence[Any], states: Sequence[str]) -> str:
-    drift = np.max(np.abs(run.x_reference - run.x_reference[0]), axis=0)
-    rows = [[m.state, m.unit, _fmt(m.excursion), _fmt(m.rms), _fmt(m.peak), _pct(m.normalized_rms),
-             _pct(m.normalized_peak), _fmt(float(drift[j]), 3)] for j, m in enumerate(mm) if m.state in states]
-    return _table(["state", "unit", "excursion", "rms", "peak", "rms/excursion", "peak/excursion", "drift"], rows)
-
-
-def _envelope_table(env: Any) -> str:
-    header = ["state", "status"] + [f"x{s:g}" for s in env.scales] + [f"{100 * env.threshold:g} % at x"]
-    rows = []
-    for j, name in enumerate(env.states):
-        cells = [name, env.status[j]] + [_pct(v) for v in env.normalized_rms[:, j]]
-        cells.append(_fmt(env.limit_scale[j], 3) if env.status[j] == "crosses" else
-                     {"holds": f"> {env.scales[-1]:g}", "fails": f"< {env.scales[0]:g}"}.get(env.status[j], "-"))
-        rows.append(cells)
-    return _table(header, rows)
-
-
-def _response_csv(run: Any) -> str:
-    cols = ["time_s"]
-    for s in run.states:
-        cols += [f"{s}_nonlinear", f"{s}_linear"]
-    cols += [f"{c}_{u}" for c, u in zip(run.controls, run.control_units)]
-    cols += [f"{s}_reference" for s in run.states]
-    lines = [",".join(cols)]
-    for k in range(run.t_s.size):
-        vals = [run.t_s[k]]
-        for j in range(len(run.states)):
-            vals += [run.x_nonlinear[k, j], run.x_linear[k, j]]
-        vals += list(run.u[k])
-        vals += list(run.x_reference[k])
-        lines.append(",".join(f"{v:.10g}" for v in vals))
-    return "\n".join(lines) + "\n"
-
-
-def _envelope_csv(env: Any) -> str:
-    lines = ["scale," + ",".join(f"{s}_normalized_rms,{s}_normalized_peak" for s in env.states)]
-    for i, scale in enumerate(env.scales):
-        vals = []
-        for j in range(len(env.states)):
-            vals += [env.normalized_rms[i, j], env.normalized_peak[i, j]]
-        lines.append(f"{scale:g}," + ",".join(f"{v:.6g}" for v in vals))
-    return "\n".join(lines) + "\n"
-
-
 def _save_figure(fig: Any, out_dir: Path, stem: str) -> list[Path]:
     from jsblin._io import write_atomic
 
@@ -158,10 +82,9 @@ def _save_figure(fig: Any, out_dir: Path, stem: str) -> list[Path]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    if not (args.duration > 0.0 and math.isfinite(args.duration)):
-        raise UsageError(f"--duration must be a positive number of seconds, got {args.duration:g}")
-    if not (args.dt > 0.0 and args.dt <= args.duration / 2.0):
-        raise UsageError(f"--dt must be > 0 s and at most half of --duration, got {args.dt:g} s")
+    from jsblin.response import check_timing
+
+    check_timing(args.duration, args.dt)
     states = _STATES
     if args.states:
         states = tuple(s.strip() for s in args.states.split(",") if s.strip())
@@ -180,33 +103,26 @@ def _run(args: argparse.Namespace) -> int:
         if out_dir.exists() and not out_dir.is_dir():
             raise UsageError(f"-o {args.output!r} exists and is not a directory")
 
-    from jsblin.response import parse_input_spec, run_mismatch, run_response, validity_envelope
+    from jsblin.response import (format_envelope, format_mismatch, parse_input_spec, run_mismatch, run_responses,
+                                 thrust_per_control_unit, validity_envelope)
 
     session, trim_point, model = _load_model(args)
-    newton = _newton_per_unit(model)
+    newton = thrust_per_control_unit(model)
     specs = [parse_input_spec(text, session.controls, newton_per_unit=newton) for text in args.inputs]
-
-    unforced = None
-    runs = {}
-    for factor in scales or [1.0]:
-        run = run_response(session, trim_point, model, [s.scaled(factor) for s in specs], args.duration,
-                           args.dt, method=args.method, input_rate_kind=args.input_rate,
-                           reference=args.reference, x_unforced=unforced)
-        if args.reference == "unforced":
-            unforced = run.x_reference  # the same for every amplitude
-        runs[factor] = run
+    runs = run_responses(session, trim_point, model, specs, args.duration, args.dt, scales=scales,
+                         method=args.method, input_rate_kind=args.input_rate, reference=args.reference)
     about = "JSBSim's run without input" if args.reference == "unforced" else "the trim state"
     for factor, run in runs.items():
         label = f", amplitude x{factor:g}" if scales else ""
         print(f"mismatch of the linear model ({run.method}) against JSBSim over {args.duration:g} s{label}, "
               f"about {about}:")
-        print(_mismatch_table(run, run_mismatch(run), states))
+        print(format_mismatch(run, run_mismatch(run), states))
         print()
     env = validity_envelope(runs, threshold=args.threshold, states=states) if scales else None
     if env is not None:
         print(f"validity envelope: normalized RMS mismatch by amplitude factor "
               f"(threshold {100 * args.threshold:g} %):")
-        print(_envelope_table(env))
+        print(format_envelope(env))
 
     if out_dir is None:
         return 0
@@ -222,12 +138,12 @@ def _run(args: argparse.Namespace) -> int:
     written: list[Path] = []
     for factor, run in runs.items():
         stem = "response" if not scales else f"response_x{factor:g}"
-        written.append(write_text_atomic(out_dir / f"{stem}.csv", _response_csv(run)))
+        written.append(write_text_atomic(out_dir / f"{stem}.csv", run.to_csv()))
         fig = plot_response(run, states=states)[states[0]][0].figure
         written += _save_figure(fig, out_dir, stem)
         plt.close(fig)
     if env is not None:
-        written.append(write_text_atomic(out_dir / "envelope.csv", _envelope_csv(env)))
+        written.append(write_text_atomic(out_dir / "envelope.csv", env.to_csv()))
         fig, ax = plt.subplots(figsize=(7.0, 4.6))
         plot_envelope(env, ax=ax)
         written += _save_figure(fig, out_dir, "envelope")
