@@ -116,6 +116,21 @@ def test_unknown_aircraft_for_conditions_lists_the_known(run_cli):
     _check_one_line(*run_cli(["conditions", "nosuch"]), 2, "'nosuch'", "737")
 
 
+def test_library_parameters_are_shown_as_flags():
+    """run_command's table (cli._common.FLAGS) rewrites exactly the parameters an error names:
+    `dt_s ... duration_s` becomes `--dt ... --duration`; an unlisted word stays (exact strings)."""
+    import pickle
+
+    from jsblin.cli._common import flag_message
+    from jsblin.errors import UsageError
+
+    exc = UsageError("dt_s must be at most half of duration_s, got 5 s (dt_s_max is not a parameter)",
+                     parameter=("dt_s", "duration_s"))
+    assert flag_message(exc) == "--dt must be at most half of --duration, got 5 s (dt_s_max is not a parameter)"
+    assert flag_message(UsageError("points and step_scale", parameter="step_scale")) == "points and --step-scale"
+    assert pickle.loads(pickle.dumps(exc)).parameter == ("dt_s", "duration_s")  # crosses sweep's processes
+
+
 def test_bad_linearize_options(run_cli, tmp_path):
     """trim-and-linearize's own options: --format outside json,npz,mat, --points not 3/5/7,
     --step-scale not positive, -o naming a file: exit 2, one line, the file untouched."""

@@ -156,3 +156,18 @@ def test_control_steps_reject_bad_ranges(bad):
     """A range that is not a finite (min, max) with max > min names the control."""
     with pytest.raises(UsageError, match="'x'"):
         control_steps(bad)
+
+
+@pytest.mark.parametrize("scale, ok", [(1e-3, True), (99.9, True), (0.0, False), (100.0, False),
+                                       (-1.0, False), (float("nan"), False), (float("inf"), False)])
+def test_step_scale_is_checked_in_the_open_interval(scale, ok):
+    """check_step_scale accepts (0, 100) and rejects the ends, NaN and infinity with a UsageError
+    naming `step_scale` (the CLI's --step-scale range, exact)."""
+    from jsblin.perturbation import check_step_scale
+
+    if ok:
+        assert check_step_scale(scale) == scale
+    else:
+        with pytest.raises(UsageError) as info:
+            check_step_scale(scale)
+        assert info.value.parameter == ("step_scale",) and str(info.value).startswith("step_scale must be")

@@ -24,9 +24,11 @@ from jsblin.errors import UsageError
 from jsblin.linear import BODY_STATE_UNITS, BODY_STATES, LinearModel
 from jsblin.response import (
     ResponseRun,
+    check_timing,
     mismatch,
     parse_input_spec,
     run_response,
+    run_responses,
     to_model_inputs,
     validity_envelope,
 )
@@ -217,6 +219,52 @@ def test_envelope_crossing_is_found_where_it_is_by_hand():
     high = validity_envelope({a: _synthetic_run(a, 10.0) for a in (1.0, 2.0)}, states=["q"])
     assert low.status == ("holds",) and high.status == ("fails",)
     assert t.size == 1001
+
+
+def test_csv_documents_read_back_to_the_arrays():
+    """response.csv and envelope.csv parsed back give the run's and the envelope's arrays to their
+    printed precision (10 and 6 significant digits: rel 1e-9 and 1e-5); to_dict holds the same columns."""
+    run = _synthetic_run(2.0, 0.04)
+    rows = list(csv.reader(run.to_csv().splitlines()))
+    header, data = rows[0], np.array(rows[1:], dtype=float)
+    assert len(header) == 1 + 2 * 9 + 1 + 9 and data.shape == (run.t_s.size, len(header))
+    expected = {"time_s": run.t_s, "q_nonlinear": run.x_nonlinear[:, 2], "q_linear": run.x_linear[:, 2],
+                "elevator_deg": run.u[:, 0], "q_reference": run.x_reference[:, 2]}
+    for name, values in expected.items():
+        np.testing.assert_allclose(data[:, header.index(name)], values, rtol=1e-9, atol=1e-300)
+        assert run.to_dict()["columns"][name] == [float(v) for v in values]
+    env = validity_envelope({a: _synthetic_run(a, 0.04) for a in (0.5, 2.0)}, states=["q"])
+    erows = list(csv.reader(env.to_csv().splitlines()))
+    assert erows[0] == ["scale", "q_normalized_rms", "q_normalized_peak"]
+    got = np.array(erows[1:], dtype=float)
+    np.testing.assert_allclose(got[:, 0], env.scales, rtol=1e-12)
+    np.testing.assert_allclose(got[:, 1], env.normalized_rms[:, 0], rtol=1e-5)
+    np.testing.assert_allclose(got[:, 2], env.normalized_peak[:, 0], rtol=1e-5)
+
+
+def test_run_responses_flies_the_unforced_reference_once():
+    """Three amplitudes: one unforced JSBSim run plus one forced run each (4 simulate calls, exact),
+    and each run equals run_response at its factor bit for bit."""
+    model = _model()
+    session = FakeSession(model)
+    specs = _specs("elevator:doublet:0.5deg:1s")
+    runs = run_responses(session, _trim(model), model, specs, 3.0, 0.05, scales=[0.5, 1.0, 2.0])
+    assert list(runs) == [0.5, 1.0, 2.0] and session.calls == 4
+    alone = run_response(FakeSession(model), _trim(model), model, [s.scaled(2.0) for s in specs], 3.0, 0.05)
+    np.testing.assert_array_equal(runs[2.0].x_linear, alone.x_linear)
+
+
+@pytest.mark.parametrize("duration_s, dt_s, parameter", [
+    (0.0, 0.01, ("duration_s",)), (math.inf, 0.01, ("duration_s",)), (1.0, 0.6, ("dt_s", "duration_s")),
+    (1.0, 0.0, ("dt_s", "duration_s")),
+])
+def test_check_timing_names_the_parameter(duration_s, dt_s, parameter):
+    """A duration not finite and positive, or a step not in (0, duration/2], is a UsageError whose
+    ``parameter`` names it (exact tuple); 0.5 s of 1 s passes."""
+    with pytest.raises(UsageError) as info:
+        check_timing(duration_s, dt_s)
+    assert info.value.parameter == parameter and parameter[0] in str(info.value)
+    check_timing(1.0, 0.5)
 
 
 def test_plot_response_draws_both_curves_with_units():
