@@ -97,11 +97,11 @@ def _build_in_child(args):
 
 
 def test_two_processes_building_the_same_copy_at_once(tmp_path):
-    """Two processes released by a barrier into build_runtime with an empty cache both get a
-    whole copy (the XML parses, the manifest exists), the same directory, and exactly one
-    directory is left in the cache (no half-built temporaries). Repeated on 4 fresh caches
-    to give the race several chances; at least once both processes must have built their
-    own copy (else the race was not exercised and the test says nothing)."""
+    """Two processes racing into build_runtime on an empty cache (4 fresh caches, at least one real race)
+    get the same whole copy and leave exactly one directory: the content-keyed cache of issue 2, checked
+    exactly."""
+    # The race must be exercised at least once (both processes built their own copy), else the test says
+    # nothing.
     ctx = multiprocessing.get_context("fork")
     both_built = 0
     for attempt in range(4):

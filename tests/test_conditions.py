@@ -36,12 +36,10 @@ def _words_in_order(short: str, long: str) -> bool:
 
 
 def test_toml_conditions_equal_table_vi_field_by_field(reference_dir):
-    """aircraft/737/aircraft.toml's nine conditions equal Table VI (reference CSV), exactly.
-
-    Numbers must be equal (tolerance 0: both are transcriptions of the same printed
-    digits). Notes may add the footnote letter and the seed's wording ("chosen as being
-    10 percent ...", seed line 962): every word of the CSV note must appear, in order.
-    """
+    """aircraft/737/aircraft.toml's nine conditions equal TM-78710 Table VI (reference CSV) with tolerance
+    0, notes holding every word of the CSV's note in order."""
+    # Both are transcriptions of the same printed digits; a note may add the footnote letter and the
+    # seed's wording ("chosen as being 10 percent ...", seed line 962).
     rows = _table_vi(reference_dir)
     config = load_config("737")
     assert [c["id"] for c in config.conditions] == [r["condition"] for r in rows] == \
@@ -116,16 +114,12 @@ def _jsbsim_mach(session, alt_m: float, vc_kt: float) -> float:
 
 
 def test_cas_against_jsbsim_atmosphere_at_table_vi_altitudes(reference_dir, atmosphere_session):
-    """mach_to_vc_kt / vc_kt_to_mach against JSBSim's standard atmosphere (ic/mach -> ic/vc-kts
-    and back) at Table VI's altitudes, Mach numbers and airspeeds.
-
-    JSBSim's ic/h-sl-ft is geometric altitude; jsblin's ISA takes geopotential altitude
-    (ICAO), which is r0 h / (r0 + h): 16 m lower at 10 058 m. Converted, the two
-    implementations agree within 0.005 kt and 1e-5 in Mach (rounding of their constants).
-    Not converted, as the trim uses them, they agree within 0.35 kt: the offset is that
-    16 m (0.31 kt at condition VIII, 10 058 m; the 0.3 kt first asked for is just
-    exceeded there, by the geometric/geopotential difference alone).
-    """
+    """mach_to_vc_kt and vc_kt_to_mach against JSBSim's standard atmosphere at Table VI's points: within
+    0.005 kt and 1e-5 Mach at geopotential altitude, 0.35 kt and 1e-3 Mach at the geometric altitude the
+    trim uses."""
+    # JSBSim's ic/h-sl-ft is geometric, jsblin's ISA geopotential (r0 h / (r0 + h), 16 m lower at 10 058
+    # m): converted they differ by constant rounding only; unconverted the 16 m give 0.31 kt at
+    # condition VIII.
     s = atmosphere_session
     for row in _table_vi(reference_dir):
         alt_m, mach, vc = float(row["altitude_m"]), float(row["mach"]), float(row["vc_kt"])

@@ -41,7 +41,8 @@ LISTING = {
 
 @pytest.mark.parametrize("points", [3, 5, 7])
 def test_stencil_is_jacmat_listing(points):
-    """Offsets are the running sums of R; weights S/DIV (TM-78710 Appendix A)."""
+    """Offsets are the running sums of R and weights S/DIV of TM-78710 Appendix A's JACMAT listing,
+    exactly."""
     r, s, div = LISTING[points]
     x, offs = 0, []
     for inc in r:
@@ -55,7 +56,8 @@ def test_stencil_is_jacmat_listing(points):
 
 @pytest.mark.parametrize("points", [3, 5, 7])
 def test_evaluates_only_the_perturbed_points(points):
-    """f is called at x0 + c h_j e_j for JACMAT's offsets only, never at x0."""
+    """f is called exactly at x0 + c h_j e_j for JACMAT's offsets (TM-78710 Appendix A), bit for bit, and
+    never at x0."""
     x0 = np.array([1.0, -2.0, 0.5])
     h = np.array([0.1, 0.25, 0.5])
     calls = []
@@ -142,12 +144,10 @@ def test_exact_on_polynomials(points, degree):
 
 @pytest.mark.parametrize("points,power,coef", [(3, 3, 1.0), (5, 5, -4.0), (7, 7, 36.0)])
 def test_not_exact_one_degree_higher(points, power, coef):
-    """At x0 = 0, d/dx x^p is 0 but the formulas give h^2, -4 h^4, 36 h^6 (hand-derived).
-
-    3 points: ((h)^3 - (-h)^3) / 2h = h^2.
-    5 points: ((-2h)^5 - 8(-h)^5 + 8h^5 - (2h)^5) / 12h = -48 h^4 / 12.
-    7 points: (-(-3h)^7 + 9(-2h)^7 - 45(-h)^7 + 45h^7 - 9(2h)^7 + (3h)^7) / 60h = 2160 h^6 / 60.
-    """
+    """At x0 = 0 the 3-, 5- and 7-point formulas give h^2, -4 h^4 and 36 h^6 for d/dx x^(p) (hand-derived,
+    rel 1e-12) where the derivative is 0."""
+    # 3 points: (h^3 - (-h)^3) / 2h = h^2. 5 points: ((-2h)^5 - 8(-h)^5 + 8h^5 - (2h)^5) / 12h = -48 h^4
+    # / 12. 7 points: (-(-3h)^7 + 9(-2h)^7 - 45(-h)^7 + 45h^7 - 9(2h)^7 + (3h)^7) / 60h = 2160 h^6 / 60.
     h = 0.3
     J = jacmat(lambda x: x**power, [0.0], [h], points)
     assert J[0, 0] == pytest.approx(coef * h ** (power - 1), rel=1e-12)
@@ -251,7 +251,8 @@ def test_point_mass_aircraft_matches_exact_jacobian(points, scale):
 
 
 def test_exact_jacobian_is_not_trivially_matched():
-    """The comparison can fail: the hand-written A differs from a one-sided difference."""
+    """Control for the exact-Jacobian tests: a one-sided difference misses the hand-written A by more than
+    rtol 1e-6."""
     A_exact, _ = aircraft_exact_jacobians(X0, U0)
     one_sided = np.column_stack([(_fx(X0 + X_STEPS[j] * np.eye(4)[j]) - _fx(X0)) / X_STEPS[j]
                                  for j in range(4)])
@@ -260,11 +261,10 @@ def test_exact_jacobian_is_not_trivially_matched():
 
 @pytest.mark.parametrize("points", [5, 7])
 def test_error_estimate_bounds_actual_error(points):
-    """For 5 and 7 points |D_p - D_(lower)| is at least the true error of D_p (smooth f).
-
-    Up to rounding: an entry where f is linear (dw_dot/dq = u) has a spread of rounding
-    noise only, so each column gets an allowance of 100 eps |f| / h.
-    """
+    """For 5 and 7 points |D_p - D_lower| bounds the true error against the hand-written Jacobian, up to
+    100 eps |f| / h of rounding per column."""
+    # An entry where f is linear (dw_dot/dq = u) has a spread of rounding noise only, hence the
+    # allowance.
     A_exact, _ = aircraft_exact_jacobians(X0, U0)
     h = X_STEPS * 3.0
     est = jacobian_with_error(_fx, X0, h, points)
@@ -276,7 +276,8 @@ def test_error_estimate_bounds_actual_error(points):
 
 
 def test_three_point_error_estimate_is_richardson():
-    """For 3 points |D3 - D5| ~ the true error of D3 (Richardson): within a factor 1.5."""
+    """For 3 points |D3 - D5| is the true error of D3 against the hand-written Jacobian (Richardson) within
+    a factor 1.5."""
     A_exact, _ = aircraft_exact_jacobians(X0, U0)
     est = jacobian_with_error(_fx, X0, X_STEPS, 3)
     actual = np.abs(est.value - A_exact)
@@ -288,7 +289,8 @@ def test_three_point_error_estimate_is_richardson():
 
 @pytest.mark.parametrize("points,per_column", [(3, 4), (5, 4), (7, 6)])
 def test_estimate_value_and_evaluation_count(points, per_column):
-    """value is exactly jacmat's; evaluations are the stencil's (plus +-2h for 3 points)."""
+    """jacobian_with_error's value equals jacmat's bit for bit and its evaluation count is the stencil's
+    (Appendix A), plus +-2h for 3 points, exactly."""
     est = jacobian_with_error(_fx, X0, X_STEPS, points)
     assert isinstance(est, JacobianEstimate)
     np.testing.assert_array_equal(est.value, jacmat(_fx, X0, X_STEPS, points))
@@ -298,7 +300,8 @@ def test_estimate_value_and_evaluation_count(points, per_column):
 
 
 def test_error_is_zero_for_linear_function():
-    """An affine f has no curvature: every formula agrees, so the spread is 0 up to rounding."""
+    """For an affine f every formula gives its matrix (atol 1e-14) and the spread is below 1e-14: no
+    curvature, by hand."""
     M = np.array([[1.0, -2.0, 0.5], [3.0, 0.25, -1.0]])
     est = jacobian_with_error(lambda x: M @ x + 1.0, [0.5, 0.25, -1.0], [0.125, 0.25, 0.5], 5)
     np.testing.assert_allclose(est.value, M, atol=1e-14)
@@ -307,7 +310,8 @@ def test_error_is_zero_for_linear_function():
 
 @pytest.mark.parametrize("points", [3, 5, 7])
 def test_batched_identical_to_pointwise(points):
-    """The batched path gives bit-identical results when f does the same arithmetic."""
+    """The batched path equals the pointwise one bit for bit when f does the same arithmetic (independent:
+    the same f called point by point)."""
     W = np.array([[1.0, 2.0, -1.0], [0.5, -0.25, 3.0]])
 
     def fb(X):
@@ -323,7 +327,8 @@ def test_batched_identical_to_pointwise(points):
 
 
 def test_batched_called_once():
-    """With batched=True f sees every point in one call."""
+    """With batched=True f is called once with all 36 stencil points of 9 variables (4 per variable,
+    Appendix A), exact shape."""
     shapes = []
 
     def fb(X):
@@ -335,14 +340,15 @@ def test_batched_called_once():
 
 
 def test_scalar_step_broadcasts():
-    """A single step applies to every element."""
+    """A scalar step gives bit for bit the Jacobian of the same step repeated per variable."""
     np.testing.assert_array_equal(jacmat(_fx, X0, 1e-3, 5), jacmat(_fx, X0, np.full(4, 1e-3), 5))
 
 
 @pytest.mark.parametrize("bad", [dict(points=4), dict(points=2), dict(steps=[0.1, 0.0]),
                                  dict(steps=[0.1, -1.0]), dict(steps=[0.1, np.nan]), dict(steps=[0.1])])
 def test_bad_arguments_raise_usage_error(bad):
-    """Formula not 3/5/7 or a step not finite and positive: UsageError naming it."""
+    """A formula other than TM-78710's 3, 5, 7 or a step not finite and positive is a UsageError naming
+    points or steps."""
     kw = dict(points=5, steps=[0.1, 0.1]) | bad
     with pytest.raises(UsageError, match="points|steps"):
         jacmat(lambda x: x, [1.0, 2.0], kw["steps"], kw["points"])
@@ -351,7 +357,8 @@ def test_bad_arguments_raise_usage_error(bad):
 # --------------------------------------------------------------- error flags
 
 def test_flag_large_errors_picks_and_words_entries():
-    """2.3 % of 63 is flagged; 0.2 %, zero and rounding-level entries are not."""
+    """An estimate of 2.3 % of 63 is flagged at the default 1 % and not at 3 %; 0.2 %, zero and
+    rounding-level entries are not; the wording is exact (hand-made estimates)."""
     est = JacobianEstimate(
         value=np.array([[63.0, 1e-13, 0.5], [0.0, 2.0, 0.0]]),
         error=np.array([[1.449, 1e-13, 0.001], [0.0, 0.0, 0.5]]),
@@ -366,7 +373,8 @@ def test_flag_large_errors_picks_and_words_entries():
 
 
 def test_flag_fires_on_a_kink_and_not_on_smooth_f():
-    """A limiter inside the stencil makes the spread large; a smooth f stays quiet."""
+    """A limiter inside the stencil is flagged at the 1 % default and only there; the smooth hand-written
+    aircraft f raises no flag."""
     def f(x):
         return np.array([2.0 * x[0] + 0.5 * x[1], min(x[0], 0.05) + x[1] ** 2])
 
@@ -378,7 +386,7 @@ def test_flag_fires_on_a_kink_and_not_on_smooth_f():
 
 
 def test_flag_nan_is_flagged():
-    """A NaN from f is never silently accepted."""
+    """A NaN entry from f is flagged (exactly one flag), never silently accepted."""
     est = JacobianEstimate(value=np.array([[np.nan]]), error=np.array([[np.nan]]), points=5,
                            steps=np.ones(1), evaluations=4)
     assert len(flag_large_errors(est, ["a"], ["x"])) == 1
@@ -386,7 +394,7 @@ def test_flag_nan_is_flagged():
 
 
 def test_flag_names_must_match_shape():
-    """Wrong number of names is a UsageError."""
+    """Row or column names not matching the Jacobian's shape are a UsageError naming the names."""
     est = jacobian_with_error(_fx, X0, X_STEPS, 5)
     with pytest.raises(UsageError, match="names"):
         flag_large_errors(est, ["a"], ["u", "w", "q", "theta"])

@@ -71,16 +71,12 @@ def stock_737(trimmed, plain_fdm):
 
 
 def test_eigenvalues_match_fglinearization_on_the_stock_737(stock_737):
-    """Stock 737, 20000 ft, Mach 0.735, --fcs on: every eigenvalue of jsblin's 9-state A is
-    within 0.5 % of the nearest eigenvalue of FGLinearization's A, one to one.
-
-    How the altitude-coupled mode is excluded: FGLinearization's altitude state (with lat
-    and lon) is dropped, rows and columns, leaving its Vt, alpha, theta, q, beta, phi, p,
-    psi, r block, which is jsblin's state space in other coordinates (eigenvalues are
-    invariant). The full 12-state A has three more roots (lat, lon at 0 and a real
-    altitude/density root that also shifts the phugoid by about 15 %: the check below
-    shows it, so that dropping it is necessary, not cosmetic).
-    """
+    """Stock 737 at 20000 ft, Mach 0.735, --fcs on: each eigenvalue of jsblin's A is within 0.5 % of its
+    own eigenvalue of JSBSim's FGLinearization without the position states (and more than 5 % off with
+    them)."""
+    # FGLinearization's lat, lon and altitude states are dropped, leaving Vt, alpha, theta, q, beta,
+    # phi, p, psi, r: jsblin's state space in other coordinates. Its altitude/density root shifts the
+    # phugoid by about 15 %, which the last check shows, so dropping it is necessary, not cosmetic.
     _, _, model, lin = stock_737
     A9, _, _ = _without_position(lin)
     ours = np.linalg.eigvals(model.A)
@@ -94,12 +90,11 @@ def test_eigenvalues_match_fglinearization_on_the_stock_737(stock_737):
 
 
 def test_matrices_match_fglinearization_entry_by_entry(stock_737):
-    """Same point: jsblin's A and B in the wind form (vt, alpha, q, theta, beta, p, r, phi,
-    psi; TM-78710's transform) against FGLinearization's 9-state block, Vt in m/s, the
-    thrust column times dT/d(throttle) to give FGLinearization's throttle command. Each
-    entry within 0.5 % of FGLinearization's plus 1e-4 of its row's largest entry
-    (FGLinearization starts from FGTrim's 1e-3 ft/s^2 trim and steps every variable by
-    1e-4) plus 1e-10 (rows that are zero but for rounding, e.g. B's beta_dot row)."""
+    """Same point: jsblin's wind-form A and B against FGLinearization's 9-state block, each entry within
+    0.5 % plus 1e-4 of its row's largest entry plus 1e-10."""
+    # Vt is converted to m/s and the thrust column times dT/d(throttle) gives FGLinearization's throttle
+    # command. The row term covers FGLinearization's start from FGTrim's 1e-3 ft/s^2 trim and its 1e-4
+    # steps; 1e-10 covers rows that are zero but for rounding (B's beta_dot row).
     _, _, model, lin = stock_737
     A9, B9, names = _without_position(lin)
     order = [names.index(n) for n in ("Vt", "Alpha", "Q", "Theta", "Beta", "P", "R", "Phi", "Psi")]
@@ -132,12 +127,11 @@ def _short_period_like(A: np.ndarray) -> list[complex]:
 
 @pytest.mark.parametrize("aircraft, alt_ft, mach", [("A320", 20000.0, 0.6), ("global5000", 20000.0, 0.6)])
 def test_other_wheel_aircraft_work_by_explicit_flags(trimmed, plain_fdm, aircraft, alt_ft, mach):
-    """Two wheel aircraft without a jsblin folder, by explicit flags (issue 3): the trim
-    converges within 1e-6 m/s^2 and 1e-7 rad/s^2 (recomputed from f(x, u)); A and B are
-    finite; the longitudinal block has a short-period-like pair (complex, > 0.5 rad/s,
-    damped); and, as for the 737, the eigenvalues match FGLinearization's 9-state block
-    within 0.5 %. (The F-16, whose FCS holds filter states the 9-state model cannot
-    carry, is not used; the piston c172p has a test of its own below.)"""
+    """Wheel aircraft without a jsblin folder, by explicit flags (issue 3): trim residuals within 1e-6
+    m/s^2 and 1e-7 rad/s^2, finite A and B, one short-period-like pair, eigenvalues within 0.5 % of
+    FGLinearization's."""
+    # The F-16, whose FCS holds filter states the 9-state model cannot carry, is not used; the piston
+    # c172p has a test of its own below.
     s, tp = trimmed(aircraft, altitude_ft=alt_ft, mach=mach)
     assert tp.converged and tp.how == "level"
     xd = s.xdot(tp.x, tp.u)
@@ -152,9 +146,8 @@ def test_other_wheel_aircraft_work_by_explicit_flags(trimmed, plain_fdm, aircraf
 
 
 def test_json_npz_mat_round_trips_of_a_real_737_model(trimmed, tmp_path):
-    """A real linear model (737 condition V, bare airframe, 5 points): saved and loaded as
-    JSON, NPZ and MAT, every matrix and vector comes back identical (np.array_equal: no
-    rounding at all) with the same names, units, points and steps."""
+    """A real 737 condition V model saved and loaded as JSON, NPZ and MAT comes back bit for bit
+    (np.array_equal) with the same names, units, points and steps (DESIGN.md's file formats)."""
     s, tp = trimmed("737", condition="V")
     model = linearize(s, tp)
     for fmt, save, load in (("json", save_json, load_json), ("npz", save_npz, load_npz),
@@ -209,14 +202,11 @@ def test_trim_and_linearize_command_writes_the_documented_files(tmp_path):
 
 
 def test_propeller_aircraft_c172p_by_explicit_flags(trimmed):
-    """The piston c172p by explicit flags (4000 ft, 100 kt CAS). A propeller's RPM is a state
-    the 9-state model does not carry; jsblin evaluates f(x, u) at the steady RPM of each
-    (x, u) (FGPropulsion's steady-state solve, as FGTrim does), so f has no memory of the
-    evaluation before: f(x0) after evaluating a slower, low-throttle point and after a
-    faster, full-throttle one agree within 1e-9 m/s^2 and 1e-9 rad/s^2 (the solve's
-    convergence). Without it the RPM, and with it the thrust, stayed where the last call
-    left it. The trim then converges level within the bounds, thrust responds to the
-    throttle, and the longitudinal block has a short-period-like pair."""
+    """The piston c172p at 4000 ft, 100 kt CAS: f(x0) is the same within 1e-9 after a slow and after a fast
+    evaluation (FGPropulsion's steady RPM, as FGTrim), the trim is level within 1e-6 m/s^2 and 1e-7
+    rad/s^2, and thrust responds to the throttle."""
+    # A propeller's RPM is a state the 9-state model does not carry: without the steady-state solve the
+    # RPM, and the thrust, stayed where the last evaluation left them.
     s, tp = trimmed("c172p", altitude_ft=4000.0, vc_kt=100.0)
     assert tp.converged and tp.how == "level"
     x_slow, u_low = tp.x * np.array([0.8, 1, 1, 1, 1, 1, 1, 1, 1]), tp.u.copy()

@@ -57,13 +57,10 @@ TABLE_IV = {
 
 
 def test_table_iv_roots_and_names(tcv, table):
-    """Table II's A reproduces Table IV's roots to 4 significant digits, each with its name.
-
-    Source: TM-78710 Tables II and IV. Tolerance: one unit in the 4th significant digit
-    of the printed root, or the first-order effect of Table II's printing (5 decimals)
-    when that is larger -- it is for the spiral root only (-0.005937 from the printed A
-    against -0.005940 printed; the rounding of A moves it by up to 3.5e-5).
-    """
+    """TM-78710 Table II's A gives Table IV's roots, each with its name, within one unit in the 4th
+    significant digit or the effect of Table II's 5-decimal printing where larger."""
+    # The printing bound is larger for the spiral root only: -0.005937 from the printed A against
+    # -0.005940 printed; rounding A moves it by up to 3.5e-5.
     A = np.array(tcv["A"])
     assert table.names() == ("short_period", "phugoid", "dutch_roll", "roll", "spiral", "heading")
     for name, (re, im, *_rest) in TABLE_IV.items():
@@ -102,12 +99,10 @@ def test_table_iv_figures_to_three_digits(table):
 
 
 def test_table_iv_periods_and_the_phugoid_print_error(table):
-    """Short-period and Dutch-roll periods match Table IV; its phugoid period does not.
-
-    Source: TM-78710 Table IV prints the phugoid period as .3135E+02 s, but its own
-    root has Im = 0.1778 rad/s and 2 pi / 0.1778 = 35.34 s: a print error in the source
-    (also noted in tcv_b737_approach.json). jsblin gives 35.34 s.
-    """
+    """Short-period and Dutch-roll periods match TM-78710 Table IV to one unit in the 3rd digit; the
+    phugoid period is 2 pi / 0.1778 = 35.34 s (rel 5e-4), not the printed 31.35 s."""
+    # Table IV prints the phugoid period as .3135E+02 s, but its own root has Im = 0.1778 rad/s: a print
+    # error in the source (also noted in tcv_b737_approach.json).
     assert abs(table.get("short_period").period_s - 5.663) <= _unit(5.663, 3)
     assert abs(table.get("dutch_roll").period_s - 5.520) <= _unit(5.520, 3)
     phugoid = table.get("phugoid").period_s

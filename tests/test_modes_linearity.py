@@ -90,5 +90,7 @@ def test_mode_that_changes_character_is_flagged():
 
 
 def test_needs_two_tables():
+    """A linearity report of one table is a UsageError saying it needs at least two (TM-78710 p. 9 compares
+    formulas)."""
     with pytest.raises(UsageError, match="at least two"):
         linearity_report({5: _table(0.05, 0.1)})

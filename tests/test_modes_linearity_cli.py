@@ -12,6 +12,9 @@ import pytest
 
 
 def test_linearity_of_a_saved_model(tmp_path, run_cli):
+    """`jsblin modes MODEL.json --linearity` re-trims the model's condition: its 5-point damping ratios
+    equal the saved model's (rel 1e-9, the trim is deterministic) and every spread over the 5 %
+    threshold is flagged (TM-78710 p. 9)."""
     out = tmp_path / "m"
     assert run_cli(["trim-and-linearize", "737", "--condition", "VI", "-o", str(out)])[0] == 0
     saved = json.loads((out / "linear_model.json").read_text())
@@ -31,7 +34,8 @@ def test_linearity_of_a_saved_model(tmp_path, run_cli):
 
 
 def test_linearity_needs_a_model(run_cli):
-    """A bare matrix has no aircraft to linearize again: one line, exit 2."""
+    """--linearity with a bare matrix exits 2 with exactly one line (DESIGN.md's CLI contract): it has no
+    aircraft to linearize again."""
     status, _, stderr = run_cli(["modes", "--matrix", "x.csv", "--linearity"])
     assert status == 2
     err = stderr.strip().splitlines()

@@ -168,12 +168,10 @@ def _coupled_tcv(eps, seed=7):
 
 
 def test_weak_longitudinal_lateral_coupling_keeps_names():
-    """Table II's A with cross-axis terms (as at a banked or asymmetric trim): names unchanged.
-
-    Source: TM-78710 Table II plus cross terms of 0.02/s between scaled states (beside
-    Table II's own derivatives, e.g. 0.07/s for p_dot from beta); each mode keeps its
-    name and at least 90 % of its energy in its axis.
-    """
+    """TM-78710 Table II's A with cross-axis terms of 0.02/s keeps every name, at least 90 % of each mode's
+    energy in its axis, and the Dutch roll within 0.05 of Table IV's root."""
+    # 0.02/s between scaled states is small beside Table II's own derivatives (0.07/s for p_dot from
+    # beta), as at a banked or asymmetric trim.
     A, states = _coupled_tcv(0.02)
     t = analyze_modes(A, states, trim_speed_m_s=63.09)
     assert t.names() == ("short_period", "phugoid", "dutch_roll", "roll", "spiral", "heading")

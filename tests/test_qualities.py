@@ -172,6 +172,8 @@ def test_flight_phase_of_table_vi_conditions():
 
 
 def test_bad_arguments():
+    """A flight-phase category other than MIL-F-8785C's A, B, C or a class other than III is a UsageError
+    naming them."""
     t = analyze_modes(np.array([[-2.0]]), ["p"])
     with pytest.raises(UsageError, match="A, B or C"):
         flying_qualities(t, "D")

@@ -132,6 +132,7 @@ def test_consistency_check_finds_the_noted_print_error():
 
 
 def test_unknown_reference_is_a_usage_error():
+    """An unknown reference name is an UnknownNameError listing TM-78710's two tables, boeing and langley."""
     with pytest.raises(UnknownNameError, match="boeing, langley"):
         load_reference("airbus")
 

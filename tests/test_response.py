@@ -54,12 +54,11 @@ def test_exact_coeff_matches_closed_form_oscillator():
 
 
 def test_exact_step_and_ramp_responses_to_1e_10():
-    """INTEGRT with the exact COEFF reproduces the oscillator's closed-form step and ramp responses.
-
-    Step: x = 1 - e^{-zwt}(cos wd t + zw/wd sin wd t), input held (du_dot = 0).
-    Ramp u = t: x = t - 2z/w + e^{-zwt}(2z/w cos wd t + (2z^2-1)/wd sin wd t); the ramp is
-    exactly du[k] + du_dot[k] tau over each step with the forward difference.
-    """
+    """INTEGRT with the exact COEFF reproduces a damped oscillator's closed-form step and ramp responses
+    within 1e-10."""
+    # Step: x = 1 - e^{-zwt}(cos wd t + zw/wd sin wd t), input held (du_dot = 0). Ramp u = t: x = t -
+    # 2z/w + e^{-zwt}(2z/w cos wd t + (2z^2-1)/wd sin wd t); the ramp is exactly du[k] + du_dot[k] tau
+    # over each step with the forward difference.
     h = 1.0 / 120.0
     t = np.arange(1201) * h
     zw = ZETA * W_RAD_S

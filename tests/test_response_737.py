@@ -52,17 +52,13 @@ def test_elevator_doublet_q_theta_within_3_percent(vi):
 
 
 def test_aileron_doublet_p_r_phi_within_3_percent(vi):
-    """1 deg aileron doublet, 10 s: p, r and phi normalized RMS mismatch < 3 % (issue 5), about
-    the unforced run and about the trim state alike (the lateral states do not drift).
-
-    At JSBSim's 120 Hz, p and phi are within 3 % (0.53 % and 0.23 % measured) but r is not
-    (3.15 %): JSBSim integrates the body rates by rectangular Euler (its default
-    simulation/integrator/rate/rotational = 1), a first-order error that halves with the
-    step (3.15, 1.54, 0.76 % at 120, 240, 480 Hz; see the next-but-two test), while the
-    linear solution is exact. So r is held to the bound at 240 Hz, where JSBSim's own
-    integration error is small enough to see the linear model's, and at 120 Hz it is
-    checked to exceed the bound by no more than that integration error accounts for.
-    """
+    """737 condition VI, 1 deg aileron doublet, 10 s: p and phi normalized RMS mismatch below 3 % (issue 5)
+    at 120 Hz, r below 3 % at 240 Hz and at 120 Hz below 2.4 times that, about the unforced run and the
+    trim alike."""
+    # JSBSim integrates body rates by rectangular Euler (simulation/integrator/rate/rotational = 1), a
+    # first-order error that halves with the step (r: 3.15, 1.54, 0.76 % at 120, 240, 480 Hz) while the
+    # linear solution is exact; so r is held to the bound where JSBSim's own error is small enough (p
+    # 0.53 %, phi 0.23 % measured at 120 Hz).
     session, tp, model = vi
     spec = [parse_input_spec("aileron:doublet:1deg:2s", session.controls)]
     for reference in ("unforced", "trim"):
@@ -75,11 +71,10 @@ def test_aileron_doublet_p_r_phi_within_3_percent(vi):
 
 
 def test_unforced_theta_drift_is_the_earths_curvature(vi):
-    """Why theta is compared about JSBSim's unforced run: from a level trim with q = 0 on JSBSim's
-    round Earth the local horizon turns under the aircraft at V / R (flying north at the
-    equator, R = the WGS84 meridian radius a (1 - e^2) plus the altitude), so theta grows at
-    that rate at first; the flat-Earth 9-state model (TM-78710 Table II) has no such term.
-    Over the first 2 s the drift matches V/R within 3 %."""
+    """From a level trim on JSBSim's round Earth theta drifts at V / R over the first 2 s (R the WGS84
+    meridian radius plus altitude), within 3 %: why theta is compared about JSBSim's unforced run."""
+    # The flat-Earth 9-state model (TM-78710 Table II) has no such term; the trim flies north at the
+    # equator.
     session, tp, model = vi
     spec = [parse_input_spec("elevator:pulse:0.1deg:0.1s", session.controls)]
     run = run_response(session, tp, model, spec, 2.0)
@@ -92,11 +87,10 @@ def test_unforced_theta_drift_is_the_earths_curvature(vi):
 
 
 def test_repeated_runs_are_identical(vi):
-    """Fuel is frozen while flying. Unfrozen, JSBSim burns about 2 lb/s and keeps it, so every
-    later run starts lighter and off its trim (5 s runs then differ by 4.5e-4 m/s in u); frozen,
-    the weight stays and later runs agree to 1e-10. The first run differs from later ones by
-    2e-5 m/s in u: the turbines' spool state that the first free run settles into is kept by
-    JSBSim's run_ic (a thrust change of 1.4e-5 relative), which this bound allows."""
+    """With fuel frozen, the weight stays and the 2nd and 3rd runs agree within 1e-10; the 1st differs
+    within 1e-4 m/s (JSBSim's measured turbine spool state that run_ic keeps)."""
+    # Unfrozen, JSBSim burns about 2 lb/s and keeps it, so 5 s runs differed by 4.5e-4 m/s in u; the
+    # first run's 2e-5 m/s is a thrust change of 1.4e-5 relative.
     session, tp, model = vi
     spec = [parse_input_spec("elevator:pulse:0.5deg:1s", session.controls)]
     weight_lb = session.get_property("inertia/weight-lbs")

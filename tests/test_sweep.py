@@ -125,6 +125,8 @@ def test_grid_lists_and_mixtures():
     ("0:1e9:1", "at most"),
 ])
 def test_bad_grids_are_one_line_usage_errors(text, fragment):
+    """Each malformed grid (DESIGN.md's START:STOP:STEP grammar) is a one-line UsageError naming the flag
+    it came from."""
     with pytest.raises(UsageError, match=fragment) as info:
         parse_grid(text, "--mach")
     assert "\n" not in str(info.value) and "--mach" in str(info.value)
@@ -180,6 +182,8 @@ def test_grid_points_and_named_configuration_over_a_grid():
     (dict(), "nothing to sweep"),
 ])
 def test_bad_selections_fail_before_any_work(kwargs, fragment):
+    """Each contradictory or out-of-range point selection is a UsageError from build_points, before any
+    trim, with the words given."""
     with pytest.raises(UsageError, match=fragment):
         build_points("737", **kwargs)
 
@@ -193,6 +197,8 @@ def test_bad_selections_fail_before_any_work(kwargs, fragment):
     (["--conditions", "V", "--points", "4"], "3, 5 or 7"),
 ])
 def test_cli_usage_errors_are_one_line(extra, fragment, tmp_path, run_cli):
+    """`jsblin sweep` with a bad grid or option exits 2 with exactly one stderr line (DESIGN.md's CLI
+    contract) and creates no output directory."""
     status, out, err = run_cli(["sweep", "737", "-o", str(tmp_path / "out")] + extra)
     assert status == 2
     assert err.count("\n") == 1 and fragment in err and "Traceback" not in err
