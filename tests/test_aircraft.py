@@ -30,9 +30,9 @@ def _xml(runtime) -> ET.Element:
 
 
 def test_runtime_copy_has_no_top_level_input_or_output():
-    """The stock 737.xml has two top-level <input> sockets (5137, 5139: the control that
-    makes this check able to fail); the runtime copy jsblin writes has no top-level
-    <input> and no <output>, and records what it removed."""
+    """The stock 737.xml's two top-level <input> sockets (5137, 5139, read from the wheel's file) are gone
+    from the runtime copy, with no <output>, the removal recorded and every FCS <input> kept (exact
+    counts; DESIGN.md)."""
     config, root = resolve_config("737")
     stock = ET.parse(root / "aircraft" / "737" / "737.xml").getroot()
     assert sorted(e.get("port") for e in stock.findall("input")) == ["5137", "5139"]
@@ -46,8 +46,8 @@ def test_runtime_copy_has_no_top_level_input_or_output():
 
 
 def test_mac_leading_edge_follows_from_the_model_files_aerorp_and_chord():
-    """aircraft.toml puts the MAC leading edge at AERORP - 0.25 chord (Aeromatic's AERORP is
-    at 25 % MAC); recomputed here from the stock 737.xml itself, within 0.01 in."""
+    """aircraft.toml's MAC leading edge is the stock 737.xml's AERORP - 0.25 chord (Aeromatic's AERORP is
+    at 25 % MAC) within 0.01 in, and its chord the file's within 1e-9 ft."""
     config, root = resolve_config("737")
     stock = ET.parse(root / "aircraft" / "737" / "737.xml").getroot()
     aerorp_x_in = float(stock.find("metrics/location[@name='AERORP']/x").text)
@@ -57,8 +57,8 @@ def test_mac_leading_edge_follows_from_the_model_files_aerorp_and_chord():
 
 
 def test_cache_key_changes_with_condition_cg_and_fcs_and_is_reused():
-    """Distinct mass properties or FCS give distinct runtime copies; the same request
-    returns the same directory (content-keyed cache, issue 2)."""
+    """Distinct mass properties or FCS give distinct runtime copies and the same request the same
+    directory, exactly (the content-keyed cache of issue 2)."""
     config, root = resolve_config("737")
     stock = explicit_condition("737", altitude_ft=20000, mach=0.7, vc_kt=None, gamma_deg=None)
     asks = {
@@ -124,8 +124,8 @@ _GOOD_CONTROL = ('[[controls]]\nname = "elevator"\nproperty = "fcs/elevator-cmd-
 
 
 def test_broken_toml_names_file_and_line(tmp_path):
-    """A TOML syntax error gives an AircraftFileError naming the file and the line (line 3:
-    a key without '=')."""
+    """A TOML syntax error on line 3 is a one-line AircraftFileError naming the file and "line 3"
+    (errors.py's rule, exact text)."""
     path = tmp_path / "aircraft.toml"
     path.write_text(_GOOD_HEAD + "this line is broken\n" + _GOOD_CONTROL, encoding="utf-8")
     with pytest.raises(AircraftFileError) as err:
@@ -142,7 +142,8 @@ def test_broken_toml_names_file_and_line(tmp_path):
     (_GOOD_HEAD, "no [[controls]]"),
 ])
 def test_invalid_toml_content_names_file_and_what(tmp_path, body, says):
-    """Valid TOML that lacks what jsblin needs: the error names the file and the key."""
+    """Valid TOML lacking what aircraft.toml needs is an AircraftFileError naming the file and the key
+    (errors.py's rule, exact words)."""
     path = tmp_path / "aircraft.toml"
     path.write_text(body, encoding="utf-8")
     with pytest.raises(AircraftFileError) as err:
@@ -151,8 +152,8 @@ def test_invalid_toml_content_names_file_and_what(tmp_path, body, says):
 
 
 def test_aircraft_path_env_adds_folders_searched_first(tmp_path, monkeypatch):
-    """$JSBLIN_AIRCRAFT_PATH adds aircraft folders (searched before jsblin's own); a folder
-    it names that does not exist is a usage error, and unknown names still list the known."""
+    """$JSBLIN_AIRCRAFT_PATH adds folders searched before jsblin's own; a missing folder is an error naming
+    the variable and unknown names list the known (README, exact names)."""
     (tmp_path / "mine").mkdir()
     (tmp_path / "mine" / "aircraft.toml").write_text(_GOOD_HEAD.replace('"bad"', '"mine"') + _GOOD_CONTROL,
                                                       encoding="utf-8")

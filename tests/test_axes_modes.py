@@ -32,7 +32,8 @@ def _table_ii_model() -> LinearModel:
 
 @pytest.mark.parametrize("axes", ["stability", "wind"])
 def test_modes_named_alike_in_every_axes(axes):
-    """Each named mode keeps its name and its roots within 1e-9 relative across axes."""
+    """TM-78710 Table II's model in each axes keeps every mode's name and its body-axis roots within rel
+    1e-9 (eigenvalues are invariant under S^-1 A S)."""
     body = _table_ii_model()
     other = to_axes(body, axes)
     t_body, t_other = modes(body), modes(other)

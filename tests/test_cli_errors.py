@@ -84,9 +84,8 @@ _CASES = {
 @pytest.mark.parametrize("command", ["trim", "trim-and-linearize"])
 @pytest.mark.parametrize("case", list(_CASES))
 def test_bad_input_gives_one_line_and_no_output(run_cli, roots, tmp_path, case, command):
-    """Each bad input: exit 2 for usage errors, 1 for a model that does not load or a trim
-    that cannot be reached; exactly one stderr line naming the value and what is allowed;
-    nothing on stdout; and with `-o DIR`, DIR is not created."""
+    """Each bad input exits 2 (usage) or 1 (model or trim failure) with exactly one stderr line holding the
+    given words, nothing on stdout and no -o DIR created (DESIGN.md's CLI contract, issue 2 item 6)."""
     flags, status, fragments = _CASES[case]
     flags = [f.replace("{roots}", str(roots)) for f in flags]
     argv = [command] + flags
@@ -98,9 +97,8 @@ def test_bad_input_gives_one_line_and_no_output(run_cli, roots, tmp_path, case, 
 
 
 def test_broken_aircraft_toml_names_file_and_line(run_cli, roots, monkeypatch, tmp_path):
-    """An aircraft folder on $JSBLIN_AIRCRAFT_PATH whose aircraft.toml is broken on line 3:
-    `trim`, `trim-and-linearize -o DIR` and `conditions` each exit 2 with one line naming
-    the file and the line; no output written."""
+    """A broken aircraft.toml on $JSBLIN_AIRCRAFT_PATH makes trim, trim-and-linearize -o DIR and conditions
+    exit 2 with one line naming the file and line 3, writing nothing (DESIGN.md's CLI contract)."""
     monkeypatch.setenv("JSBLIN_AIRCRAFT_PATH", str(roots / "folders"))
     toml = str(roots / "folders" / "bad" / "aircraft.toml")
     out_dir = tmp_path / "out"
@@ -112,7 +110,8 @@ def test_broken_aircraft_toml_names_file_and_line(run_cli, roots, monkeypatch, t
 
 
 def test_unknown_aircraft_for_conditions_lists_the_known(run_cli):
-    """`jsblin conditions nosuch`: exit 2, one line listing the jsblin folders (737)."""
+    """`jsblin conditions nosuch` exits 2 with one line naming 'nosuch' and listing the known folders, 737
+    among them (DESIGN.md's CLI contract)."""
     _check_one_line(*run_cli(["conditions", "nosuch"]), 2, "'nosuch'", "737")
 
 
@@ -132,8 +131,8 @@ def test_library_parameters_are_shown_as_flags():
 
 
 def test_bad_linearize_options(run_cli, tmp_path):
-    """trim-and-linearize's own options: --format outside json,npz,mat, --points not 3/5/7,
-    --step-scale not positive, -o naming a file: exit 2, one line, the file untouched."""
+    """--format outside json,npz,mat, --points 4, --step-scale -1 and -o naming a file each exit 2 with one
+    line, the file untouched and no directory made (DESIGN.md's CLI contract)."""
     a_file = tmp_path / "a_file"
     a_file.write_text("keep", encoding="utf-8")
     base = ["trim-and-linearize", "737", "--condition", "V"]
@@ -151,8 +150,8 @@ def test_bad_linearize_options(run_cli, tmp_path):
     (["trim", "737", "--condition", "V", "--cg", "0.9"], 2, "0.05 to 0.36 MAC"),
 ])
 def test_real_command_line(argv, status, fragment):
-    """The same through `python -m jsblin` in a subprocess: what a user sees, including
-    anything JSBSim's C++ would print: one stderr line, the exit status, no traceback."""
+    """Through `python -m jsblin` in a subprocess, JSBSim's own C++ output included: exactly one stderr
+    line, the exit status and no traceback (DESIGN.md's CLI contract)."""
     env = dict(os.environ)
     proc = subprocess.run([sys.executable, "-m", "jsblin", *argv], capture_output=True, text=True,
                           timeout=120, env=env)

@@ -85,9 +85,8 @@ def test_design_note_403_kt_at_6096_m_is_mach_0_859():
 @settings(max_examples=200, deadline=None)
 @given(mach=st.floats(0.05, 0.99), alt_m=st.floats(0.0, 20000.0))
 def test_cas_round_trip_and_sea_level_identity(mach, alt_m):
-    """vc_kt_to_mach inverts mach_to_vc_kt (to 1e-10); CAS falls with altitude at a fixed
-    Mach; at sea level CAS equals true airspeed M a0 (to 1e-9 kt): the definition of
-    calibrated airspeed."""
+    """vc_kt_to_mach inverts mach_to_vc_kt within 1e-10, CAS falls with altitude at fixed Mach, and at sea
+    level CAS is M a0 within 1e-9 kt (the definition of calibrated airspeed)."""
     vc = mach_to_vc_kt(mach, alt_m)
     assert vc_kt_to_mach(vc, alt_m) == pytest.approx(mach, abs=1e-10)
     assert mach_to_vc_kt(mach, alt_m + 100.0) < vc
@@ -133,8 +132,8 @@ def test_cas_against_jsbsim_atmosphere_at_table_vi_altitudes(reference_dir, atmo
 
 
 def test_conditions_command_lists_table_vi(reference_dir, run_cli):
-    """`jsblin conditions 737` prints one aligned row per Table VI condition (I-IX) with its
-    weight, c.g. range, altitude, Mach and airspeed as the reference CSV has them."""
+    """`jsblin conditions 737` prints one row per TM-78710 Table VI condition holding the reference CSV's
+    weight, c.g. range, altitude, Mach and airspeed as exact strings."""
     status, out, _ = run_cli(["conditions", "737"])
     assert status == 0
     lines = out.splitlines()

@@ -9,8 +9,8 @@ from jsblin._io import write_atomic, write_json_atomic
 
 
 def test_written_file_has_umask_permissions(tmp_path):
-    """A result file is readable as the umask allows (0644 under umask 022), not 0600 as
-    tempfile.mkstemp would leave it."""
+    """A result file has the umask's mode, exactly 0644 under umask 022, not tempfile.mkstemp's 0600
+    (DESIGN.md's atomic writes)."""
     old = os.umask(0o022)
     try:
         path = write_json_atomic(tmp_path / "a.json", {"x": 1})
@@ -20,7 +20,8 @@ def test_written_file_has_umask_permissions(tmp_path):
 
 
 def test_failed_writer_leaves_nothing(tmp_path):
-    """A writer that raises leaves neither the target nor its temporary file."""
+    """A writer that raises leaves neither the target nor its temporary file: the directory is exactly
+    empty (DESIGN.md: no half-written output)."""
     def broken(p):
         with open(p, "w") as fh:
             fh.write("half")

@@ -70,7 +70,8 @@ def _eig(a):
 # ------------------------------------------------------------------- axes
 
 def test_table_ii_eigenvalues_are_table_iv():
-    """Sanity of the fixture: eig(Table II) gives Table IV's roots (print precision 4 digits)."""
+    """Fixture check: eig(TM-78710 Table II) has each of Table IV's roots within 0.2 % of its size (4
+    printed digits)."""
     ev = _eig(_tcv_model().A)
     for row in _tcv()["eigenvalues_table_iv"]:
         target = complex(row["re"], abs(row["im"]))
@@ -79,7 +80,8 @@ def test_table_ii_eigenvalues_are_table_iv():
 
 @pytest.mark.parametrize("axes", ["stability", "wind"])
 def test_eigenvalues_invariant(axes):
-    """S^-1 A S has the eigenvalues of A (Table II's body-axis model)."""
+    """S^-1 A S of TM-78710 Table II's body-axis model has A's eigenvalues within 1e-12 (similarity
+    invariance)."""
     m = _tcv_model()
     d = to_axes(m, axes)
     np.testing.assert_allclose(_eig(d.A), _eig(m.A), atol=1e-12)
@@ -87,7 +89,8 @@ def test_eigenvalues_invariant(axes):
 
 
 def test_stability_axes_of_a_known_rotation():
-    """A model built as R A_s R^T from a chosen stability-axis A_s comes back entry by entry."""
+    """A body model built by hand as R A_s R^T from a random stability-axis A_s (alpha0 0.2 rad) comes back
+    as A_s and B_s within 1e-13, with u_s0 = V_T."""
     rng = np.random.default_rng(7)
     alpha0 = 0.2
     c, s = math.cos(alpha0), math.sin(alpha0)
@@ -109,7 +112,8 @@ def test_stability_axes_of_a_known_rotation():
 
 
 def test_stability_axes_entries_by_formula():
-    """X_u in stability axes = c^2 X_u + cs (X_w + Z_u) + s^2 Z_w, and similar, on Table II."""
+    """Stability-axis entries of TM-78710 Table II's model equal the hand rotation formulas (X_u = c^2 X_u
+    + cs (X_w + Z_u) + s^2 Z_w, ...) within rel 1e-12, w_dot/q within 1 % of V_T = 63.1 m/s."""
     m = _tcv_model()
     A = m.A
     al = math.atan2(m.x0[IW], m.x0[IU])
@@ -163,8 +167,9 @@ def _wind_rates(xb, xb_dot):
 
 
 def test_wind_form_is_the_jacobian_in_v_alpha_beta():
-    """At an equilibrium, S^-1 A S and S^-1 B equal the Jacobians of the system rewritten
-    in (V, alpha, beta) (differentiated here with JACMAT's 7-point formula)."""
+    """At an equilibrium the wind form S^-1 A S, S^-1 B equals the Jacobian of the system rewritten in (V,
+    alpha, beta), differentiated independently by JACMAT's 7-point formula, within rel 1e-7 and abs
+    1e-9."""
     f, x0, u0, M, N = _wind_system()
     m = LinearModel("t", BODY_STATES, BODY_STATE_UNITS, ("e", "t"), ("deg", "N"), x0, u0, np.zeros(9),
                     M, N, np.zeros((9, 9)), np.zeros((9, 2)))
@@ -193,7 +198,8 @@ def test_wind_form_is_the_jacobian_in_v_alpha_beta():
 
 @pytest.mark.parametrize("axes", ["stability", "wind"])
 def test_error_propagation_is_conservative(axes):
-    """|S^-1 dA S| <= |S^-1| |A_error| |S| for every dA within the body-axis estimates."""
+    """For 200 random dA, dB within the body-axis error estimates |S^-1 dA S| and |S^-1 dB| stay within the
+    transformed estimates (rel 1e-12): the bound |S^-1| |A_error| |S| holds."""
     m = _tcv_model()
     d = to_axes(m, axes)
     S = np.asarray(d.provenance["axes_transform"]["S"])
@@ -209,7 +215,8 @@ def test_error_propagation_is_conservative(axes):
 
 @pytest.mark.parametrize("axes", ["stability", "wind"])
 def test_back_to_body_and_across(axes):
-    """body -> axes -> body recovers the model; stability <-> wind goes through body."""
+    """body -> axes -> body recovers TM-78710 Table II's model within rel 1e-12 (x0 bit for bit), and
+    stability <-> wind equals going through body within rel 1e-11."""
     m = _tcv_model()
     d = to_axes(m, axes)
     b = to_axes(d, "body")
@@ -223,13 +230,14 @@ def test_back_to_body_and_across(axes):
 
 
 def test_unknown_axes():
-    """An unknown axes name is a UsageError listing the three allowed."""
+    """An unknown axes name is a UsageError listing body, stability, wind and the name given (errors.py's
+    rule)."""
     with pytest.raises(UsageError, match="body, stability, wind.*'earth'"):
         to_axes(_tcv_model(), "earth")
 
 
 def test_missing_states_for_transform():
-    """A model without u, w is refused with the missing name."""
+    """A model without u, w cannot be rotated: a UsageError naming 'u' (errors.py's rule)."""
     m = LinearModel("t", ("x",), ("m",), (), (), np.zeros(1), np.zeros(0), np.zeros(1), np.zeros((1, 1)),
                     np.zeros((1, 0)), np.zeros((1, 1)), np.zeros((1, 0)))
     with pytest.raises(UsageError, match="'u'"):
@@ -271,7 +279,8 @@ def test_round_trip_awkward_values(tmp_path, fmt):
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 def test_round_trip_random_models(tmp_path, data):
-    """Random shapes (n 1..9, m 0..7) and finite floats round-trip in all three formats."""
+    """Random shapes (n 1..9, m 0..7) and finite floats round-trip bit for bit through JSON, NPZ and MAT
+    (hypothesis; DESIGN.md's file formats)."""
     n = data.draw(st.integers(1, 9))
     m_in = data.draw(st.integers(0, 7))
     fl = st.floats(allow_nan=False, allow_infinity=False, width=64)
@@ -295,7 +304,8 @@ def test_round_trip_random_models(tmp_path, data):
 
 
 def test_json_schema_and_extra(tmp_path):
-    """The document holds DESIGN.md's keys and the extra ones (modes); extra may not shadow them."""
+    """The JSON holds DESIGN.md's linear_model.json keys, the extra ones and Table II's A[w,q] = 63.01435
+    exactly; an extra key may not shadow a model key and to_dict round-trips bit for bit."""
     m = _tcv_model()
     path = save_json(m, tmp_path / "linear_model.json", extra={"modes": [{"name": "phugoid"}]})
     doc = json.loads(path.read_text())
@@ -311,7 +321,7 @@ def test_json_schema_and_extra(tmp_path):
 
 
 def test_json_nan_is_null(tmp_path):
-    """Strict JSON: a NaN error estimate is written as null and read back as NaN."""
+    """Strict JSON (RFC 8259 has no NaN): a NaN error estimate is written as null and read back as NaN."""
     err = np.zeros((9, 9))
     err[2, 3] = math.nan
     path = save_json(_tcv_model(A_error=err), tmp_path / "m.json")
@@ -321,21 +331,24 @@ def test_json_nan_is_null(tmp_path):
 
 
 def test_numpy_scalars_in_dicts(tmp_path):
-    """numpy scalars in condition/trim/provenance are written as plain JSON numbers."""
+    """numpy scalars in condition, trim and provenance are written as plain JSON numbers and read back
+    equal exactly."""
     m = _tcv_model(condition={"alt_m": np.float64(457.2), "n": np.int64(3), "ok": np.bool_(True)})
     back = load_json(save_json(m, tmp_path / "m.json"))
     assert back.condition == {"alt_m": 457.2, "n": 3, "ok": True}
 
 
 def test_failed_write_leaves_nothing(tmp_path):
-    """An unserialisable extra raises and leaves no file or temporary behind."""
+    """An unserialisable extra raises and the directory is exactly empty afterwards (DESIGN.md: no
+    half-written file)."""
     with pytest.raises(TypeError):
         save_json(_tcv_model(), tmp_path / "m.json", extra={"bad": object()})
     assert list(tmp_path.iterdir()) == []
 
 
 def test_loading_a_foreign_file_names_file_and_key(tmp_path):
-    """Files that are not jsblin models: UsageError with the file and the missing key."""
+    """JSON, NPZ and MAT files that are not jsblin models are UsageErrors naming the file and the missing
+    or misshapen key (errors.py's rule, exact words)."""
     p = tmp_path / "other.json"
     p.write_text('{"hello": 1}')
     with pytest.raises(UsageError, match=r"other\.json.*'aircraft'"):
@@ -370,7 +383,8 @@ def test_loading_a_foreign_file_names_file_and_key(tmp_path):
 # -------------------------------------------------------------- to_control
 
 def test_to_control_names_and_matrices():
-    """StateSpace with the model's matrices, C = I, D = 0 and named signals."""
+    """to_control gives python-control's StateSpace with the model's A and B bit for bit, C = I, D = 0,
+    named signals and poles equal to eig(A) within 1e-12."""
     m = _tcv_model()
     sys_ = to_control(m)
     assert list(sys_.input_labels) == list(m.inputs)
@@ -386,7 +400,8 @@ def test_to_control_names_and_matrices():
 
 
 def test_import_is_light():
-    """Importing jsblin.linear does not import python-control or scipy.io."""
+    """Importing jsblin.linear imports neither python-control nor scipy.io (DESIGN.md's import rule,
+    exact)."""
     code = "import sys, jsblin.linear; print('control' in sys.modules, 'scipy.io' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
     assert out.split() == ["False", "False"]

@@ -202,9 +202,11 @@ def test_trim_and_linearize_command_writes_the_documented_files(tmp_path):
 
 
 def test_propeller_aircraft_c172p_by_explicit_flags(trimmed):
-    """The piston c172p at 4000 ft, 100 kt CAS: f(x0) is the same within 1e-9 after a slow and after a fast
+    """JSBSim's piston c172p at 4000 ft, 100 kt CAS: f(x0) agrees within 1e-9 after a slow and after a fast
     evaluation (FGPropulsion's steady RPM, as FGTrim), the trim is level within 1e-6 m/s^2 and 1e-7
     rad/s^2, and thrust responds to the throttle."""
+    # A propeller's RPM is a state the 9-state model does not carry: without the steady-state solve the
+    # RPM, and the thrust, stayed where the last evaluation left them.
     # A propeller's RPM is a state the 9-state model does not carry: without the steady-state solve the
     # RPM, and the thrust, stayed where the last evaluation left them.
     s, tp = trimmed("c172p", altitude_ft=4000.0, vc_kt=100.0)

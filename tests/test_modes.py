@@ -111,7 +111,8 @@ def test_table_iv_periods_and_the_phugoid_print_error(table):
 
 
 def test_table_iv_without_speed_estimates_it_from_kinematics(tcv):
-    """Without a trim speed, V comes from A[w,q] (Table II: 63.01 m/s, trim u = 63.04 m/s)."""
+    """Without a trim speed V comes from TM-78710 Table II's A[w,q] = 63.01435 m/s (rel 1e-6) and the names
+    are Table IV's."""
     t = analyze_modes(tcv["A"], tcv["states"])
     assert t.trim_speed_source == "estimated from A[w,q]"
     assert t.trim_speed_m_s == pytest.approx(63.01435)
@@ -119,7 +120,8 @@ def test_table_iv_without_speed_estimates_it_from_kinematics(tcv):
 
 
 def test_modes_of_linear_model_uses_x0_speed(tcv):
-    """modes(LinearModel) scales by sqrt(u^2+v^2+w^2) of Table I's trim state (63.11 m/s)."""
+    """modes(LinearModel) scales by |V| of TM-78710 Table I's trim state, hypot(63.04486, 2.8632) m/s
+    within rel 1e-6, with Table IV's names in either scaling."""
     states = ("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")
     x0 = np.array([tcv["trim_states"][s] for s in tcv["states"]])
     model = LinearModel(aircraft="tcv", states=states, state_units=tuple(tcv["state_units"]), inputs=(),
@@ -137,7 +139,8 @@ def test_modes_of_linear_model_uses_x0_speed(tcv):
 
 
 def test_records_follow_design_schema(table):
-    """to_dict()['modes'] gives DESIGN.md's mode objects: [re, im] pairs and null where n/a."""
+    """ModeTable.to_dict()['modes'] holds DESIGN.md's mode keys, [re, im] pairs, participation summing to 1
+    within 1e-5, null where n/a, and Table IV's roll time constant 0.4960 s within 1e-3."""
     recs = json.loads(json.dumps(table.to_dict()["modes"]))
     keys = {"name", "eigenvalues", "damping_ratio", "natural_frequency_rad_s", "damped_frequency_rad_s",
             "period_s", "t_half_s", "t_double_s", "time_constant_s", "cycles_to_half", "split", "confidence",
@@ -157,7 +160,8 @@ def test_records_follow_design_schema(table):
 
 
 def test_text_and_csv_tables(table):
-    """The text table has a line per mode; the CSV parses back to the mode figures."""
+    """The text table has a line per mode and the CSV parses back to the names and, exactly, the
+    short-period damping ratio of TM-78710 Table II's modes."""
     import csv
     import io
 
@@ -172,7 +176,8 @@ def test_text_and_csv_tables(table):
 
 
 def test_bad_inputs_are_usage_errors(tcv):
-    """Non-square A, wrong state count, unknown names, non-finite entries are one-line errors."""
+    """Non-square A, a wrong state count, unknown or duplicate states, non-finite entries and a missing or
+    negative trim speed are UsageErrors with the given words (errors.py's rule)."""
     A = np.array(tcv["A"])
     with pytest.raises(UsageError, match="square"):
         analyze_modes(A[:, :8], tcv["states"])
@@ -204,10 +209,8 @@ _freq = st.floats(min_value=1e-3, max_value=30.0, allow_nan=False)
 @settings(max_examples=200, deadline=None)
 @given(sigma=_finite, wd=_freq)
 def test_pair_figures_are_consistent(sigma, wd):
-    """For a pair sigma +- j wd: zeta^2 + (wd/wn)^2 = 1, period*wd = 2 pi, t_half*|sigma| = ln 2 ...
-
-    Independent identities of a damped oscillation (not the code's formulas read back).
-    """
+    """For any pair sigma +- j wd the figures satisfy independent identities of a damped oscillation
+    (zeta^2 + (wd/wn)^2 = 1, period wd = 2 pi, exp(sigma t_half) = 1/2, ...) within rel 1e-6."""
     f = mode_figures([complex(sigma, wd), complex(sigma, -wd)])
     assert f == mode_figures([complex(sigma, -wd)])  # either member gives the same figures
     assert f.damping_ratio ** 2 + (f.damped_frequency_rad_s / f.natural_frequency_rad_s) ** 2 == pytest.approx(1.0)
@@ -227,7 +230,8 @@ def test_pair_figures_are_consistent(sigma, wd):
 @settings(max_examples=200, deadline=None)
 @given(lam=_finite)
 def test_real_root_figures_are_consistent(lam):
-    """For a real root: exp(lam * t_half) = 1/2 or exp(lam * t_double) = 2; tau = -1/lam."""
+    """For any real root exp(lam t_half) = 1/2 or exp(lam t_double) = 2 and tau lam = -1, within rel 1e-6
+    (the definitions, independently)."""
     f = mode_figures([lam])
     assert f.damping_ratio is None and f.period_s is None and f.natural_frequency_rad_s is None
     assert f.time_constant_s * lam == pytest.approx(-1.0)
@@ -240,7 +244,8 @@ def test_real_root_figures_are_consistent(lam):
 @settings(max_examples=200, deadline=None)
 @given(a=_finite, b=_finite)
 def test_split_figures_match_the_quadratic(a, b):
-    """Two real roots: the quadratic s^2 + 2 zeta wn s + wn^2 has them as roots (when a*b > 0)."""
+    """For two real roots of one sign s^2 + 2 zeta wn s + wn^2 has them as roots (np.roots, rel 1e-6, abs
+    1e-9), and t_half, t_double are the slowest and fastest ln 2 / |root| (rel 1e-6)."""
     f = mode_figures([a, b])
     if a * b > 0:
         wn, zeta = f.natural_frequency_rad_s, f.damping_ratio

@@ -26,7 +26,8 @@ def tcv():
 
 
 def test_model_json_prints_the_table(tmp_path, run_cli, tcv):
-    """A linear_model.json (states, A, x0) gives Table IV's modes; V comes from x0."""
+    """`jsblin modes` on a linear_model.json of TM-78710 Table II names Table IV's modes in order, takes V
+    = 63.11 m/s from x0, and its --json short-period root is Table IV's within 1e-3."""
     doc = {"aircraft": "tcv", "states": ["u", "w", "q", "theta", "v", "p", "r", "phi", "psi"], "A": tcv["A"],
            "x0": [tcv["trim_states"][s] for s in tcv["states"]], "B": tcv["B"]}
     path = tmp_path / "linear_model.json"
@@ -46,7 +47,8 @@ def test_model_json_prints_the_table(tmp_path, run_cli, tcv):
 
 
 def test_bare_matrix_json_and_csv(tmp_path, run_cli, tcv):
-    """--matrix takes JSON {A, states} or CSV with a header of state names; --csv output parses."""
+    """--matrix JSON and CSV files of TM-78710 Table II give the same roots within 1e-12 and Table IV's
+    roll time constant 0.4960 s within 1e-3; the CSV file's speed is estimated from A[w,q]."""
     jpath = tmp_path / "a.json"
     jpath.write_text(json.dumps({"A": tcv["A"], "states": tcv["states"], "trim_speed_m_s": 63.09}))
     cpath = tmp_path / "a.csv"
@@ -75,7 +77,8 @@ def test_bare_matrix_json_and_csv(tmp_path, run_cli, tcv):
     ({"A": [[-1.0]], "states": "p"}, "'states' must be a list"),
 ])
 def test_bad_matrix_files_are_one_line_usage_errors(tmp_path, run_cli, content, needle):
-    """Non-square A, unknown state names, missing keys: exit 2, one line on stderr."""
+    """Non-square A, unknown state names and missing keys exit 2 with exactly one stderr line holding the
+    given words (DESIGN.md's CLI contract)."""
     path = tmp_path / "bad.json"
     path.write_text(json.dumps(content))
     status, out, err = run_cli(["modes", "--matrix", str(path)])
@@ -84,7 +87,8 @@ def test_bad_matrix_files_are_one_line_usage_errors(tmp_path, run_cli, content, 
 
 
 def test_usage_errors(tmp_path, run_cli):
-    """Neither or both inputs, a missing file, broken JSON, CSV text cells: exit 2, one line."""
+    """Neither or both inputs, a missing file, broken JSON, CSV text cells and a negative speed exit 2 with
+    exactly one stderr line holding the given words (DESIGN.md's CLI contract)."""
     broken = tmp_path / "broken.json"
     broken.write_text("{not json")
     csvbad = tmp_path / "bad.csv"

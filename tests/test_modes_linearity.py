@@ -51,8 +51,8 @@ def _table(ph_zeta, ph_wn, sp_wn=2.5, dr_zeta=0.13, roll=-2.6):
 
 
 def test_condition_v_like_spread_flags_only_the_phugoid():
-    """Phugoid zeta 0.068 / 0.055 / 0.050 and wn 0.1030 / 0.1015 / 0.1000 (3/5/7 points):
-    spreads (0.068 - 0.050) / 0.050 = 36 % and 3 %; the other modes move by < 1 %."""
+    """TM-78710 p. 9's condition V case by hand (phugoid zeta 0.068/0.055/0.050, wn 0.1030/0.1015/0.1000):
+    spreads 36 % and 3 % within rel 1e-6, and only the phugoid is flagged at 5 %."""
     tables = {3: _table(0.068, 0.1030, sp_wn=2.51, roll=-2.61), 5: _table(0.055, 0.1015, sp_wn=2.505),
               7: _table(0.050, 0.1000)}
     report = linearity_report(tables)
@@ -71,8 +71,8 @@ def test_condition_v_like_spread_flags_only_the_phugoid():
 
 
 def test_mode_that_changes_character_is_flagged():
-    """A phugoid split into two real roots in the 3-point model but oscillatory in the
-    5- and 7-point models is not well represented by a linear model."""
+    """A phugoid split in the 3-point model and oscillatory in the 5- and 7-point ones is flagged by
+    character, without a spread (TM-78710 p. 9: not well represented by a linear model)."""
     oscillatory = _table(0.05, 0.1)
     # rebuild the 3-point model with a split phugoid: roots -0.12 and +0.02
     sp, dr = _pair(0.42, 2.5), _pair(0.13, 2.9)

@@ -70,7 +70,8 @@ def names_and_roots(table):
 
 
 def test_constructed_base_case():
-    """The plain case: every root gets its name, none split or mixed, all confident."""
+    """A matrix built from chosen aircraft-like eigenpairs names every root as built, each root within
+    1e-9, none split or mixed, all fully confident (construction is the reference)."""
     t = analyze_modes(build(BASE), STATES, trim_speed_m_s=V)
     assert t.names() == ("short_period", "phugoid", "dutch_roll", "roll", "spiral", "heading")
     roots = names_and_roots(t)
@@ -80,11 +81,9 @@ def test_constructed_base_case():
 
 
 def test_split_phugoid_table_vii_condition_v():
-    """A phugoid split into two real roots is one `phugoid` mode with split = true.
-
-    Source: TM-78710 Table VII, condition V c.g. 0.1: t_half = 5.1 s, t2 = 24.9 s, note a
-    "complex conjugate pair splits into two simple poles". Roots -ln2/5.1 and +ln2/24.9.
-    """
+    """TM-78710 Table VII's split phugoid (condition V c.g. 0.1: t_half 5.1 s, t2 24.9 s) is one `phugoid`
+    with split = true, its roots -ln2/5.1 and +ln2/24.9 within 1e-9 and its times within rel 1e-6."""
+    # Table VII's note: a "complex conjugate pair splits into two simple poles".
     a, b = -math.log(2) / 5.1, math.log(2) / 24.9
     spec = [SHORT_PERIOD, (a, lon(a, 1.0, 0.05, 0.5)), (b, lon(b, 1.0, -0.02, 1.2))] + BASE[2:]
     t = analyze_modes(build(spec), STATES, trim_speed_m_s=V)
@@ -99,11 +98,9 @@ def test_split_phugoid_table_vii_condition_v():
 
 
 def test_split_short_period_light_aircraft():
-    """Two fast real longitudinal roots and a slow pair: split short period, phugoid pair.
-
-    The overdamped short period of a light propeller airplane; its quadratic has
-    wn = sqrt(3 * 6) and zeta = 9 / (2 wn) = 1.06.
-    """
+    """Two fast real longitudinal roots (-3, -6) beside a slow pair are a split short period with the
+    quadratic's wn = sqrt(18) and zeta = 9 / (2 wn), by hand within rel 1e-6; the pair is the phugoid."""
+    # The overdamped short period of a light propeller airplane.
     ph = -0.03 + 0.3j
     spec = [(-3.0, lon(-3.0, 0.05, 1.0, 0.3)), (-6.0, lon(-6.0, 0.02, 1.0, 0.1)),
             (ph, lon(ph, 1.0, 0.02, 0.9j))] + BASE[2:]
@@ -117,7 +114,8 @@ def test_split_short_period_light_aircraft():
 
 
 def test_all_real_longitudinal_roots():
-    """Four real longitudinal roots: the slower two are the split phugoid, the faster the split short period."""
+    """Four constructed real longitudinal roots: the slower two (-0.2, -0.05) are the split phugoid and the
+    faster (-6, -3) the split short period, within rel 1e-6."""
     spec = [(-3.0, lon(-3.0, 0.05, 1.0, 0.3)), (-6.0, lon(-6.0, 0.02, 1.0, 0.1)),
             (-0.05, lon(-0.05, 1.0, 0.02, 0.8)), (-0.2, lon(-0.2, 1.0, -0.05, 0.4))] + BASE[2:]
     t = analyze_modes(build(spec), STATES, trim_speed_m_s=V)
@@ -127,11 +125,8 @@ def test_all_real_longitudinal_roots():
 
 
 def test_coupled_roll_spiral_oscillation():
-    """Roll and spiral merged into a p/phi oscillation: two lateral pairs, `roll_spiral` and `dutch_roll`.
-
-    The roll-spiral pair has almost no sideslip (|phi/beta| = 50), the Dutch roll a
-    sideslip-heavy eigenvector (|phi/beta| = 0.8); no real lateral roots but heading.
-    """
+    """Roll and spiral built as one p/phi pair (|phi/beta| = 50) beside a sideslip-heavy Dutch roll are
+    `roll_spiral` and `dutch_roll`, roots as built and zeta 0.6 within rel 1e-6."""
     rs = -0.3 + 0.4j
     spec = BASE[:3] + [(rs, lat(rs, 0.02j, 1.0, 0.1)), HEADING]
     t = analyze_modes(build(spec), STATES, trim_speed_m_s=V)
@@ -143,7 +138,8 @@ def test_coupled_roll_spiral_oscillation():
 
 
 def test_roll_spiral_with_split_dutch_roll():
-    """One p/phi pair and two yaw-dominated real roots: roll_spiral, and a split Dutch roll."""
+    """A constructed p/phi pair and two yaw-dominated real roots (-0.8, 0.3) are `roll_spiral` and a split
+    Dutch roll with t_double ln 2 / 0.3, within rel 1e-6."""
     rs = -0.3 + 0.4j
     spec = BASE[:2] + [(rs, lat(rs, 0.02j, 1.0, 0.1)), (-0.8, lat(-0.8, 1.0, 0.1, 0.5)),
                        (0.3, lat(0.3, 1.0, -0.05, 1.0)), HEADING]
@@ -186,10 +182,9 @@ def test_weak_longitudinal_lateral_coupling_keeps_names():
 @settings(max_examples=30, deadline=None)
 @given(eps=st.floats(0.0, 0.3), seed=st.integers(0, 1000))
 def test_any_coupling_flags_exactly_the_mixed_modes(eps, seed):
-    """Under coupling of any strength every root lands in one mode, and a mode is flagged
-    mixed exactly when less than 80 % of its energy is in its axis, with confidence at
-    most min(1, share / 0.8) (the definition in jsblin.modes).
-    """
+    """Under random cross-axis coupling of TM-78710 Table II's A every root (to 8 decimals) lands in one
+    mode, a mode is mixed exactly when under 80 % of its energy is in its axis, and confidence <= min(1,
+    share / 0.8) + 1e-12."""
     A, states = _coupled_tcv(eps, seed)
     t = analyze_modes(A, states, trim_speed_m_s=63.09)
     assert sum(len(m.eigenvalues) for m in t) == 9
@@ -214,11 +209,8 @@ def _mixed_vector(lam, lon_part, lat_part, lon_share):
 
 
 def test_mixed_mode_is_named_flagged_and_less_confident():
-    """A Dutch roll with half its energy in u, w, q, theta: named, mixed, confidence 0.625.
-
-    By the definition in jsblin.modes, confidence = min(1, f / 0.8) with f = 0.5 the
-    share of its own (lateral) axis: 0.625.
-    """
+    """A constructed Dutch roll with half its energy longitudinal is named, mixed, and has confidence
+    min(1, 0.5 / 0.8) = 0.625 (jsblin.modes' definition), within 1e-9."""
     y = _mixed_vector(DR, lon(DR, 0.3, 1.0, 0.5j), lat(DR, 1.0, 0.8j, 0.7), 0.5)
     spec = BASE[:2] + [(DR, y)] + BASE[3:]
     t = analyze_modes(build(spec), STATES, trim_speed_m_s=V)
@@ -230,10 +222,9 @@ def test_mixed_mode_is_named_flagged_and_less_confident():
 
 
 def test_mode_with_more_lateral_than_longitudinal_energy_still_counts_as_longitudinal():
-    """A phugoid with 40 % longitudinal energy stays `phugoid`: the longitudinal group
-    must hold 4 roots and the phugoid pair is the most longitudinal of the rest.
-    A plain 0.5 threshold would have called it lateral and left no phugoid.
-    """
+    """A constructed phugoid with 40 % longitudinal energy (within 1e-9) stays `phugoid`, mixed with
+    confidence 0.5: the longitudinal group holds 4 roots, where a plain 0.5 threshold would leave no
+    phugoid."""
     y = _mixed_vector(PH, lon(PH, 1.0, 0.02, 0.9j), lat(PH, 0.1, 1.0, 2.0), 0.4)
     spec = [SHORT_PERIOD, (PH, y)] + BASE[2:]
     t = analyze_modes(build(spec), STATES, trim_speed_m_s=V)
@@ -251,7 +242,8 @@ def tcv_table():
 
 
 def test_eight_states_without_psi(tcv_table):
-    """Table II without psi: the same five modes and roots, no heading."""
+    """TM-78710 Table II without psi names the same five modes with the 9-state roots within 1e-12, and no
+    heading."""
     tcv, full = tcv_table
     A = np.array(tcv["A"])[:8, :8]
     t = analyze_modes(A, ["u", "w", "q", "theta", "v", "p", "r", "phi"], trim_speed_m_s=63.09)
@@ -261,7 +253,8 @@ def test_eight_states_without_psi(tcv_table):
 
 
 def test_lateral_and_longitudinal_submodels(tcv_table):
-    """4-state blocks of Table II named on their own, with the 9-state model's roots."""
+    """TM-78710 Table II's 4-state blocks, in either state order, name their modes on their own with the
+    9-state model's roots within 1e-12."""
     tcv, full = tcv_table
     A = np.array(tcv["A"])
     lat_t = analyze_modes(A[4:8, 4:8], ["VB", "PB", "RB", "PHI"], trim_speed_m_s=63.09)
@@ -279,7 +272,8 @@ def test_lateral_and_longitudinal_submodels(tcv_table):
 
 
 def test_wind_axis_longitudinal_states():
-    """States (vt, alpha, q, theta): vt/V and alpha compare directly."""
+    """A matrix built in (vt, alpha, q, theta) from chosen eigenpairs gives the built short-period and
+    phugoid roots within rel 1e-6."""
     scale = np.array([V, 1, 1, 1, 1, 1, 1, 1, 1], dtype=float)  # vt in m/s, alpha in rad
     spec = [SHORT_PERIOD, PHUGOID]
     lams, cols = [], []
@@ -300,7 +294,7 @@ def test_wind_axis_longitudinal_states():
 @settings(max_examples=40, deadline=None)
 @given(perm=st.permutations(range(9)))
 def test_names_do_not_depend_on_state_order(tcv_table, perm):
-    """Permuting the states (rows and columns of A) changes no name, root or figure."""
+    """Permuting TM-78710 Table II's states changes no name, and roots and participations stay within 1e-9."""
     tcv, full = tcv_table
     p = list(perm)
     A = np.array(tcv["A"])[np.ix_(p, p)]
@@ -315,10 +309,8 @@ def test_names_do_not_depend_on_state_order(tcv_table, perm):
 @settings(max_examples=40, deadline=None)
 @given(factors=st.lists(st.floats(min_value=1e-3, max_value=1e3), min_size=9, max_size=9))
 def test_names_do_not_depend_on_units(tcv_table, factors):
-    """Expressing each state in another unit (x' = k x, A' = K A K^-1) with its scale in that
-    unit (u in ft/s with V in ft/s, angles in deg with scale 57.3, ...) changes no name
-    and no participation.
-    """
+    """TM-78710 Table II in other units (x' = k x, A' = K A K^-1, scales in those units) changes no name,
+    and participations stay within 1e-6."""
     tcv, full = tcv_table
     k = np.array(factors)
     A = np.array(tcv["A"])
@@ -348,10 +340,8 @@ _phase = st.floats(min_value=0.3, max_value=2.8)
 )
 def test_random_aircraft_like_modes_are_named_by_construction(sp_wn, sp_zeta, ph_wn, ph_zeta, dr_wn, dr_zeta,
                                                               roll, spiral, phases, gains, real_gains):
-    """Random roots in the usual bands and random eigenvector phases and scalings: every
-    root is named as built (a complex gain on an eigenvector leaves A unchanged, so the
-    names must not depend on how numpy normalizes it).
-    """
+    """Random roots in the usual bands with random eigenvector phases and gains are named as built, roots
+    within rel 1e-6 (1e-5 for phugoid and spiral): a complex gain on an eigenvector leaves A unchanged."""
     def pair(wn, zeta):
         return complex(-zeta * wn, wn * math.sqrt(1 - zeta * zeta))
 

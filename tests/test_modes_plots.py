@@ -32,7 +32,8 @@ def table():
 
 
 def test_plot_modes_marks_every_root(table, tmp_path):
-    """One marker per root at its place in the s-plane, one label per mode."""
+    """plot_modes puts one marker exactly at each root of TM-78710 Table II's modes in the s-plane and one
+    label per mode."""
     artists = plot_modes(table)
     for m in table:
         scatter, label = artists[m.name]
@@ -46,7 +47,8 @@ def test_plot_modes_marks_every_root(table, tmp_path):
 
 
 def test_plot_mode_comparison_one_marker_per_condition(table):
-    """Each panel (mode x figure) holds one marker per condition where both values exist."""
+    """Each comparison panel against TM-78710 Table VIII holds exactly one marker per condition where both
+    values exist."""
     ref = load_reference("langley")
     tables = {(r.condition, r.cg_mac): table for r in ref.rows if r.condition != "IX"}
     cmp = compare_modes(tables, ref)
@@ -63,7 +65,8 @@ def test_plot_mode_comparison_one_marker_per_condition(table):
 
 
 def test_plot_mode_comparison_into_given_axes(table):
-    """Given axes are used (and must be big enough)."""
+    """Given 5x4 axes are drawn into; fewer is a UsageError asking for 5x4 (DESIGN.md: plot_x(data,
+    ax=None))."""
     from jsblin.errors import UsageError
 
     ref = load_reference("boeing")

@@ -81,7 +81,8 @@ def _full_formulas(u, w, q, th, v, p, r, ph, g=G, k=1.0):
     (63.0, 2.9, 0.0, 0.0, 0.0, 0.0, 0.0, 0.01, 0.0),
 ])
 def test_general_state_matches_transcription(state):
-    """Every body step equals the line-by-line transcription of Appendix B (nonzero v, p, q, r, phi)."""
+    """Every body step equals TM-78710 Appendix B transcribed line by line (nonzero v, p, q, r, phi) within
+    rel 1e-12."""
     u, w, q, th, v, p, r, ph, psi = state
     s = appendix_b_state_steps(u, w, q, th, v, p, r, ph, psi).as_dict()
     for name, value in _full_formulas(u, w, q, th, v, p, r, ph).items():
@@ -89,7 +90,8 @@ def test_general_state_matches_transcription(state):
 
 
 def test_phi_floor_keeps_sign():
-    """|phi| below 2/57.3 is raised to it with its sign (phi = 0 counts as +)."""
+    """TM-78710 Appendix B's |phi| floor of 2/57.3 keeps phi's sign (phi = 0 counts as +), exactly, and a
+    larger bank gives a larger q step."""
     base = (63.0, 2.9, 0.0, -0.007, 0.0, 0.0, 0.0)
     s0 = appendix_b_state_steps(*base, 0.0, 0.0)
     s1 = appendix_b_state_steps(*base, 1.0 / 57.3, 0.0)
@@ -103,7 +105,8 @@ def test_phi_floor_keeps_sign():
 
 
 def test_step_scale_scales_everything():
-    """--step-scale K multiplies every step by K (all formulas are linear in the primary sizes)."""
+    """--step-scale 0.25 multiplies every step by 0.25 (rel 1e-13) and equals TM-78710 Appendix B's
+    formulas with scaled primary sizes (rel 1e-12)."""
     state = (200.0, 15.0, 0.02, 0.1, -8.0, 0.05, -0.03, 0.3, 1.0)
     a = appendix_b_state_steps(*state).as_array()
     b = appendix_b_state_steps(*state, scale=0.25).as_array()
@@ -115,7 +118,8 @@ def test_step_scale_scales_everything():
 
 
 def test_guard_fires_where_the_terms_cancel():
-    """du = 0.01 u - w da vanishes for u = 100 da w (alpha ~ 71 deg): floored and reported."""
+    """Where TM-78710 Appendix B's du = 0.01 u - w da vanishes (u = 100 da w) the step is floored at
+    FLOOR_FRACTION of 0.01 V_T (rel 1e-12) and the guard reported."""
     w = 50.0
     u = 100.0 * (0.2 / 57.3) * w
     s = appendix_b_state_steps(u, w, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -129,14 +133,15 @@ def test_guard_fires_where_the_terms_cancel():
        theta=st.floats(-1.3, 1.3), phi=st.floats(-1.3, 1.3), psi=st.floats(-3.2, 3.2),
        scale=st.floats(0.01, 10.0))
 def test_no_step_is_zero(u, w, q, theta, v, p, r, phi, psi, scale):
-    """Across a wide envelope every step is finite and positive."""
+    """Across a wide hypothesis envelope every TM-78710 Appendix B step is finite and > 0, exactly."""
     s = appendix_b_state_steps(u, w, q, theta, v, p, r, phi, psi, scale=scale).as_array()
     assert np.all(np.isfinite(s)) and np.all(s > 0.0)
 
 
 @pytest.mark.parametrize("kw", [dict(u=0.0, w=0.0), dict(scale=0.0), dict(scale=-1.0), dict(u=math.nan)])
 def test_bad_inputs(kw):
-    """V_T = 0, a scale <= 0 or a non-finite state is a UsageError."""
+    """V_T = 0, a scale <= 0 or a non-finite state is a UsageError (TM-78710 Appendix B's formulas divide
+    by V_T)."""
     args = dict(u=60.0, w=2.0, q=0.0, theta=0.0, v=0.0, p=0.0, r=0.0, phi=0.0, psi=0.0) | kw
     scale = args.pop("scale", 1.0)
     with pytest.raises(UsageError):
@@ -153,7 +158,8 @@ def test_control_steps_are_one_percent_of_range():
 
 @pytest.mark.parametrize("bad", [{"x": (1.0, 1.0)}, {"x": (2.0, 1.0)}, {"x": (0.0, math.inf)}, {"x": (1.0,)}])
 def test_control_steps_reject_bad_ranges(bad):
-    """A range that is not a finite (min, max) with max > min names the control."""
+    """A control range that is not a finite (min, max) with max > min is a UsageError naming the control
+    (Appendix B's 1 % of the range needs one)."""
     with pytest.raises(UsageError, match="'x'"):
         control_steps(bad)
 
@@ -161,8 +167,8 @@ def test_control_steps_reject_bad_ranges(bad):
 @pytest.mark.parametrize("scale, ok", [(1e-3, True), (99.9, True), (0.0, False), (100.0, False),
                                        (-1.0, False), (float("nan"), False), (float("inf"), False)])
 def test_step_scale_is_checked_in_the_open_interval(scale, ok):
-    """check_step_scale accepts (0, 100) and rejects the ends, NaN and infinity with a UsageError
-    naming `step_scale` (the CLI's --step-scale range, exact)."""
+    """check_step_scale accepts (0, 100), the CLI's documented --step-scale range, and rejects the ends,
+    NaN and infinity with a UsageError whose parameter is step_scale, exactly."""
     from jsblin.perturbation import check_step_scale
 
     if ok:

@@ -10,14 +10,15 @@ import jsblin
 
 
 def test_every_public_name_resolves():
-    """Each name of __all__ is an attribute of the package (the lazy table has no typo)."""
+    """Every name of __all__ is an attribute of the package: the lazy table has no typo (exact, none
+    missing)."""
     missing = [n for n in jsblin.__all__ if not hasattr(jsblin, n)]
     assert missing == []
 
 
 def test_public_names_are_the_documented_ones():
-    """__all__ holds exactly the :func:/:class: names of the package docstring (the entry
-    points the docs use), exact set equality."""
+    """__all__ holds exactly the :func:/:class: names the package docstring documents (issue 11 item 4),
+    set equality."""
     documented = set(re.findall(r":(?:func|class):`(\w+)`", jsblin.__doc__))
     assert set(jsblin.__all__) - {"__version__"} == documented
 

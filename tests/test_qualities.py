@@ -39,7 +39,8 @@ def _level(table, category, mode):
     (0.14, "B", None), (1.20, "A", 1), (1.50, "A", 2), (1.50, "B", 1),
 ])
 def test_short_period_damping_table_iv(zeta, category, level):
-    """3.2.2.1.2 Table IV: A and C 0.35-1.30 / 0.25-2.00 / 0.15; B 0.30-2.00 / 0.20-2.00 / 0.15."""
+    """MIL-F-8785C 3.2.2.1.2 Table IV short-period damping limits give the exact level per category (A and
+    C 0.35-1.30 / 0.25-2.00 / 0.15; B 0.30-2.00 / 0.20-2.00 / 0.15), zeta built within rel 1e-6."""
     if zeta < 1:
         A, states = _pair_matrix(zeta, 2.0), ["w", "q"]
     else:  # an overdamped (split) short period: real roots with this quadratic zeta
@@ -53,8 +54,8 @@ def test_short_period_damping_table_iv(zeta, category, level):
 
 @pytest.mark.parametrize("zeta, level", [(0.09161, 1), (0.04, 1), (0.03, 2), (0.0, 2), (-0.01, 3), (-0.05, None)])
 def test_phugoid_3_2_1_2(zeta, level):
-    """zeta >= 0.04 Level 1, >= 0 Level 2, T2 >= 55 s Level 3 (wn = 0.18: zeta -0.01 gives
-    T2 = ln2 / 0.0018 = 385 s, zeta -0.05 gives 77 s ... and wn 1.0 gives 13.9 s)."""
+    """MIL-F-8785C 3.2.1.2: zeta >= 0.04 Level 1, >= 0 Level 2, T2 >= 55 s Level 3, exact levels (wn 0.18:
+    zeta -0.01 gives T2 = 385 s, -0.05 gives 77 s; wn 1.0 gives 13.9 s)."""
     wn = 0.18 if zeta > -0.05 else 1.0
     t = analyze_modes(_pair_matrix(zeta, wn), ["u", "theta"], trim_speed_m_s=100.0)
     assert t.get("phugoid") is not None
@@ -73,8 +74,8 @@ def test_phugoid_3_2_1_2(zeta, level):
     (0.75, 0.45, "A", 1),      # zeta*wn = 0.34 < 0.35, but zeta >= 0.7 suffices for Class III
 ])
 def test_dutch_roll_table_vi(zeta, wn, category, level):
-    """3.3.1.1 Table VI, Class III rows: Level 1 A 0.19/0.35/0.4, B 0.08/0.15/0.4,
-    C 0.08/0.10/0.4; Level 2 0.02/0.05/0.4; Level 3 0/-/0.4 (zeta, zeta*wn, wn)."""
+    """MIL-F-8785C 3.3.1.1 Table VI, Class III rows (zeta, zeta wn, wn per level and category) give the
+    exact level; below wn 0.4 the frequency check is excepted."""
     t = analyze_modes(_pair_matrix(zeta, wn), ["v", "r"], trim_speed_m_s=100.0)
     assert t.get("dutch_roll") is not None
     if wn < 0.4:
@@ -112,7 +113,8 @@ def test_dutch_roll_phi_beta_raises_the_zeta_omega_minimum():
 
 @pytest.mark.parametrize("tau, level", [(0.496, 1), (1.4, 1), (2.0, 2), (3.0, 2), (9.0, 3), (12.0, None)])
 def test_roll_time_constant_table_viii(tau, level):
-    """3.3.1.2 Table VIII, Class III: tau_R <= 1.4 s, 3.0 s, 10 s."""
+    """MIL-F-8785C 3.3.1.2 Table VIII, Class III: tau_R <= 1.4, 3.0, 10 s give Levels 1, 2, 3 exactly (tau
+    built within rel 1e-6)."""
     t = analyze_modes(np.array([[-1.0 / tau]]), ["p"])
     assert t.get("roll").time_constant_s == pytest.approx(tau)
     assert _level(t, "C", "roll") == level
@@ -120,7 +122,8 @@ def test_roll_time_constant_table_viii(tau, level):
 
 @pytest.mark.parametrize("t2, level", [(None, 1), (25.0, 1), (20.0, 1), (10.0, 2), (5.0, 3), (3.0, None)])
 def test_spiral_time_to_double_table_ix(t2, level):
-    """3.3.1.3 Table IX, Classes II and III: T2 >= 20 s, 8 s, 4 s; a convergent spiral is Level 1."""
+    """MIL-F-8785C 3.3.1.3 Table IX: T2 >= 20, 8, 4 s give Levels 1, 2, 3 and a convergent spiral Level 1,
+    exactly."""
     lam = -0.006 if t2 is None else math.log(2) / t2
     t = analyze_modes(np.array([[lam]]), ["r"])
     assert t.get("spiral") is not None
@@ -131,16 +134,16 @@ def test_spiral_time_to_double_table_ix(t2, level):
     (0.6, 1.0, "B", 1), (0.6, 0.6, "C", 2), (0.4, 0.5, "B", 3), (0.2, 0.5, "B", None), (0.9, 1.0, "A", None),
 ])
 def test_roll_spiral_3_3_1_4(zeta, wn, category, level):
-    """3.3.1.4: zeta*wn >= 0.5, 0.3, 0.15 rad/s in Categories B and C; not permitted in A."""
+    """MIL-F-8785C 3.3.1.4: zeta wn >= 0.5, 0.3, 0.15 rad/s give Levels 1, 2, 3 in Categories B and C and
+    none in A, exactly."""
     t = analyze_modes(_pair_matrix(zeta, wn), ["p", "phi"])
     assert t.get("roll_spiral") is not None
     assert _level(t, category, "roll_spiral") == level
 
 
 def test_table_iv_model_at_approach():
-    """TM-78710 Table II's model at approach (flaps 40, gear down: Category C): short
-    period 0.4845 and phugoid 0.0916 Level 1, Dutch roll Level 2 (zeta 0.067 < 0.08),
-    roll tau 0.496 s Level 1, convergent spiral Level 1."""
+    """TM-78710 Table II's approach model (Category C) grades exactly as MIL-F-8785C says by hand: short
+    period, phugoid, roll and spiral Level 1, Dutch roll Level 2 (zeta 0.067 < 0.08)."""
     tcv = json.loads((REF / "tcv_b737_approach.json").read_text())
     t = analyze_modes(tcv["A"], tcv["states"], trim_speed_m_s=63.09)
     phase = flight_phase_category(tcv["flight_condition"])
@@ -153,8 +156,8 @@ def test_table_iv_model_at_approach():
 
 
 def test_flight_phase_of_table_vi_conditions():
-    """Table VI: I (approach, flaps 40, gear down) is terminal, Category C; II-IX
-    (holding, climb, cruise, max speed, corners) nonterminal, Category B."""
+    """TM-78710 Table VI's condition I (approach, flaps 40, gear down) is MIL-F-8785C Category C and II-IX
+    Category B, exactly; phase abbreviations map as the specification's 1.5."""
     with open(REF / "b737_conditions_table_vi.csv", encoding="utf-8") as fh:
         rows = list(csv.DictReader(fh))
     cats = {r["condition"]: flight_phase_category(

@@ -35,7 +35,8 @@ CONDITIONS = ("I", "II", "III", "IV", "V", "VI", "VII", "VIII", "IX")
 
 
 def test_shipped_copies_are_the_transcriptions():
-    """The package data are byte-for-byte the transcriptions in tests/data/reference, comments included."""
+    """The package's copies of TM-78710 Tables VII and VIII are byte for byte the transcriptions in
+    tests/data/reference, comments included."""
     from importlib import resources
 
     for filename in FILES.values():
@@ -45,7 +46,8 @@ def test_shipped_copies_are_the_transcriptions():
 
 @pytest.mark.parametrize("name", ["boeing", "langley"])
 def test_eighteen_rows_all_parsed(name):
-    """Conditions I-IX at c.g. 0.1 and 0.3, every CSV cell parsed (empty cells as None)."""
+    """Each reference has TM-78710's conditions I-IX at c.g. 0.1 and 0.3 and every CSV cell parsed exactly
+    as the raw CSV reads (empty cells as None)."""
     ref = load_reference(name)
     assert [(r.condition, r.cg_mac) for r in ref.rows] == [(c, g) for c in CONDITIONS for g in (0.1, 0.3)]
     with open(REF / FILES[name], encoding="utf-8") as fh:
@@ -83,9 +85,8 @@ def _seed_rows(title: str) -> dict[tuple[str, float], list[float]]:
     ("langley", "TABLE VIII.- CHARACTERISTIC MODES FROM LINEAR ANALYSIS OUTPUT"),
 ])
 def test_rows_match_the_seed_tables(name, title):
-    """Every number of the loaded rows is the seed table's, in order; a number the CSV
-    leaves out (Table VIII IX c.g. 0.3's second t_half of 7.9) is named in that row's note.
-    """
+    """Every number of the loaded rows equals the seed paper's table in order, exactly; a number the CSV
+    leaves out (Table VIII IX c.g. 0.3's second t_half of 7.9) is named in that row's note."""
     ref = load_reference(name)
     seed = _seed_rows(title)
     assert len(seed) == 18
@@ -102,8 +103,8 @@ def test_rows_match_the_seed_tables(name, title):
 
 
 def test_print_errors_are_kept_and_exposed_as_notes():
-    """Table VII II c.g. 0.3's short-period t_half stays 0.13 as printed, with its note;
-    Table VIII's odd phugoid rows (V and IX at c.g. 0.3) carry theirs."""
+    """TM-78710's print errors are kept as printed, exactly (Table VII II c.g. 0.3 short-period t_half
+    0.13), with notes, and the split phugoids are those of Tables VII and VIII's note a."""
     boeing = load_reference("boeing")
     row = boeing.row("II", 0.3)
     assert row.values["sp_t_half_s"] == 0.13
@@ -199,11 +200,11 @@ def boeing_comparison():
 
 
 def test_comparison_of_synthetic_tables(boeing_comparison):
-    """Tables built to Table VII's zeta, period, roll tau and spiral time give zero
-    difference on those; jsblin's t_half follows from zeta and period, so the noted print
-    error (II c.g. 0.3: 0.13 printed, 0.83 implied) shows as the worst short-period
-    t_half; a condition without a table keeps its reference rows with a note.
-    """
+    """Tables built to TM-78710 Table VII's zeta, period, roll tau and spiral time differ from it by at
+    most 1e-9 on those, and the noted print error (0.13 printed, 0.83 implied) is the worst short-period
+    t_half within 1 %."""
+    # jsblin's t_half follows from zeta and period; a condition without a table keeps its reference rows
+    # with a note.
     ref, cmp = boeing_comparison
     exact = {"sp_zeta", "sp_period_s", "ph_zeta", "ph_period_s", "dr_zeta", "dr_period_s", "roll_tau_s",
              "spiral_t_s"}
@@ -231,7 +232,8 @@ def test_comparison_of_synthetic_tables(boeing_comparison):
 
 
 def test_split_mismatch_is_noted():
-    """A reference split phugoid against an oscillatory jsblin phugoid: the rows say so."""
+    """TM-78710 Table VII's split phugoid at V c.g. 0.1 against an oscillatory one: every phugoid row's
+    note says split; a key that is not (condition, cg) is a UsageError."""
     ref = load_reference("boeing")
     normal = _table_for(ref.row("I", 0.1))
     cmp = compare_modes({("V", 0.1): normal}, ref)
@@ -242,7 +244,8 @@ def test_split_mismatch_is_noted():
 
 
 def test_text_and_csv_formats(boeing_comparison):
-    """The aligned text lists every row and both summaries; the CSV parses back to the rows."""
+    """The aligned text against TM-78710 Table VII lists every row and both summaries, and the CSV parses
+    back to the rows with the reference values exactly."""
     _, cmp = boeing_comparison
     text = format_comparison(cmp)
     assert text.startswith("jsblin against TM-78710 Table VII")

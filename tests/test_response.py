@@ -86,10 +86,8 @@ def _pade_one_step_error(h: float) -> tuple[float, float, float]:
 
 
 def test_pade_local_error_is_third_order():
-    """TM-78710 p. 5: the discrete approximation has local truncation error O(h^3).
-
-    Halving h must divide the one-step error of e^{Ah}, of P and of a full step by about 8.
-    """
+    """TM-78710 p. 5's Pade form has local error O(h^3): halving h divides the one-step errors by 7.6 to
+    8.4, and the e^{Ah} error is |(Ah)^3|/12 within 20 %."""
     h = 0.01
     coarse, fine = _pade_one_step_error(h), _pade_one_step_error(h / 2)
     for c, f in zip(coarse, fine):
@@ -100,7 +98,8 @@ def test_pade_local_error_is_third_order():
 
 
 def test_pade_q_matches_paper_series():
-    """COEFF's Q = (h^2/2)(I + Ah/3)B is the series of A^-2(e^{Ah}-Ah-I)B to O(h^4) (ratio 16 on halving)."""
+    """TM-78710 COEFF's Q = (h^2/2)(I + Ah/3)B matches A^-2(e^{Ah}-Ah-I)B to O(h^4): halving h divides the
+    error by 15 to 17."""
     errs = []
     for h in (0.01, 0.005):
         errs.append(float(np.max(np.abs(coeff(A_OSC, B_OSC, h, "pade").q - _exact_osc(h)[2]))))
@@ -108,11 +107,9 @@ def test_pade_q_matches_paper_series():
 
 
 def test_singular_a_heading_like_integrator():
-    """A with a zero column (like psi) is singular; both forms still work.
-
-    System x1' = x2, x2' = -a x2 + b u (a pure integrator on top of a lag). Closed form for a
-    held unit input: x2 = (b/a)(1 - e^{-at}), x1 = (b/a)(t - (1 - e^{-at})/a).
-    """
+    """A singular A (an integrator on a lag, like psi): the exact form gives the closed-form held-input
+    response within 1e-10 and the Pade form within 1e-3 (its O(h^2) global error)."""
+    # x1' = x2, x2' = -a x2 + b u: x2 = (b/a)(1 - e^{-at}), x1 = (b/a)(t - (1 - e^{-at})/a).
     a, b, h = 0.8, 2.5, 1.0 / 120.0
     A = np.array([[0.0, 1.0], [0.0, -a]])
     B = np.array([[0.0], [b]])
@@ -129,11 +126,10 @@ def test_singular_a_heading_like_integrator():
 
 
 def test_drift_term_integrates_trim_residual():
-    """INTEGRT's X0DOTH term: with no input, x(t) = x0 + int_0^t e^{As} ds xdot0 (exact form).
-
-    For the singular system above, xdot0 = (c1, c2): x2 = c2 (1 - e^{-at})/a,
-    x1 = c1 t + c2 (t - (1 - e^{-at})/a)/a. The Pade form adds xdot0 h each step, as INTEGRT.
-    """
+    """TM-78710 INTEGRT's X0DOTH term: with no input the exact form gives x0 + int_0^t e^{As} ds xdot0 in
+    closed form within 1e-12, and the Pade form's drift matrix is exactly h I."""
+    # For x1' = x2, x2' = -a x2 and xdot0 = (c1, c2): x2 = c2 (1 - e^{-at})/a, x1 = c1 t + c2 (t - (1 -
+    # e^{-at})/a)/a.
     a, h = 0.8, 0.01
     A = np.array([[0.0, 1.0], [0.0, -a]])
     B = np.zeros((2, 1))
@@ -150,7 +146,8 @@ def test_drift_term_integrates_trim_residual():
 
 
 def test_backward_rate_is_eq_15():
-    """TM-78710 Eq. 15: du_dot[k] = (du[k] - du[k-1]) / h, the input zero before the run."""
+    """TM-78710 Eq. 15's backward difference du_dot[k] = (du[k] - du[k-1]) / h, the input zero before the
+    run, exactly."""
     du = np.array([[0.0, 1.0], [2.0, 1.0], [2.0, -1.0]])
     r = input_rate(du, 0.5, "backward")
     assert np.allclose(r, [[0.0, 2.0], [4.0, 0.0], [0.0, -4.0]], rtol=0, atol=0)
@@ -181,7 +178,8 @@ def test_exact_coeff_agrees_with_scipy_zoh_and_semigroup(A, B, h, singular):
 @settings(max_examples=40, deadline=None)
 @given(arrays(np.float64, (3, 3), elements=_small), st.floats(0.001, 0.05))
 def test_pade_eah_error_bounded_by_leading_term(A, h):
-    """(I + Ah/2)(I - Ah/2)^-1 - e^{Ah} = -(Ah)^3/12 + O(h^4): bounded by 1.5 |Ah|^3 / 12."""
+    """For random A, h the (1,1) Pade e^{Ah} differs from expm by at most 1.5 |Ah|^3 / 12 + 1e-15 (its
+    leading error term -(Ah)^3/12, TM-78710 p. 5)."""
     z = np.linalg.norm(A * h, 2)
     err = np.linalg.norm(coeff(A, np.zeros((3, 1)), h, "pade").eah - coeff(A, np.zeros((3, 1)), h, "exact").eah, 2)
     assert err <= 1.5 * z**3 / 12.0 + 1e-15
@@ -208,8 +206,8 @@ def test_parse_examples_from_the_issue():
 
 
 def test_parse_units_and_defaults():
-    """Units: rad -> deg by 180/pi; % of the range (elevator -20..20: 10 % = 4 deg); N through
-    thrust per throttle; a plain number is the control's own unit; ms; @START; sweep range."""
+    """Input specs as the INPUT_GRAMMAR says, computed by hand: rad to deg by 180/pi, % of the range, N
+    through thrust per throttle, ms, @START and the sweep range, within rel 1e-6."""
     assert parse_input_spec("elevator:step:0.01rad", CONTROLS).amplitude == pytest.approx(0.01 * 180 / math.pi)
     assert parse_input_spec("elevator:pulse:10%", CONTROLS).amplitude == pytest.approx(4.0)
     s = parse_input_spec("throttle:step:5000N", CONTROLS, newton_per_unit={"throttle": 50000.0})
@@ -238,7 +236,8 @@ def test_parse_units_and_defaults():
     ("elevator:csv=/nonexistent/x.csv", ["cannot read", "/nonexistent/x.csv"]),
 ])
 def test_parse_errors_are_one_line_and_name_the_problem(text, words):
-    """Every malformed spec raises a UsageError whose single line says what was wrong and what came."""
+    """Every malformed spec is a one-line UsageError holding the given words (errors.py's rule; an unknown
+    control is an UnknownNameError)."""
     with pytest.raises(UsageError) as info:
         parse_input_spec(text, CONTROLS)
     msg = str(info.value)
@@ -250,7 +249,8 @@ def test_parse_errors_are_one_line_and_name_the_problem(text, words):
 
 
 def test_shapes_sampled():
-    """Doublet +A for D/2 then -A for D/2; pulse A for D; step A from START; all zero before START."""
+    """Doublet, pulse and step sampled on a 0.01 s grid are the INPUT_GRAMMAR's shapes exactly: +A then -A
+    for D/2 each, A for D, A from START, zero before."""
     h = 0.01
     t = np.arange(501) * h
     specs = [parse_input_spec("elevator:doublet:0.5deg:2s@1s", CONTROLS),
@@ -268,7 +268,8 @@ def test_shapes_sampled():
 
 
 def test_inputs_on_one_control_add():
-    """Two --input on the same control add."""
+    """Two inputs on one control add, as INPUT_GRAMMAR says: step 1 plus a 0.5 s pulse of 2 is 3 then 1
+    (np.allclose, rel 1e-5)."""
     t = np.arange(11) * 0.1
     a = parse_input_spec("rudder:step:1", CONTROLS)
     b = parse_input_spec("rudder:pulse:2:0.5", CONTROLS)
@@ -277,8 +278,8 @@ def test_inputs_on_one_control_add():
 
 
 def test_sweep_is_scipy_linear_chirp():
-    """The sweep is a linear chirp F0..F1 over DURATION: scipy.signal.chirp(method='linear', phi=-90)
-    (a sine), then zero."""
+    """The sweep equals scipy.signal.chirp(method='linear', phi=-90) from F0 to F1 over DURATION within
+    1e-9, and is exactly zero outside."""
     s = parse_input_spec("aileron:sweep:1.5deg:10s:0.2-3@2s", CONTROLS)
     t = np.arange(0, 14, 1 / 120)
     sig = s.signal(t)
@@ -290,7 +291,8 @@ def test_sweep_is_scipy_linear_chirp():
 
 
 def test_csv_input(tmp_path):
-    """csv=FILE: time and value, header skipped, linearly interpolated, end values held."""
+    """csv=FILE is interpolated linearly with end values held, as np.interp by hand (np.allclose, rel
+    1e-5); times that do not increase strictly are a UsageError."""
     f = tmp_path / "stick.csv"
     f.write_text("time_s,elevator_deg\n0,0\n1,2\n2,0\n3,-1\n")
     s = parse_input_spec(f"elevator:csv={f}", CONTROLS)
@@ -306,7 +308,8 @@ def test_csv_input(tmp_path):
 @settings(max_examples=50, deadline=None)
 @given(st.floats(-5, 5).filter(lambda a: abs(a) > 1e-3), st.integers(2, 40), st.integers(0, 50))
 def test_doublet_has_zero_mean_and_peak_amplitude(amp, half_steps, start_steps):
-    """A doublet on a grid that holds its edges integrates to zero and peaks at |AMPLITUDE|."""
+    """A doublet on a grid holding its edges sums to zero within 1e-9 |A| N and peaks exactly at |A| over
+    exactly 2 x half-steps samples (hypothesis)."""
     h = 1 / 120
     spec = InputSpec(text="x", control="elevator", unit="deg", shape="doublet", amplitude=amp,
                      duration_s=2 * half_steps * h, start_s=start_steps * h)

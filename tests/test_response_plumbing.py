@@ -146,9 +146,9 @@ class _FreezingSession(FakeSession):
 
 
 def test_fuel_is_frozen_while_flying_and_restored():
-    """JSBSim keeps fuel burnt across runs (2 lb/s for the 737 at condition VI), which moves each
-    later run off its trim; run_response flies both runs inside the session's constant_mass block
-    and leaves it afterwards (what the block does in JSBSim: tests/test_session_methods.py)."""
+    """run_response flies both runs inside the session's constant_mass block and leaves it after, exactly
+    (JSBSim keeps burnt fuel across runs, 2 lb/s for the 737 at condition VI; the block in JSBSim:
+    tests/test_session_methods.py)."""
     model = _model()
     session = _FreezingSession(model)
     run_response(session, _trim(model), model, _specs("elevator:pulse:1deg"), 2.0)
@@ -156,7 +156,8 @@ def test_fuel_is_frozen_while_flying_and_restored():
 
 
 def test_thrust_input_goes_through_the_input_map():
-    """A throttle step of 5 % becomes 0.05 * dT/dthrottle newtons on the model's thrust input."""
+    """A 5 % throttle step becomes 0.05 dT/dthrottle N on the model's thrust input through linearize's
+    input_map (np.allclose, rel 1e-5)."""
     model = _model()
     du = np.zeros((3, 3))
     du[:, 0] = 0.05
@@ -166,14 +167,16 @@ def test_thrust_input_goes_through_the_input_map():
 
 
 def test_range_check_refuses_a_clipped_input():
-    """An input beyond the control's range is refused (JSBSim would clip where the model does not)."""
+    """An input beyond the control's range is a UsageError saying so: JSBSim would clip it where the linear
+    model does not."""
     model = _model()
     with pytest.raises(UsageError, match="beyond its range"):
         run_response(FakeSession(model), _trim(model), model, _specs("elevator:step:20deg"), 2.0)
 
 
 def test_mismatch_normalization_by_hand():
-    """RMS, peak and excursion of a hand-made pair: x_nl = sin(t), x_lin = 1.1 sin(t) over whole periods."""
+    """For x_nl = sin t, x_lin = 1.1 sin t over whole periods the RMS is 0.1/sqrt(2) (rel 1e-9), peak 0.1
+    and excursion 1 (rel 1e-6), by hand; a still state normalizes to NaN."""
     t = np.linspace(0, 4 * math.pi, 4001)[:-1]
     x_nl = np.column_stack([np.sin(t), np.zeros_like(t)])
     x_lin = np.column_stack([1.1 * np.sin(t), np.zeros_like(t)])
@@ -202,8 +205,8 @@ def _synthetic_run(scale: float, c: float) -> ResponseRun:
 
 
 def test_envelope_crossing_is_found_where_it_is_by_hand():
-    """With normalized RMS = c a rms(s), the 10 % crossing is at a* = 0.1 / (c rms(s)); log-log
-    interpolation between the bracketing amplitudes is exact for this power law."""
+    """With normalized RMS = c a rms(s) the 10 % crossing is at a* = 0.1 / (c rms(s)) by hand, found within
+    rel 1e-9 (log-log interpolation is exact for this power law)."""
     c = 0.04
     runs = {a: _synthetic_run(a, c) for a in (0.5, 1.0, 2.0, 5.0)}
     t = runs[1.0].t_s
@@ -222,8 +225,8 @@ def test_envelope_crossing_is_found_where_it_is_by_hand():
 
 
 def test_csv_documents_read_back_to_the_arrays():
-    """response.csv and envelope.csv parsed back give the run's and the envelope's arrays to their
-    printed precision (10 and 6 significant digits: rel 1e-9 and 1e-5); to_dict holds the same columns."""
+    """response.csv and envelope.csv (the README's outputs) parse back to the arrays within their printed
+    precision, rel 1e-9 and 1e-5, and to_dict holds the same columns exactly."""
     run = _synthetic_run(2.0, 0.04)
     rows = list(csv.reader(run.to_csv().splitlines()))
     header, data = rows[0], np.array(rows[1:], dtype=float)
@@ -259,8 +262,8 @@ def test_run_responses_flies_the_unforced_reference_once():
     (1.0, 0.0, ("dt_s", "duration_s")),
 ])
 def test_check_timing_names_the_parameter(duration_s, dt_s, parameter):
-    """A duration not finite and positive, or a step not in (0, duration/2], is a UsageError whose
-    ``parameter`` names it (exact tuple); 0.5 s of 1 s passes."""
+    """A duration not finite and positive, or a step not in (0, duration/2] (the CLI's documented --dt
+    range), is a UsageError whose parameter is exactly the tuple given; 0.5 s of 1 s passes."""
     with pytest.raises(UsageError) as info:
         check_timing(duration_s, dt_s)
     assert info.value.parameter == parameter and parameter[0] in str(info.value)
@@ -268,7 +271,8 @@ def test_check_timing_names_the_parameter(duration_s, dt_s, parameter):
 
 
 def test_plot_response_draws_both_curves_with_units():
-    """One panel per state plus the input panel; nonlinear solid, linear dashed; units on the axes."""
+    """plot_response draws the run's nonlinear (solid), linear (dashed) and reference (dotted) curves with
+    the run's data (np.allclose, rel 1e-5) and SI units on the axes; plot_envelope the envelope's."""
     from jsblin.plots import plot_envelope, plot_response
 
     model = _model()
@@ -296,8 +300,9 @@ def _fake_loader(quad: float = 0.0):
 
 
 def test_cli_writes_csv_and_figures(tmp_path, monkeypatch, run_cli):
-    """`jsblin response ... -o DIR` writes response.csv (time, <state>_nonlinear/_linear, controls),
-    response.png and .svg, and prints the mismatch table."""
+    """`jsblin response -o DIR` writes response.csv with the documented columns (exact header, 601 rows,
+    the throttle step within rel 1e-6), response.png and .svg, no temporary file, and prints the
+    mismatch table."""
     import jsblin.cli._response as cli_response
 
     monkeypatch.setattr(cli_response, "_load_model", _fake_loader(quad=2.0))
@@ -320,7 +325,8 @@ def test_cli_writes_csv_and_figures(tmp_path, monkeypatch, run_cli):
 
 
 def test_cli_envelope(tmp_path, monkeypatch, run_cli):
-    """--amplitudes repeats the run at each factor and writes the envelope table and figure."""
+    """`jsblin response --amplitudes` writes the documented envelope.csv/.png/.svg and response_xF files
+    (exact names) and prints the envelope table."""
     import jsblin.cli._response as cli_response
 
     monkeypatch.setattr(cli_response, "_load_model", _fake_loader(quad=40.0))
@@ -341,7 +347,8 @@ def test_cli_envelope(tmp_path, monkeypatch, run_cli):
     (["--input", "elevator:step:40deg"], "beyond its range"),
 ])
 def test_cli_usage_errors_exit_2_with_one_line(tmp_path, monkeypatch, run_cli, argv, words):
-    """Usage errors: exit status 2, one line on stderr, nothing written."""
+    """Bad --input, --states or --amplitudes exit 2 with exactly one stderr line holding the given words
+    and write nothing (DESIGN.md's CLI contract)."""
     import jsblin.cli._response as cli_response
 
     monkeypatch.setattr(cli_response, "_load_model", _fake_loader())

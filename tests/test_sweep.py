@@ -55,7 +55,8 @@ def test_retargeted_session_is_bit_identical_to_a_fresh_one(fcs):
 
 
 def test_retarget_refuses_another_mass():
-    """The runtime copy holds weight, c.g. and inertias: another c.g. needs a new Session."""
+    """Session.retarget to another c.g. is a UsageError naming cg_mac: the runtime copy holds weight, c.g.
+    and inertias."""
     config, root = resolve_config("737")
     session = Session(config, root, named_condition(config, "VI", cg="fwd"), "off")
     with pytest.raises(UsageError, match="cg_mac"):
@@ -95,8 +96,8 @@ REPO = Path(__file__).resolve().parents[1]
 @given(start=st.integers(-5000, 5000), step=st.integers(1, 500), count=st.integers(0, 60),
        past=st.integers(0, 499), decimals=st.integers(0, 3))
 def test_grid_range_includes_both_ends(start, step, count, past, decimals):
-    """START:STOP:STEP gives START + i STEP for every i with START + i STEP <= STOP (both
-    ends included), for decimal grids too (reference: integer arithmetic, then scaled)."""
+    """START:STOP:STEP gives START + i STEP up to STOP, both ends included, for decimal grids too, within
+    1e-12 of integer arithmetic then scaled (hypothesis)."""
     scale = 10.0 ** -decimals
     stop = start + count * step + min(past, step - 1)  # a STOP off the step is not reached
     text = f"{start * scale:.{decimals}f}:{stop * scale:.{decimals}f}:{step * scale:.{decimals}f}"
@@ -108,7 +109,8 @@ def test_grid_range_includes_both_ends(start, step, count, past, decimals):
 
 
 def test_grid_lists_and_mixtures():
-    """Comma-separated values and ranges, in the order given, without rounding noise."""
+    """Comma-separated values and ranges come in the order given and equal the decimal values exactly (no
+    rounding noise; README's grid grammar)."""
     assert parse_grid("0.3:0.5:0.1", "--mach") == [0.3, 0.4, 0.5]
     assert parse_grid("0:10000:5000,20000", "--altitude-ft") == [0.0, 5000.0, 10000.0, 20000.0]
     assert parse_grid("0.8,0.3", "--mach") == [0.8, 0.3]
@@ -133,7 +135,8 @@ def test_bad_grids_are_one_line_usage_errors(text, fragment):
 
 
 def test_named_points_names_and_count():
-    """Conditions x c.g. x formulas, one readable unique name each."""
+    """All 9 conditions of TM-78710 Table VI x 2 c.g. x 2 formulas make exactly 36 points with unique
+    readable names and the 737 folder's fcs off."""
     pts = build_points("737", conditions="all", cgs=["fwd", "aft"], points=(3, 5))
     assert len(pts) == 9 * 2 * 2
     names = [p.name for p in pts]
@@ -143,8 +146,8 @@ def test_named_points_names_and_count():
 
 
 def test_weight_override_keeps_radii_of_gyration():
-    """A weight override scales the table inertias by the weight ratio (reference:
-    named_condition's inertias times W / W_table, computed here)."""
+    """A weight override scales named_condition's inertias by W / W_table within rel 1e-12 (radii of
+    gyration kept, README) and keeps c.g. and flaps exactly."""
     config, _ = resolve_config("737")
     table = named_condition(config, "VI", cg="aft")
     (p,) = build_points("737", conditions="VI", cgs=["aft"], weights_kg=[36000.0])
@@ -157,8 +160,9 @@ def test_weight_override_keeps_radii_of_gyration():
 
 
 def test_grid_points_and_named_configuration_over_a_grid():
-    """Explicit grids fly stock mass at the grid altitude and Mach; --conditions with a
-    grid keeps the condition's mass and configuration and takes the grid's flight state."""
+    """Grids fly stock mass at the grid's altitude and Mach exactly; --conditions with a grid keeps
+    TM-78710 Table VI's configuration (condition I: flaps 40, gear down) and takes the grid's flight
+    state."""
     pts = build_points("737", altitudes_ft=[0.0, 5000.0], machs=[0.3, 0.45])
     assert [p.name for p in pts] == ["737_h0ft_M0.30_p5", "737_h0ft_M0.45_p5", "737_h5000ft_M0.30_p5",
                                      "737_h5000ft_M0.45_p5"]
@@ -214,10 +218,9 @@ def _matrices(path):
 
 
 def test_failing_point_is_recorded_and_the_others_finish(tmp_path):
-    """Mach 0.2 at sea level is below the stock 737's level-flight speed range: its trim
-    fails (w_dot), is recorded with the reason, axis and residual of the TrimError an
-    independent in-process trim raises, and the Mach 0.3 point is computed as by a fresh
-    session (reference: trim + linearize in this process)."""
+    """In a sweep of Mach 0.2 and 0.3 at sea level the 0.2 point's record holds exactly the TrimError an
+    independent in-process trim raises (w_dot), and the 0.3 point's A and B equal a fresh
+    trim-and-linearize bit for bit."""
     from jsblin.conditions import explicit_condition
     from jsblin.errors import TrimError
 
@@ -252,8 +255,8 @@ def test_failing_point_is_recorded_and_the_others_finish(tmp_path):
 
 
 def test_rerun_skips_done_points_and_refuses_another_sweeps_files(tmp_path):
-    """A second run computes nothing and rewrites nothing; a removed result is computed
-    again, alone; a result of another sweep (other FCS) under the same name is refused."""
+    """A rerun computes and rewrites nothing (same mtimes, exactly), a removed result is computed again
+    alone, and another sweep's files under the same name are refused (README: resumable sweeps)."""
     pts = build_points("737", conditions="II,VI", cgs=["fwd", "aft"])
     first = run_sweep(pts, tmp_path, workers=0)
     assert first.computed == 4 and first.ok == 4
@@ -270,8 +273,8 @@ def test_rerun_skips_done_points_and_refuses_another_sweeps_files(tmp_path):
 
 
 def test_summary_and_figure_read_the_files(tmp_path):
-    """The summary's mode figures are those of the modes list in each linear_model.json,
-    and the figure draws one series per c.g. through them (reference: the files)."""
+    """The summary's mode figures equal exactly those in each linear_model.json, and the figure draws one
+    series per c.g. through exactly those values (the files are the reference)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -335,9 +338,9 @@ def _outputs(out: Path) -> dict[str, tuple[str, int, int]]:
 
 @pytest.mark.slow
 def test_killed_sweep_resumes_with_nothing_lost_and_nothing_repeated(tmp_path):
-    """SIGKILL a running `jsblin sweep` once a few points are written; the rerun of the
-    same command computes exactly the missing points: the first run's files are not
-    rewritten (same run id, mtime and inode) and every point ends with one result."""
+    """After SIGKILL part-way the same `jsblin sweep` computes exactly the missing points, leaves the first
+    run's files untouched (same run id, mtime and inode) and ends with one result per point (README:
+    resumable)."""
     out = tmp_path / "out"
     cmd = [sys.executable, "-m", "jsblin", "sweep", "737", "--altitude-ft", "2500:22500:2500", "--mach",
            "0.45:0.7:0.05", "-o", str(out), "--workers", "2", "--quiet", "--no-figure"]
