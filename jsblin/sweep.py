@@ -503,6 +503,12 @@ class SweepResult:
     failure_axis: str | None = None
     failure_residual: float | None = None
 
+    def to_dict(self) -> dict[str, Any]:
+        """The result as JSON-ready data: ``point`` (:meth:`SweepPoint.to_dict`) and every other field."""
+        doc: dict[str, Any] = {"point": self.point.to_dict()}
+        doc.update((k, v) for k, v in asdict(self).items() if k != "point")
+        return doc
+
 
 # (column, SweepResult field, mode, figure) of the mode columns.
 _MODE_COLUMNS = (
@@ -768,6 +774,15 @@ class SweepSummary:
     executor: str
     failure_counts: tuple[tuple[str, int], ...]
     interrupted: bool = False
+
+    def to_dict(self) -> dict[str, Any]:
+        """The summary as JSON-ready data: every field, ``results`` as :meth:`SweepResult.to_dict`
+        and ``points_per_s``."""
+        doc: dict[str, Any] = {k: getattr(self, k) for k in self.__dataclass_fields__ if k != "results"}
+        doc["failure_counts"] = [list(c) for c in self.failure_counts]
+        doc["points_per_s"] = self.points_per_s
+        doc["results"] = [r.to_dict() for r in self.results]
+        return doc
 
     @property
     def points_per_s(self) -> float | None:

@@ -209,6 +209,23 @@ def test_cli_usage_errors_are_one_line(extra, fragment, tmp_path, run_cli):
     assert not (tmp_path / "out").exists()
 
 
+def test_summary_to_dict_is_its_fields_as_json():
+    """SweepSummary.to_dict holds every field and each result's point and figures exactly, and passes
+    strict JSON (allow_nan=False) unchanged."""
+    from jsblin.sweep import SweepResult, SweepSummary
+
+    (p,) = build_points("737", conditions="V")
+    r = SweepResult(point=p, status="ok", computed=True, path="x/linear_model.json", mach=0.9,
+                    short_period_damping=0.41)
+    s = SweepSummary(out_dir="x", run_id="r1", results=(r,), total=1, ok=1, failed=0, missing=0, skipped=0,
+                     computed=1, elapsed_s=2.0, executor="inline", failure_counts=(("TrimError on w_dot", 0),))
+    doc = s.to_dict()
+    assert json.loads(json.dumps(doc, allow_nan=False)) == doc
+    assert doc["results"][0]["point"] == p.to_dict() and doc["results"][0]["short_period_damping"] == 0.41
+    assert doc["points_per_s"] == 0.5 and doc["failure_counts"] == [["TrimError on w_dot", 0]]
+    assert set(doc) == set(SweepSummary.__dataclass_fields__) | {"points_per_s"}
+
+
 # --------------------------------------------------------------------------- running
 
 
