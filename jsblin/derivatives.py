@@ -1,27 +1,29 @@
-"""Lateral stability derivatives of a trimmed JSBSim aircraft and their increments.
+"""Lateral stability derivatives of a trimmed JSBSim aircraft, and the maps that fly them.
 
 AEDC-TR-75 Sec. 5 maps stability in the plane of two of the nine lateral derivatives
-(Eq. 92: CYb, CYp, CYr, Clb, Clp, Clr, Cnb, Cnp, Cnr). For a JSBSim aircraft jsblin
+(Eq. 92: CYb, CYp, CYr, Clb, Clp, Clr, Cnb, Cnp, Cnr). The algebra of the lateral model
+(the derivatives' names, the aircraft data, dA/dC, the affine :class:`LateralProblem`)
+is pure mathematics in :mod:`jsblin.stability.lateral`; this module holds what needs a
+JSBSim aircraft:
 
-1. **measures** the aircraft's effective derivatives at the trim point from the
+1. **measuring** the aircraft's effective derivatives at the trim point from the
    model's own forces and moments (:func:`measure_lateral_derivatives`), not from its
    XML, which in general holds tables, nonlinear terms and moments about another point;
-2. **patches** the runtime copy with increment terms (:func:`increment_patch`):
+2. **patching** the runtime copy with increment terms (:func:`increment_patch`):
    ``Delta C = dC * s`` with ``s`` = beta, p b/2V or r b/2V, driven by the properties
    ``jsblin/delta-<name>`` that :func:`set_increments` writes;
-3. builds the **affine dependence** of the linear model on the increments
-   (:func:`increment_matrices`): one dimensional column set per derivative, with the
-   product-of-inertia coupling, in the units and axes of :func:`jsblin.linearize.linearize`;
-4. turns that into the characteristic equation of the lateral model in absolute
-   coefficient coordinates (:func:`lateral_characteristic_equation`), whose base point
-   is the measured derivatives.
+3. **re-flying** points of a traced boundary in the patched, re-trimmed and
+   re-linearized aircraft (:func:`verify_points`, :func:`verify_boundary_points`) and
+   the base point's margin to the boundary (:func:`base_point_margin`);
+4. the whole **pipeline** of ``jsblin stability-map`` for a JSBSim aircraft
+   (:func:`aircraft_stability_map`).
 
 Axes, reference point and normalization
 ---------------------------------------
 Every derivative here is **body-axis and about the centre of gravity**: the side force
-is ``forces/fby-aero-lbs`` (body y), the moments ``moments/l-aero-lbsft`` and
-``moments/n-aero-lbsft``, which JSBSim has already transferred from the aerodynamic
-reference point to the c.g. (``M = M_rp + r x F``, FGAerodynamics::Run). They are
+(body y) and the rolling and yawing moments, which JSBSim has already transferred from
+the aerodynamic reference point to the c.g. (``M = M_rp + r x F``, FGAerodynamics::Run),
+as :meth:`jsblin.session.Session.lateral_aero_coefficients` reads them. They are
 normalized by ``qbar S`` (side force) and ``qbar S b`` (moments) with the trim dynamic
 pressure, per radian of sideslip ``beta`` and per unit of ``p b/2V`` and ``r b/2V``
 (``V`` the true airspeed, as JSBSim's ``aero/bi2vel``), the nomenclature of
@@ -30,38 +32,38 @@ for the stock 737 the c.g. lies ahead of and below the reference point, which ad
 side force's arm to Cnb and Clb, and the drag's turn with sideslip adds ``-CD`` to CYb.
 
 The increment patch adds the same kind of term: side-force increments act at the c.g.
-(``apply_at_cg``, so they carry no moment), moment increments are body-axis moments.
-Sideslip is perturbed through ``v`` at constant true airspeed and angle of attack
+(so they carry no moment), moment increments are body-axis moments. Sideslip is
+perturbed through ``v`` at constant true airspeed and angle of attack
 (``u = V cos(alpha) cos(beta)``, ``v = V sin(beta)``, ``w = V sin(alpha) cos(beta)``).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 from typing import Mapping, Sequence
 
 import numpy as np
 
-from jsblin.errors import UnknownNameError, UsageError
+from jsblin._numerics import ZeroSearch, bracketed_zero
+from jsblin.errors import UsageError
 from jsblin.linear import BODY_STATES
-from jsblin.units import KG_M2_PER_SLUG_FT2, KG_PER_SLUG, M_PER_FT, PA_PER_PSF
+from jsblin.stability import LINE_KINDS
+from jsblin.stability.lateral import (
+    LATERAL_BODY_STATES,
+    LATERAL_DERIVATIVES,
+    LateralAircraft,
+    LateralProblem,
+    check_derivative,
+)
 
 __all__ = [
-    "LATERAL_DERIVATIVES",
-    "LATERAL_STATES",
-    "LATERAL_STATE_UNITS",
     "increment_property",
-    "LateralGeometry",
     "LateralDerivatives",
     "measure_lateral_derivatives",
     "increment_patch",
     "set_increments",
     "get_increments",
-    "increment_matrices",
-    "LateralProblem",
-    "lateral_problem",
-    "lateral_characteristic_equation",
     "BoundarySample",
     "sample_boundary",
     "VerificationPoint",
@@ -70,83 +72,31 @@ __all__ = [
     "verify_boundary_points",
     "BaseMargin",
     "base_point_margin",
+    "AircraftStabilityMap",
+    "aircraft_stability_map",
+    "default_limits",
+    "DEFAULT_HALF_WIDTH",
 ]
 
-#: The nine design parameters of AEDC-TR-75 Eq. 92, in its order.
-LATERAL_DERIVATIVES = ("CYb", "CYp", "CYr", "Clb", "Clp", "Clr", "Cnb", "Cnp", "Cnr")
-#: The lateral states of the body-axis model (AEDC-TR-75 Appendix A uses beta for v).
-LATERAL_STATES = ("v", "p", "r", "phi")
-LATERAL_STATE_UNITS = ("m/s", "rad/s", "rad/s", "rad")
-
-# What each derivative multiplies: (JSBSim aerodynamic axis, variable, needs span b).
-_AXIS = {"CY": "SIDE", "Cl": "ROLL", "Cn": "YAW"}
-_VARIABLE = {"b": "beta", "p": "p_hat", "r": "r_hat"}
-_JSBSIM_VARIABLE = {
-    "b": ("aero/beta-rad",),
-    "p": ("aero/bi2vel", "velocities/p-aero-rad_sec"),
-    "r": ("aero/bi2vel", "velocities/r-aero-rad_sec"),
-}
 _NOTE = ("body axes about the c.g.; side force / (qbar S), moments / (qbar S b); per rad of beta and "
          "per unit of p b/2V, r b/2V (V true airspeed)")
-
-
-def _check_name(name: str) -> str:
-    if name not in LATERAL_DERIVATIVES:
-        raise UnknownNameError(f"unknown lateral derivative {name!r}; allowed: {', '.join(LATERAL_DERIVATIVES)}")
-    return name
+# the trim data of the measured derivatives' document, in its order
+_GEOMETRY_KEYS = (("wing_area_m2", "wing_area_m2"), ("span_m", "span_m"), ("qbar_pa", "qbar_pa"),
+                  ("vt_m_s", "airspeed_m_s"), ("rho_kg_m3", "rho_kg_m3"), ("mass_kg", "mass_kg"),
+                  ("ixx_kg_m2", "ixx_kg_m2"), ("izz_kg_m2", "izz_kg_m2"), ("ixz_kg_m2", "ixz_kg_m2"),
+                  ("alpha_rad", "alpha_rad"), ("beta_rad", "beta_rad"), ("theta_rad", "theta_rad"),
+                  ("u_m_s", "u_m_s"), ("v_m_s", "v_m_s"), ("w_m_s", "w_m_s"), ("p_rad_s", "p_rad_s"),
+                  ("r_rad_s", "r_rad_s"))
 
 
 def increment_property(name: str) -> str:
-    """The JSBSim property that holds the increment of derivative ``name`` (``jsblin/delta-Cnb``)."""
-    return f"jsblin/delta-{_check_name(name)}"
+    """The property that holds the increment of derivative ``name`` (``jsblin/delta-Cnb``)."""
+    return f"jsblin/delta-{check_derivative(name)}"
 
 
 # ----------------------------------------------------------------------------------
 # Measured derivatives
 # ----------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class LateralGeometry:
-    """Reference data of the trim point the derivatives and increment columns use.
-
-    Attributes
-    ----------
-    wing_area_m2, span_m : float
-        JSBSim's ``metrics/Sw-sqft`` and ``metrics/bw-ft``, in SI.
-    qbar_pa, vt_m_s, rho_kg_m3 : float
-        Dynamic pressure, true airspeed and density at the trim.
-    mass_kg : float
-    ixx_kg_m2, izz_kg_m2, ixz_kg_m2 : float
-        Inertias about the c.g.; ``ixz_kg_m2`` is the product ``int x z dm`` in body
-        axes, so that ``Ixx p_dot - Ixz r_dot = L`` and ``Izz r_dot - Ixz p_dot = N``.
-    alpha_rad, beta_rad, theta_rad : float
-        Trim angle of attack, sideslip and pitch attitude.
-    u_m_s, v_m_s, w_m_s, p_rad_s, r_rad_s : float
-        Trim body velocities and rates.
-    """
-
-    wing_area_m2: float
-    span_m: float
-    qbar_pa: float
-    vt_m_s: float
-    rho_kg_m3: float
-    mass_kg: float
-    ixx_kg_m2: float
-    izz_kg_m2: float
-    ixz_kg_m2: float
-    alpha_rad: float
-    beta_rad: float
-    theta_rad: float
-    u_m_s: float
-    v_m_s: float
-    w_m_s: float
-    p_rad_s: float
-    r_rad_s: float
-
-    def to_dict(self) -> dict:
-        """JSON-ready dict."""
-        return {k: float(v) for k, v in self.__dict__.items()}
 
 
 @dataclass(frozen=True)
@@ -156,7 +106,8 @@ class LateralDerivatives:
     Attributes
     ----------
     values : dict of str to float
-        The nine derivatives (:data:`LATERAL_DERIVATIVES`), per rad (see module notes).
+        The nine derivatives (:data:`~jsblin.stability.lateral.LATERAL_DERIVATIVES`),
+        per rad (see module notes).
     errors : dict of str to float
         Estimated absolute error of each: the spread between the 5- and 3-point
         formulas on the same evaluations (:func:`jsblin.jacobian.jacobian_with_error`);
@@ -165,7 +116,9 @@ class LateralDerivatives:
         The perturbations: ``beta_rad``, ``p_hat``, ``r_hat`` (and ``p_rad_s``, ``r_rad_s``).
     points : int
         The Lagrange formula used (3, 5 or 7).
-    geometry : LateralGeometry
+    geometry : LateralAircraft
+        The trim's mass, reference geometry, air data and state, with ``values`` as its
+        derivatives.
     axes : str
         ``"body"``.
     reference_point : str
@@ -178,56 +131,51 @@ class LateralDerivatives:
     errors: dict
     steps: dict
     points: int
-    geometry: LateralGeometry
+    geometry: LateralAircraft
     axes: str = "body"
     reference_point: str = "cg"
     note: str = _NOTE
 
     def array(self, names: Sequence[str] = LATERAL_DERIVATIVES) -> np.ndarray:
         """The values of ``names``, in that order."""
-        return np.array([self.values[_check_name(n)] for n in names])
+        return np.array([self.values[check_derivative(n)] for n in names])
 
     def to_dict(self) -> dict:
-        """JSON-ready dict."""
+        """JSON-ready dict (``geometry``: the trim data, SI)."""
+        geometry = {key: float(getattr(self.geometry, attr)) for key, attr in _GEOMETRY_KEYS}
         return {"values": dict(self.values), "errors": dict(self.errors), "steps": dict(self.steps),
                 "points": self.points, "axes": self.axes, "reference_point": self.reference_point,
-                "note": self.note, "geometry": self.geometry.to_dict()}
+                "note": self.note, "geometry": geometry}
 
 
-def _geometry(session, x0: np.ndarray, u0: np.ndarray) -> LateralGeometry:
+def _geometry(session, x0: np.ndarray, u0: np.ndarray) -> LateralAircraft:
+    """The trim's data as a :class:`LateralAircraft` (derivatives not yet set)."""
     session.xdot(x0, u0)
     mp = session.mass_properties()
+    ref = session.reference_geometry()
     u, w, theta, v, p, r = (float(x0[i]) for i in (0, 1, 3, 4, 5, 6))
     vt = math.sqrt(u * u + v * v + w * w)
-    qbar = session.get_property("aero/qbar-psf") * PA_PER_PSF
-    return LateralGeometry(
-        wing_area_m2=session.get_property("metrics/Sw-sqft") * M_PER_FT**2,
-        span_m=session.get_property("metrics/bw-ft") * M_PER_FT,
-        qbar_pa=qbar,
-        vt_m_s=vt,
-        rho_kg_m3=2.0 * qbar / (vt * vt),
-        mass_kg=session.get_property("inertia/mass-slugs") * KG_PER_SLUG,
+    qbar = session.dynamic_pressure_pa()
+    return LateralAircraft(
+        name=session.config.name,
+        mass_kg=session.mass_kg(),
+        wing_area_m2=ref.area_m2,
+        span_m=ref.span_m,
         ixx_kg_m2=mp.ixx_kg_m2,
         izz_kg_m2=mp.izz_kg_m2,
-        ixz_kg_m2=_ixz_integral_kg_m2(session),
+        # int x z dm: JSBSim reports the tensor element, its negative (measured: a pure
+        # rolling-moment increment on the 737 gives r_dot / p_dot = Ixz / Izz only with the
+        # sign flipped; the test of the increment patch checks it)
+        ixz_kg_m2=mp.ixz_kg_m2,
+        qbar_pa=qbar,
+        airspeed_m_s=vt,
         alpha_rad=math.atan2(w, u),
-        beta_rad=math.asin(max(-1.0, min(1.0, v / vt))),
         theta_rad=theta,
+        source=f"measured in JSBSim at the trim of {session.config.name}",
+        beta_rad=math.asin(max(-1.0, min(1.0, v / vt))),
         u_m_s=u, v_m_s=v, w_m_s=w, p_rad_s=p, r_rad_s=r,
+        rho_kg_m3=2.0 * qbar / (vt * vt),
     )
-
-
-def _ixz_integral_kg_m2(session) -> float:
-    """``int x z dm`` (body axes), from JSBSim's ``inertia/ixz-slugs_ft2``.
-
-    JSBSim 1.3.3 reports the product with the sign it carries in its inertia tensor's
-    off-diagonal, i.e. ``-int x z dm`` (measured: a pure rolling-moment increment on
-    the 737 gives ``r_dot / p_dot = Ixz / Izz`` only with the sign flipped; the test
-    of the increment patch checks it). The runtime copy therefore carries Table VI's
-    product negated in ``<ixz>`` (:func:`jsblin.aircraft.build_runtime`), and this equals
-    ``Session.mass_properties().ixz_kg_m2``.
-    """
-    return -session.get_property("inertia/ixz-slugs_ft2") * KG_M2_PER_SLUG_FT2
 
 
 def _air_state(x0: np.ndarray, beta: float, p_hat: float, r_hat: float, b_m: float) -> np.ndarray:
@@ -279,16 +227,12 @@ def measure_lateral_derivatives(session, trim_point, *, points: int = 5, beta_st
     for what, value in (("beta step", d_beta), ("p step", d_p), ("r step", d_r)):
         if not (math.isfinite(value) and value > 0):
             raise UsageError(f"{what} must be a positive number, got {value!r}")
-    b_m, vt = geo.span_m, geo.vt_m_s
+    b_m, vt = geo.span_m, geo.airspeed_m_s
     to_hat = b_m / (2.0 * vt)
-    qs = session.get_property("aero/qbar-psf") * session.get_property("metrics/Sw-sqft")
-    b_ft = session.get_property("metrics/bw-ft")
 
     def coefficients(z: np.ndarray) -> np.ndarray:
         session.xdot(_air_state(x0, z[0], z[1], z[2], b_m), u0)
-        return np.array([session.get_property("forces/fby-aero-lbs") / qs,
-                         session.get_property("moments/l-aero-lbsft") / (qs * b_ft),
-                         session.get_property("moments/n-aero-lbsft") / (qs * b_ft)])
+        return session.lateral_aero_coefficients(qbar_pa=geo.qbar_pa)
 
     z0 = np.array([geo.beta_rad, geo.p_rad_s * to_hat, geo.r_rad_s * to_hat])
     est = jacobian_with_error(coefficients, z0, np.array([d_beta, d_p * to_hat, d_r * to_hat]), points)
@@ -302,6 +246,7 @@ def measure_lateral_derivatives(session, trim_point, *, points: int = 5, beta_st
     errors = {n: errors[n] for n in LATERAL_DERIVATIVES}
     steps = {"beta_rad": d_beta, "p_hat": d_p * to_hat, "r_hat": d_r * to_hat,
              "p_rad_s": d_p, "r_rad_s": d_r}
+    geo = replace(geo, derivatives=dict(values))
     return LateralDerivatives(values=values, errors=errors, steps=steps, points=points, geometry=geo)
 
 
@@ -313,41 +258,21 @@ def measure_lateral_derivatives(session, trim_point, *, points: int = 5, beta_st
 def increment_patch(names: Sequence[str] = LATERAL_DERIVATIVES) -> tuple[tuple[str, str], ...]:
     """``extra_functions`` for :func:`jsblin.aircraft.build_runtime`: increment terms.
 
-    For each derivative a property ``jsblin/delta-<name>`` is declared (value 0) in
-    ``<aerodynamics>`` and a function is added to its axis:
-
-    - ``CYb, CYp, CYr``: SIDE (wind y, which is body y at zero sideslip), applied at the
-      c.g. (``apply_at_cg="true"``: no moment from the reference-point arm),
-      ``qbar S dC s``;
-    - ``Cl*``, ``Cn*``: ROLL, YAW (body axes), ``qbar S b dC s``,
-
-    with ``s`` = ``aero/beta-rad``, or ``aero/bi2vel`` times the body rate
-    ``velocities/p-aero-rad_sec`` or ``r-aero-rad_sec``. With every increment zero the
-    patched model flies exactly as the stock one.
+    For each derivative the property ``jsblin/delta-<name>`` is declared (value 0) and
+    the term ``Delta C = dC s`` is added to its axis, side force at the c.g., moments in
+    body axes (:meth:`jsblin.session.Session.lateral_increment_functions` writes the
+    JSBSim functions). With every increment zero the patched model flies exactly as the
+    stock one.
 
     Parameters
     ----------
     names : sequence of str
         Which derivatives to patch (default all nine, so one runtime copy serves every map).
     """
-    out: list[tuple[str, str]] = []
-    names = tuple(_check_name(n) for n in names)
-    for name in names:
-        out.append(("", f'<property value="0">{increment_property(name)}</property>'))
-    for name in names:
-        kind, var = name[:-1], name[-1]
-        props = ["aero/qbar-psf", "metrics/Sw-sqft"]
-        if kind != "CY":
-            props.append("metrics/bw-ft")
-        props += list(_JSBSIM_VARIABLE[var]) + [increment_property(name)]
-        body = "".join(f"<property>{p}</property>" for p in props)
-        at_cg = ' apply_at_cg="true"' if kind == "CY" else ""
-        unit = "lbs" if kind == "CY" else "lbsft"
-        out.append((_AXIS[kind],
-                    f'<function name="jsblin/increment/{name}-{unit}"{at_cg}>'
-                    f"<description>jsblin derivative increment: delta {name} times "
-                    f"{_VARIABLE[var]}</description><product>{body}</product></function>"))
-    return tuple(out)
+    from jsblin.session import Session
+
+    names = tuple(check_derivative(n) for n in names)
+    return Session.lateral_increment_functions(tuple((n, increment_property(n)) for n in names))
 
 
 def set_increments(session, increments: Mapping[str, float]) -> None:
@@ -366,233 +291,6 @@ def set_increments(session, increments: Mapping[str, float]) -> None:
 def get_increments(session, names: Sequence[str] = LATERAL_DERIVATIVES) -> dict:
     """The increments now set in a patched session, name -> value per rad."""
     return {n: session.get_property(increment_property(n)) for n in names}
-
-
-# ----------------------------------------------------------------------------------
-# The affine dependence of A on the increments
-# ----------------------------------------------------------------------------------
-
-
-def _inertia_inverse(geo: LateralGeometry) -> np.ndarray:
-    """``inv([[Ixx, -Ixz], [-Ixz, Izz]])``: (L, N) -> (p_dot, r_dot)."""
-    m = np.array([[geo.ixx_kg_m2, -geo.ixz_kg_m2], [-geo.ixz_kg_m2, geo.izz_kg_m2]])
-    return np.linalg.inv(m)
-
-
-def _variable_gradient(geo: LateralGeometry, var: str) -> np.ndarray:
-    """Gradient over the 9 body states of ``qbar * s`` (s = beta, p b/2V, r b/2V), Pa per state unit.
-
-    Exact at any trim: the terms through ``qbar(V)`` and ``1/V`` vanish at a wings-level
-    trim with zero sideslip and rates, but are kept so the columns stay right elsewhere.
-    """
-    u, v, w, vt, b = geo.u_m_s, geo.v_m_s, geo.w_m_s, geo.vt_m_s, geo.span_m
-    q = geo.qbar_pa
-    g = np.zeros(len(BODY_STATES))
-    iu, iw, iv, ip, ir = (BODY_STATES.index(s) for s in ("u", "w", "v", "p", "r"))
-    vel = np.array([u, v, w])
-    dq = geo.rho_kg_m3 * vel  # d qbar / d(u, v, w)
-    if var == "b":
-        # beta = atan2(v, sqrt(u^2 + w^2)), as JSBSim's aero/beta-rad
-        muw2 = u * u + w * w
-        muw = math.sqrt(muw2)
-        dbeta = np.array([-v * u / (muw * vt * vt), muw / (vt * vt), -v * w / (muw * vt * vt)])
-        s = math.atan2(v, muw)
-        grad_uvw = q * dbeta + s * dq
-    else:
-        rate = geo.p_rad_s if var == "p" else geo.r_rad_s
-        s = rate * b / (2.0 * vt)
-        grad_uvw = s * dq - q * rate * b / 2.0 * vel / vt**3
-        g[ip if var == "p" else ir] = q * b / (2.0 * vt)
-    g[iu], g[iv], g[iw] = grad_uvw
-    return g
-
-
-def increment_matrices(geometry: LateralGeometry, names: Sequence[str] = LATERAL_DERIVATIVES,
-                       states: Sequence[str] = BODY_STATES) -> np.ndarray:
-    """dA/d(derivative) for each of ``names``: the change of the linear model per unit increment.
-
-    A side-force increment changes ``v_dot`` by ``dFy/m``; a rolling- or
-    yawing-moment increment changes ``p_dot`` and ``r_dot`` through the
-    product-of-inertia coupling ``[Ixx -Ixz; -Ixz Izz] [p_dot r_dot] = [L N]``.
-
-    Parameters
-    ----------
-    geometry : LateralGeometry
-    names : sequence of str
-        Derivatives (:data:`LATERAL_DERIVATIVES`).
-    states : sequence of str
-        Rows and columns wanted: any subset of the 9 body states, in any order (e.g.
-        :data:`LATERAL_STATES`); the units are those of :func:`jsblin.linearize.linearize`.
-
-    Returns
-    -------
-    ndarray, shape (len(names), n, n)
-        In A's units (1/s, rad/s^2 per m/s, ...) per unit of the derivative (per rad).
-    """
-    names = tuple(_check_name(n) for n in names)
-    idx = []
-    for s in states:
-        if s not in BODY_STATES:
-            raise UnknownNameError(f"unknown state {s!r}; allowed: {', '.join(BODY_STATES)}")
-        idx.append(BODY_STATES.index(s))
-    geo = geometry
-    inv = _inertia_inverse(geo)
-    iv, ip, ir = (BODY_STATES.index(s) for s in ("v", "p", "r"))
-    n = len(BODY_STATES)
-    out = np.zeros((len(names), n, n))
-    for k, name in enumerate(names):
-        kind, var = name[:-1], name[-1]
-        grad = _variable_gradient(geo, var) * geo.wing_area_m2  # N per state unit, per unit dC
-        if kind == "CY":
-            out[k, iv] = grad / geo.mass_kg
-        else:
-            grad = grad * geo.span_m  # N m
-            lm = (1.0, 0.0) if kind == "Cl" else (0.0, 1.0)
-            pr = inv @ np.array(lm)
-            out[k, ip] = pr[0] * grad
-            out[k, ir] = pr[1] * grad
-    return out[:, idx][:, :, idx]
-
-
-# ----------------------------------------------------------------------------------
-# The lateral problem
-# ----------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, eq=False)
-class LateralProblem:
-    """A trimmed, linearized aircraft's lateral model as an affine function of its derivatives.
-
-    ``A(X) = A + sum_k (X_k - X0_k) dA_k`` with ``X0`` the measured derivatives.
-
-    Attributes
-    ----------
-    aircraft : str
-    condition : dict
-        The linear model's condition document.
-    fcs : str
-    states : tuple of str
-        :data:`LATERAL_STATES`.
-    state_units : tuple of str
-    A : ndarray, shape (4, 4)
-        The lateral block (rows and columns v, p, r, phi) of the 9-state body-axis A.
-    sensitivities : dict of str to ndarray (4, 4)
-        dA/dX for each of the nine derivatives.
-    derivatives : LateralDerivatives
-        The base point X0 (and how it was measured).
-    coupling : float
-        Largest |entry| of the 9-state A coupling lateral and longitudinal states
-        (rows or columns u, w, q, theta against v, p, r, phi), after scaling velocities
-        by V: the error of treating the lateral block alone.
-    lateral_eigenvalues : tuple of complex
-        The 9-state model's roots named dutch_roll, roll, spiral (or roll_spiral) by
-        :func:`jsblin.modes.analyze_modes`, 1/s.
-    """
-
-    aircraft: str
-    condition: dict
-    fcs: str
-    states: tuple[str, ...]
-    state_units: tuple[str, ...]
-    A: np.ndarray
-    sensitivities: dict
-    derivatives: LateralDerivatives
-    coupling: float
-    lateral_eigenvalues: tuple[complex, ...] = field(default_factory=tuple)
-
-    def matrix(self, values: Mapping[str, float] | None = None) -> np.ndarray:
-        """The lateral A with some derivatives set to absolute ``values`` (name -> per rad)."""
-        a = self.A.copy()
-        for name, value in (values or {}).items():
-            a += (float(value) - self.derivatives.values[_check_name(name)]) * self.sensitivities[name]
-        return a
-
-    def roots(self, values: Mapping[str, float] | None = None) -> np.ndarray:
-        """Eigenvalues of :meth:`matrix`, 1/s."""
-        return np.linalg.eigvals(self.matrix(values))
-
-    def to_dict(self) -> dict:
-        """JSON-ready dict (matrices as nested lists)."""
-        return {"aircraft": self.aircraft, "fcs": self.fcs, "states": list(self.states),
-                "state_units": list(self.state_units), "A": self.A.tolist(),
-                "sensitivities": {k: v.tolist() for k, v in self.sensitivities.items()},
-                "derivatives": self.derivatives.to_dict(), "coupling": self.coupling,
-                "lateral_eigenvalues": [[z.real, z.imag] for z in self.lateral_eigenvalues]}
-
-
-_LATERAL_MODES = ("dutch_roll", "roll", "spiral", "roll_spiral")
-
-
-def lateral_problem(model, derivatives: LateralDerivatives) -> LateralProblem:
-    """The lateral problem of a body-axis :class:`~jsblin.linear.LinearModel` and its derivatives.
-
-    Parameters
-    ----------
-    model : LinearModel
-        From :func:`jsblin.linearize.linearize` with ``axes="body"`` (the 9 body states).
-    derivatives : LateralDerivatives
-        Measured at the same trim point (:func:`measure_lateral_derivatives`).
-    """
-    from jsblin.modes import analyze_modes
-
-    if tuple(model.states) != BODY_STATES:
-        raise UsageError(f"the lateral problem needs the body-axis model ({', '.join(BODY_STATES)}); "
-                         f"got states {', '.join(model.states)}")
-    A9 = np.asarray(model.A, dtype=float)
-    lat = [BODY_STATES.index(s) for s in LATERAL_STATES]
-    lon = [BODY_STATES.index(s) for s in ("u", "w", "q", "theta")]
-    vt = derivatives.geometry.vt_m_s
-    scale = np.array([vt if s in ("u", "v", "w") else 1.0 for s in BODY_STATES])
-    scaled = A9 * scale[None, :] / scale[:, None]  # velocities as angles v/V
-    coupling = float(max(np.abs(scaled[np.ix_(lat, lon)]).max(), np.abs(scaled[np.ix_(lon, lat)]).max()))
-    dA = increment_matrices(derivatives.geometry, LATERAL_DERIVATIVES, LATERAL_STATES)
-    table = analyze_modes(A9, BODY_STATES, trim_speed_m_s=vt)
-    eig = tuple(complex(z) for m in table.modes if m.name in _LATERAL_MODES for z in m.eigenvalues)
-    return LateralProblem(
-        aircraft=model.aircraft,
-        condition=dict(model.condition),
-        fcs=str(model.provenance.get("fcs", "")),
-        states=LATERAL_STATES,
-        state_units=LATERAL_STATE_UNITS,
-        A=A9[np.ix_(lat, lat)].copy(),
-        sensitivities={n: dA[k] for k, n in enumerate(LATERAL_DERIVATIVES)},
-        derivatives=derivatives,
-        coupling=coupling,
-        lateral_eigenvalues=eig,
-    )
-
-
-def lateral_characteristic_equation(problem: LateralProblem, params: Sequence[str]):
-    """det(lambda I - A(X)) of the lateral model in the derivatives ``params``.
-
-    Parameters
-    ----------
-    problem : LateralProblem
-    params : sequence of str
-        Any of :data:`LATERAL_DERIVATIVES` (two for a map, one for a locus, more for
-        stacked maps), in absolute coefficient coordinates with the measured values as
-        the base point.
-
-    Returns
-    -------
-    jsblin.stability.polynomial.CharacteristicEquation
-        Affine in ``params`` (exact gradients); a real-root crossing is named ``spiral``
-        and a complex one ``dutch_roll``.
-    """
-    from jsblin.stability.polynomial import CharacteristicEquation
-
-    params = tuple(_check_name(p) for p in params)
-    if not params:
-        raise UsageError(f"give at least one design parameter among {', '.join(LATERAL_DERIVATIVES)}")
-    if len(set(params)) != len(params):
-        raise UsageError(f"design parameters must be distinct, got {', '.join(params)}")
-    base = [problem.derivatives.values[p] for p in params]
-    return CharacteristicEquation.from_affine_matrix(
-        problem.A, [problem.sensitivities[p] for p in params], params, base,
-        units=tuple("1/rad" for _ in params),
-        crossing_modes={"real": "spiral", "complex": "dutch_roll"},
-        description=f"lateral characteristic equation of {problem.aircraft} (v, p, r, phi; body axes) "
-                    f"in {', '.join(params)}, base point = measured derivatives")
 
 
 # ----------------------------------------------------------------------------------
@@ -667,90 +365,6 @@ def sample_boundary(polylines: Sequence[np.ndarray], count: int = 5,
         pl.append(k)
         sg.append(j)
     return BoundarySample(points=np.array(pts), normals=np.array(nrm), polyline=tuple(pl), segment=tuple(sg))
-
-
-@dataclass(frozen=True)
-class _ZeroSearch:
-    """How a bracketed solve of ``f(s) = 0`` along a line ended (see :func:`_bracketed_zero`)."""
-
-    s: float
-    value: float
-    converged: bool
-    evaluations: int
-    note: str
-
-
-def _bracketed_zero(f, f0: float, guess: float, *, xtol: float, ftol: float, max_evals: int,
-                    max_distance: float, min_step: float) -> _ZeroSearch:
-    """The zero of ``f`` nearest ``s = 0`` (``f(0) = f0`` given): bracket, then Illinois.
-
-    The search steps from 0 by 1.5 ``guess`` (clipped to ``[min_step, max_distance]``), then
-    by secant extrapolations overshot by half again (so a locally linear ``f`` is
-    bracketed by the next step), at most 4 times the previous step; if ``|f|`` grows on
-    the first step it tries the other side once. Inside a sign change it runs the
-    Illinois variant of false position, which keeps the zero bracketed and so converges
-    on any continuous ``f`` (``max Re`` of a set of roots is continuous but has kinks
-    where the largest root changes). Converged when ``|f| <= ftol`` or the bracket is
-    at most ``xtol`` wide; otherwise ``note`` says why not and ``s`` is the last
-    estimate (NaN when no sign change was found). A non-finite ``f`` stops the solve.
-    """
-    if not math.isfinite(f0):
-        return _ZeroSearch(math.nan, f0, False, 0, "f is not finite at the start")
-    if abs(f0) <= ftol:
-        return _ZeroSearch(0.0, f0, True, 0, "already within ftol at the start")
-    evals = 0
-    # the first step overshoots the guess by half, so a good guess brackets at once
-    step = 1.5 * guess if (math.isfinite(guess) and guess != 0.0) else min_step
-    step = math.copysign(min(max(abs(step), min_step), max_distance), step)
-    s_prev, f_prev, s = 0.0, f0, step
-    turned = False
-    while True:
-        if evals >= max_evals:
-            return _ZeroSearch(math.nan, math.nan, False, evals,
-                               f"no sign change after {evals} evaluations (searched to s = {s_prev:+.3g})")
-        fs = f(s)
-        evals += 1
-        if not math.isfinite(fs):
-            return _ZeroSearch(math.nan, fs, False, evals, f"f is not finite at s = {s:+.3g}")
-        if abs(fs) <= ftol:
-            return _ZeroSearch(s, fs, True, evals, "within ftol")
-        if (fs > 0.0) != (f_prev > 0.0):
-            break
-        if abs(fs) < abs(f_prev):
-            last = s - s_prev
-            d = -1.5 * fs * last / (fs - f_prev)  # same sign as last: f approaches zero that way
-            d = math.copysign(min(max(abs(d), xtol), 4.0 * abs(last)), last)
-            s_prev, f_prev, s = s, fs, s + d
-        elif not turned:
-            turned = True
-            s_prev, f_prev, s = 0.0, f0, -step
-        else:
-            return _ZeroSearch(math.nan, math.nan, False, evals,
-                               "|f| grows on both sides of the start: no zero found nearby")
-        if abs(s) > max_distance:
-            return _ZeroSearch(math.nan, math.nan, False, evals,
-                               f"no sign change within {max_distance:.3g} of the start")
-    a, fa, b, fb = s_prev, f_prev, s, fs
-    while abs(b - a) > xtol:
-        if evals >= max_evals:
-            c = b - fb * (b - a) / (fb - fa)
-            return _ZeroSearch(c, math.nan, False, evals,
-                               f"bracket still {abs(b - a):.2g} wide after {evals} evaluations")
-        c = b - fb * (b - a) / (fb - fa)
-        if not min(a, b) < c < max(a, b):
-            c = 0.5 * (a + b)
-        fc = f(c)
-        evals += 1
-        if not math.isfinite(fc):
-            return _ZeroSearch(math.nan, fc, False, evals, f"f is not finite at s = {c:+.3g}")
-        if abs(fc) <= ftol:
-            return _ZeroSearch(c, fc, True, evals, "within ftol")
-        if (fc > 0.0) != (fb > 0.0):
-            a, fa = b, fb
-        else:
-            fa *= 0.5  # Illinois: the end kept twice in a row has its weight halved
-        b, fb = c, fc
-    return _ZeroSearch(b, fb, True, evals, "bracket within xtol")
 
 
 @dataclass(frozen=True)
@@ -896,9 +510,34 @@ class BoundaryVerification:
     converged: bool
     relinearizations: int
 
-    def to_records(self) -> list[dict]:
-        """The ``verification`` list of the map document."""
-        return [p.to_dict() for p in self.points]
+    def to_dict(self) -> dict:
+        """JSON-ready dict: ``points`` (the ``verification`` list of the map document, one
+        :meth:`VerificationPoint.to_dict` each) and ``summary`` (its ``verification_summary``)."""
+        from jsblin.stability._json import num
+
+        return {
+            "params": list(self.params),
+            "scales": list(self.scales),
+            "points": [p.to_dict() for p in self.points],
+            "summary": {
+                "points": len(self.points),
+                "max_abs_real_part": num(self.max_abs_real_part),
+                "max_projection_scaled": num(self.max_projection_scaled),
+                "zone": self.zone,
+                "max_abs_crossing_offset": num(self.max_abs_offset),
+                "max_crossing_scaled": num(self.max_offset_scaled),
+                "max_abs_model_offset": num(self.max_abs_model_offset),
+                "converged": self.converged,
+                "relinearizations": self.relinearizations,
+                "how": "each traced point is projected along the trace's normal onto the affine lateral model's "
+                       "exact boundary (max Re of its roots = 0); there the increments are set in the patched "
+                       "runtime copy (jsblin/delta-* properties), the aircraft re-trimmed and re-linearized "
+                       "(JACMAT), and max_real_part is the largest real part of the v, p, r, phi roots; "
+                       "model_offset: bracketed solve along the normal on re-linearized models, per rad; "
+                       "crossing_offset = projection_offset + model_offset, from the trace; *_scaled: lengths "
+                       "divided by the limit widths, to compare with zone",
+            },
+        }
 
 
 def _relinearized_roots(session, trim_kwargs: Mapping, points: int) -> tuple[np.ndarray, str]:
@@ -907,7 +546,7 @@ def _relinearized_roots(session, trim_kwargs: Mapping, points: int) -> tuple[np.
 
     tp = trim(session, **dict(trim_kwargs))
     model = linearize(session, tp, points=points)
-    lat = [BODY_STATES.index(s) for s in LATERAL_STATES]
+    lat = [BODY_STATES.index(s) for s in LATERAL_BODY_STATES]
     return np.linalg.eigvals(np.asarray(model.A)[np.ix_(lat, lat)]), tp.how
 
 
@@ -925,8 +564,8 @@ def verify_points(session, problem: LateralProblem, params: Sequence[str], sampl
     For each point of ``sample``:
 
     1. **projection** onto the affine model's exact boundary: along the trace's normal,
-       ``max Re`` of the roots of :func:`lateral_characteristic_equation` is driven to
-       zero by :func:`_bracketed_zero` (pure numpy, to 1e-12 per rad). How far that
+       ``max Re`` of the roots of :meth:`LateralProblem.equation` is driven to
+       zero by :func:`jsblin._numerics.bracketed_zero` (pure numpy, to 1e-12 per rad). How far that
        moves the point is the trace's accuracy (compare with ``zone``);
     2. the increments ``projected - base`` are written into ``session`` (loaded with
        :func:`increment_patch`), the aircraft is trimmed and linearized again, and the
@@ -966,7 +605,7 @@ def verify_points(session, problem: LateralProblem, params: Sequence[str], sampl
     """
     from jsblin.errors import JsblinError
 
-    params = tuple(_check_name(p) for p in params)
+    params = tuple(check_derivative(p) for p in params)
     if len(params) != 2:
         raise UsageError(f"a stability map has two parameters, got {len(params)}: {', '.join(params)}")
     if max_solves < 1:
@@ -977,7 +616,7 @@ def verify_points(session, problem: LateralProblem, params: Sequence[str], sampl
     if widths.shape != (2,) or not np.all(np.isfinite(widths)) or np.any(widths <= 0):
         raise UsageError(f"scales must be two positive limit widths, got {list(scales)}")
     trim_kwargs = dict(trim_kwargs or {})
-    eq = lateral_characteristic_equation(problem, params)
+    eq = problem.equation(params)
     base = np.array([problem.derivatives.values[p] for p in params])
     crossings = tuple(crossings) if crossings is not None else ("",) * len(sample.points)
 
@@ -998,7 +637,7 @@ def verify_points(session, problem: LateralProblem, params: Sequence[str], sampl
             slope = (affine(pt + h * nrm) - affine(pt - h * nrm)) / (2.0 * h)
             if slope < 0.0:  # orient the normal out of the stable region
                 nrm, slope = -nrm, -slope
-            proj = _bracketed_zero(lambda s: affine(pt + s * nrm), m_traced, -m_traced / slope if slope else math.nan,
+            proj = bracketed_zero(lambda s: affine(pt + s * nrm), m_traced, -m_traced / slope if slope else math.nan,
                                    xtol=1e-12, ftol=1e-15, max_evals=200, max_distance=reach,
                                    min_step=1e-3 * zone / per_scaled)
             s_proj = proj.s if math.isfinite(proj.s) else 0.0
@@ -1030,14 +669,14 @@ def verify_points(session, problem: LateralProblem, params: Sequence[str], sampl
 
             # 3. the re-linearized crossing along the normal
             if max_solves <= 1 or not math.isfinite(m0):
-                cross = _ZeroSearch(math.nan, math.nan, False, 0,
+                cross = ZeroSearch(math.nan, math.nan, False, 0,
                                     "not solved (max_solves 1)" if max_solves <= 1 else "the trim failed")
             else:
-                cross = _bracketed_zero(flown, m0, -m0 / slope_q if slope_q else math.nan,
+                cross = bracketed_zero(flown, m0, -m0 / slope_q if slope_q else math.nan,
                                         xtol=1e-9, ftol=0.0, max_evals=max_solves - 1, max_distance=reach,
                                         min_step=1e-8)
                 if failure:
-                    cross = _ZeroSearch(cross.s, cross.value, False, cross.evaluations,
+                    cross = ZeroSearch(cross.s, cross.value, False, cross.evaluations,
                                         f"{cross.note}; trim failed: {failure[-1]}")
             total += solves
             offset = s_proj + cross.s
@@ -1072,7 +711,7 @@ def verify_boundary_points(session, problem: LateralProblem, stability_map, coun
 
     The points are spread by arc length over the boundary segments (not the limit
     stretches) of ``stability_map`` (:func:`jsblin.stability.region.stability_map` on
-    :func:`lateral_characteristic_equation` of ``problem``), scaled by the limit widths;
+    :meth:`LateralProblem.equation` of ``problem``), scaled by the limit widths;
     each is projected onto the affine model's boundary and re-flown by
     :func:`verify_points`, with the map's zone and limit widths.
 
@@ -1168,3 +807,207 @@ def base_point_margin(stability_map) -> BaseMargin:
     along = {n: (min(v, key=abs) if v else None) for n, v in hits.items()}
     return BaseMargin(distance=float(best[0]), nearest_point=(float(best[1][0]), float(best[1][1])),
                       mode=best[2], by_mode=by_mode, along_axes=along)
+
+
+# ----------------------------------------------------------------------------------
+# The stability map of a JSBSim aircraft, end to end
+# ----------------------------------------------------------------------------------
+
+#: Half-width of the default limits about the base point, per rad: wide enough to hold
+#: both boundaries of a conventional aircraft's Cnb-Clb plane and the origin (AEDC-TR-75
+#: Fig. 11 spans +-0.3).
+DEFAULT_HALF_WIDTH = 0.4
+
+
+
+def default_limits(base: Sequence[float]) -> tuple[float, float, float, float]:
+    """Limits (x_min, x_max, y_min, y_max): the base point +-0.4 per rad, widened to multiples of 0.05."""
+    h, grid = DEFAULT_HALF_WIDTH, 0.05
+    lo = [math.floor(round((b - h) / grid, 9)) * grid for b in base]
+    hi = [math.ceil(round((b + h) / grid, 9)) * grid for b in base]
+    return (round(lo[0], 10), round(hi[0], 10), round(lo[1], 10), round(hi[1], 10))
+
+
+@dataclass(frozen=True, eq=False)
+class AircraftStabilityMap:
+    """A JSBSim aircraft's stability map in two lateral derivatives, and its checks.
+
+    Attributes
+    ----------
+    aircraft, fcs : str
+        The session's aircraft and FCS setting.
+    runtime_root : str
+        The patched runtime copy the map was flown in.
+    runtime_patch : dict
+        What the runtime copy patches (:class:`jsblin.aircraft.RuntimeModel`).
+    trim : jsblin.trim.TrimPoint
+    model : jsblin.linear.LinearModel
+        The 9-state body-axis linear model at the trim.
+    derivatives : LateralDerivatives
+        The measured derivatives: the map's base point.
+    problem : LateralProblem
+        The affine lateral model the map is traced on.
+    base_modes : jsblin.modes.ModeTable
+        Modes of the lateral block at the base point.
+    map : jsblin.stability.region.StabilityMap
+    exact : jsblin.stability.routh.MapVerification
+        The traced points against the exact Routh-Hurwitz boundary of the same model.
+    margin : BaseMargin
+    verification : BoundaryVerification or None
+        Boundary points re-flown in the patched nonlinear model (None with ``verify=0``).
+    """
+
+    aircraft: str
+    fcs: str
+    runtime_root: str
+    runtime_patch: dict
+    trim: object
+    model: object
+    derivatives: LateralDerivatives
+    problem: LateralProblem
+    base_modes: object
+    map: object
+    exact: object
+    margin: BaseMargin
+    verification: BoundaryVerification | None
+
+    def to_dict(self) -> dict:
+        """The ``stability_map.json`` document of ``jsblin stability-map`` for a JSBSim aircraft.
+
+        The traced map as for any equation (``boundary`` polylines with the crossing mode
+        of each, the base point, the limits, ``solves``, lines, error estimates), plus
+        the aircraft, condition, trim, the measured derivatives, the lateral model, the
+        base point's margin, the exact Routh-Hurwitz comparison (``exact_check``) and
+        ``verification``: one entry per re-flown boundary point with its ``max_real_part``.
+        """
+        from jsblin.stability._json import stability_map_dict
+
+        smap, problem, exact, ver = self.map, self.problem, self.exact, self.verification
+        doc = {"aircraft": self.aircraft, "fcs": self.fcs, "condition": self.model.condition}
+        doc.update(stability_map_dict(smap))
+        doc["base_modes"] = [{"name": m.name, "eigenvalues": [[z.real, z.imag] for z in m.eigenvalues],
+                              "damping_ratio": m.damping_ratio, "natural_frequency_rad_s": m.natural_frequency_rad_s,
+                              "time_constant_s": m.time_constant_s} for m in self.base_modes.modes]
+        doc["derivatives"] = self.derivatives.to_dict()
+        doc["lateral_model"] = {"states": list(problem.states), "state_units": list(problem.state_units),
+                                "A": problem.A.tolist(),
+                                "sensitivities": {n: problem.sensitivities[n].tolist() for n in smap.names},
+                                "coupling": problem.coupling,
+                                "note": "A(X) = A + sum (X - X0) dA/dX over the map's two derivatives, X0 the "
+                                        "measured derivatives; the v, p, r, phi block of the 9-state body-axis "
+                                        "model"}
+        doc["base_margin"] = self.margin.to_dict()
+        doc["exact_check"] = {"max_distance": exact.max_distance, "coverage_gap": exact.coverage_gap,
+                              "max_scaled_distance": exact.max_scaled_distance,
+                              "scaled_coverage_gap": exact.scaled_coverage_gap, "zone": smap.zone,
+                              "kind_mismatches": int(exact.kind_mismatches),
+                              "note": "traced points against the exact Routh-Hurwitz boundary of the same affine "
+                                      "model, per rad (scaled: divided by the limit widths, to compare with zone)"}
+        checked = None if ver is None else ver.to_dict()
+        doc["verification"] = [] if checked is None else checked["points"]
+        doc["verification_summary"] = None if checked is None else checked["summary"]
+        doc["trim"] = self.trim.to_dict()
+        doc["runtime_model"] = {"root": self.runtime_root, "patch": self.runtime_patch}
+        return doc
+
+
+def _check_map_options(params, limits, lines, tolerance, verify, points) -> tuple:
+    from jsblin.errors import UnknownNameError
+
+    params = tuple(params)
+    if len(params) != 2:
+        raise UsageError(f"params takes two derivatives (x, y), got {len(params)}: {', '.join(map(str, params))}",
+                         parameter="params")
+    for n in params:
+        if n not in LATERAL_DERIVATIVES:
+            raise UnknownNameError(f"unknown design parameter {n!r}; allowed: {', '.join(LATERAL_DERIVATIVES)}",
+                                   parameter="params")
+    if params[0] == params[1]:
+        raise UsageError(f"params needs two different parameters, got {params[0]},{params[1]}", parameter="params")
+    lines = tuple(lines)
+    bad = [k for k in lines if k not in LINE_KINDS]
+    if bad:
+        raise UsageError(f"lines: unknown kind {bad[0]!r}; allowed: {', '.join(LINE_KINDS)}", parameter="lines")
+    if limits is not None:
+        limits = tuple(float(v) for v in limits)
+        if len(limits) != 4 or not all(math.isfinite(v) for v in limits):
+            raise UsageError(f"limits takes 4 finite numbers (x_min, x_max, y_min, y_max), got {list(limits)}",
+                             parameter="limits")
+    if tolerance is not None and not (math.isfinite(tolerance) and tolerance > 0):
+        raise UsageError(f"tolerance must be a positive number, got {tolerance}", parameter="tolerance")
+    if isinstance(verify, bool) or not isinstance(verify, int) or not 0 <= verify <= 50:
+        raise UsageError(f"verify takes 0 to 50 points, got {verify}", parameter="verify")
+    if points not in (3, 5, 7):
+        raise UsageError(f"points must be 3, 5 or 7, got {points}", parameter="points")
+    return params, limits, lines
+
+
+def aircraft_stability_map(session, trim_point=None, *, params: Sequence[str] = ("Cnb", "Clb"),
+                           limits: Sequence[float] | None = None, lines: Sequence[str] = LINE_KINDS,
+                           tolerance: float | None = None, verify: int = 5, points: int = 5,
+                           strict: bool = False) -> AircraftStabilityMap:
+    """The stability map of a trimmed JSBSim aircraft in two of its lateral derivatives.
+
+    Trim (unless ``trim_point`` is given), linearize (body axes), measure the lateral
+    derivatives (:func:`measure_lateral_derivatives`), trace the map on the affine
+    lateral model (:meth:`LateralProblem.equation`,
+    :func:`jsblin.stability.region.stability_map`), compare it with the exact
+    Routh-Hurwitz region (:func:`jsblin.stability.routh.verify_stability_map`), take the
+    base point's margin (:func:`base_point_margin`) and re-fly ``verify`` boundary
+    points in the patched nonlinear model (:func:`verify_boundary_points`).
+
+    Parameters
+    ----------
+    session : jsblin.session.Session
+        Loaded with :func:`increment_patch` (all increments zero) when ``verify > 0``.
+    trim_point : jsblin.trim.TrimPoint, optional
+        The trim to map about; default ``trim(session, strict=strict)``.
+    params : (str, str)
+        Abscissa and ordinate, two different :data:`LATERAL_DERIVATIVES`.
+    limits : (float, float, float, float), optional
+        ``x_min, x_max, y_min, y_max``, absolute per rad; default :func:`default_limits`
+        of the measured base point.
+    lines : sequence of str
+        Lines traced inside the region: any of ``lambda``, ``damping``, ``frequency``.
+    tolerance : float, optional
+        The tracer's error tolerance, 1/s.
+    verify : int
+        Boundary points re-flown, 0 to 50 (0: none).
+    points : {3, 5, 7}
+        Lagrange formula of the linearizations and the derivative measurement.
+    strict : bool
+        Passed to every :func:`jsblin.trim.trim`.
+
+    Raises
+    ------
+    UsageError
+        A bad argument (its ``parameter`` names it), limits that do not hold the base
+        point, or no boundary inside the limits.
+    """
+    from jsblin.linearize import linearize
+    from jsblin.modes import analyze_modes
+    from jsblin.stability.lateral import lateral_problem
+    from jsblin.stability.region import stability_map
+    from jsblin.stability.routh import verify_stability_map
+    from jsblin.trim import trim
+
+    params, limits, lines = _check_map_options(params, limits, lines, tolerance, verify, points)
+    tp = trim(session, strict=strict) if trim_point is None else trim_point
+    model = linearize(session, tp, points=points)
+    derivatives = measure_lateral_derivatives(session, tp, points=points)
+    problem = lateral_problem(model, derivatives)
+    eq = problem.equation(params)
+    base = (derivatives.values[params[0]], derivatives.values[params[1]])
+    limits = default_limits(base) if limits is None else limits
+    smap = stability_map(eq, params[0], params[1], limits, lines=lines, tolerance=tolerance)
+    exact = verify_stability_map(eq, smap)
+    margin = base_point_margin(smap)
+    verification = None
+    if verify:
+        verification = verify_boundary_points(session, problem, smap, verify, trim_kwargs={"strict": strict},
+                                              points=points)
+    modes = analyze_modes(problem.A, problem.states, trim_speed_m_s=derivatives.geometry.airspeed_m_s)
+    return AircraftStabilityMap(
+        aircraft=session.config.name, fcs=session.fcs, runtime_root=str(session.runtime.root),
+        runtime_patch=session.runtime.patch, trim=tp, model=model, derivatives=derivatives, problem=problem,
+        base_modes=modes, map=smap, exact=exact, margin=margin, verification=verification)

@@ -692,4 +692,110 @@ class Session:
         raise UnknownNameError(f"unknown control {name!r}; {self.config.name} has: "
                                f"{', '.join(c.name for c in self.controls)}")
 
+    # -- aerodynamic reference data and coefficients, SI -------------------------------
 
+    def reference_geometry(self) -> ReferenceGeometry:
+        """The loaded model's aerodynamic reference lengths and area (``metrics/*``), SI."""
+        return ReferenceGeometry(span_m=self.get_property("metrics/bw-ft") * M_PER_FT,
+                                 area_m2=self.get_property("metrics/Sw-sqft") * M_PER_FT**2,
+                                 chord_m=self.get_property("metrics/cbarw-ft") * M_PER_FT)
+
+    def dynamic_pressure_pa(self) -> float:
+        """Dynamic pressure of the state last evaluated, Pa."""
+        from jsblin.units import PA_PER_PSF
+
+        return self.get_property("aero/qbar-psf") * PA_PER_PSF
+
+    def mass_kg(self) -> float:
+        """Total mass as JSBSim has it now, kg."""
+        from jsblin.units import KG_PER_SLUG
+
+        return self.get_property("inertia/mass-slugs") * KG_PER_SLUG
+
+    def lateral_aero_coefficients(self, qbar_pa: float | None = None) -> np.ndarray:
+        """``(CY, Cl, Cn)`` of the state last evaluated: body-axis aerodynamics about the c.g.
+
+        The side force (``forces/fby-aero-lbs``, body y) over ``qbar S`` and the rolling and
+        yawing moments (``moments/l-aero-lbsft``, ``n-aero-lbsft``, which JSBSim has
+        transferred from the aerodynamic reference point to the c.g.) over ``qbar S b``.
+
+        Parameters
+        ----------
+        qbar_pa : float, optional
+            The dynamic pressure to normalize by, Pa (default: the state's own). A
+            derivative measured about a trim normalizes every perturbed state by the
+            trim's, so that the rounding of ``V`` in the perturbed states does not enter.
+        """
+        from jsblin.units import PA_PER_PSF
+
+        qbar_psf = self.get_property("aero/qbar-psf") if qbar_pa is None else qbar_pa / PA_PER_PSF
+        qs = qbar_psf * self.get_property("metrics/Sw-sqft")
+        qsb = qs * self.get_property("metrics/bw-ft")
+        return np.array([self.get_property("forces/fby-aero-lbs") / qs,
+                         self.get_property("moments/l-aero-lbsft") / qsb,
+                         self.get_property("moments/n-aero-lbsft") / qsb])
+
+    @staticmethod
+    def lateral_increment_functions(increments: tuple[tuple[str, str], ...]) -> tuple[tuple[str, str], ...]:
+        """``extra_functions`` (see :func:`jsblin.aircraft.build_runtime`) adding lateral
+        derivative increments ``Delta C = dC s`` to the aerodynamics.
+
+        Parameters
+        ----------
+        increments : tuple of (str, str)
+            ``(name, property)``: a derivative of AEDC-TR-75 Eq. 92 (``CYb`` ... ``Cnr``)
+            and the property that will hold its increment ``dC`` (declared here, value 0).
+
+        Side-force terms go to the SIDE axis (wind y, which is body y at zero sideslip),
+        applied at the c.g. (``apply_at_cg``: no moment from the reference-point arm),
+        ``qbar S dC s``; rolling and yawing terms to ROLL and YAW (body axes),
+        ``qbar S b dC s``; ``s`` is ``aero/beta-rad``, or ``aero/bi2vel`` times the body
+        rate ``velocities/p-aero-rad_sec`` or ``r-aero-rad_sec``.
+        """
+        out: list[tuple[str, str]] = []
+        for _, prop in increments:
+            out.append(("", f'<property value="0">{prop}</property>'))
+        for name, prop in increments:
+            kind, var = name[:-1], name[-1]
+            props = ["aero/qbar-psf", "metrics/Sw-sqft"]
+            if kind != "CY":
+                props.append("metrics/bw-ft")
+            props += list(_INCREMENT_VARIABLE[var]) + [prop]
+            body = "".join(f"<property>{p}</property>" for p in props)
+            at_cg = ' apply_at_cg="true"' if kind == "CY" else ""
+            unit = "lbs" if kind == "CY" else "lbsft"
+            out.append((_INCREMENT_AXIS[kind],
+                        f'<function name="jsblin/increment/{name}-{unit}"{at_cg}>'
+                        f"<description>jsblin derivative increment: delta {name} times "
+                        f"{_INCREMENT_DESCRIPTION[var]}</description><product>{body}</product></function>"))
+        return tuple(out)
+
+
+@dataclass(frozen=True)
+class ReferenceGeometry:
+    """The aerodynamic reference data of a JSBSim model (its ``<metrics>``), SI.
+
+    Attributes
+    ----------
+    span_m : float
+        Wing span b (``metrics/bw-ft``).
+    area_m2 : float
+        Wing area S (``metrics/Sw-sqft``).
+    chord_m : float
+        Mean aerodynamic chord (``metrics/cbarw-ft``).
+    """
+
+    span_m: float
+    area_m2: float
+    chord_m: float
+
+
+# What a lateral derivative increment multiplies, for Session.lateral_increment_functions:
+# the JSBSim aerodynamic axis of each force, and the properties of each variable.
+_INCREMENT_AXIS = {"CY": "SIDE", "Cl": "ROLL", "Cn": "YAW"}
+_INCREMENT_VARIABLE = {
+    "b": ("aero/beta-rad",),
+    "p": ("aero/bi2vel", "velocities/p-aero-rad_sec"),
+    "r": ("aero/bi2vel", "velocities/r-aero-rad_sec"),
+}
+_INCREMENT_DESCRIPTION = {"b": "beta", "p": "p_hat", "r": "r_hat"}

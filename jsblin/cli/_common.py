@@ -35,6 +35,11 @@ FLAGS = {
     "scales": "--amplitudes",
     "threshold": "--threshold",
     "trim_speed_m_s": "--trim-speed-m-s",
+    "params": "--params",
+    "limits": "--limits",
+    "lines": "--lines",
+    "tolerance": "--tolerance",
+    "verify": "--verify",
 }
 """The flag of each library parameter that a :class:`UsageError` may name."""
 

@@ -99,153 +99,6 @@ def _positive(value: float | None, what: str) -> None:
         raise UsageError(f"{what} must be a positive number, got {value}")
 
 
-# -- JSON documents ------------------------------------------------------------------------
-
-def _pairs(values) -> list[list[float]]:
-    return [[float(complex(z).real), float(complex(z).imag)] for z in values]
-
-
-def _num(value: float) -> float | None:
-    value = float(value)
-    return value if math.isfinite(value) else None
-
-
-def _nums(values) -> list[float | None]:
-    return [_num(v) for v in values]
-
-
-def _points(arr) -> list[list[float]]:
-    return [[float(p[0]), float(p[1])] for p in arr]
-
-
-def _map_dict(smap) -> dict:
-    """The traced map as JSON (any equation): ``boundary`` polylines with their crossing
-    root, the base point, the limits, ``solves`` and the error estimates."""
-    return {
-        "parameters": list(smap.names),
-        "labels": list(smap.labels),
-        "base_point": [float(v) for v in smap.base_point],
-        "base_roots": _pairs(smap.base_roots),
-        "base_stable": bool(smap.base_stable),
-        "limits": [float(v) for v in smap.limits],
-        "fixed": {k: float(v) for k, v in smap.fixed.items()},
-        "first_point": None if smap.first_point is None else [float(v) for v in smap.first_point],
-        "closed": bool(smap.closed),
-        "boundary": [{"crossing": s.crossing, "mode": s.mode, "points": _points(s.points),
-                      "frequency_rad_s": _nums(s.frequency_rad_s), "resolved": [bool(r) for r in s.resolved],
-                      "product_error": _nums(s.product_error), "sum_error": _nums(s.sum_error)}
-                     for s in smap.boundary],
-        "multiple_root_points": [{"point": [float(v) for v in m.point], "roots": _pairs(m.roots)}
-                                 for m in smap.multiple_root_points],
-        "corner_points": _points(smap.corner_points),
-        "solves": int(smap.solves),
-        "steps": int(smap.steps),
-        "tolerance": float(smap.tolerance),
-        "zone": float(smap.zone),
-        "error_estimates": {"max_product_error": _num(smap.max_product_error),
-                            "max_sum_error": _num(smap.max_sum_error),
-                            "note": "Eq. 29 |prod(lambda) - (-1)^n F0/Fn| and Eq. 30 |sum(lambda) + F(n-1)/Fn| "
-                                    "of the moved roots at each point, before re-solving"},
-        "lines": [{"kind": ln.kind, "level": float(ln.level), "seed": [float(v) for v in ln.seed],
-                   "points": _points(ln.points)} for ln in smap.lines],
-        "line_solves": int(smap.line_solves),
-    }
-
-
-def _verification_dict(ver) -> dict:
-    return {
-        "method": "Routh-Hurwitz minors on a grid of the limits, boundary bisected along the grid lines "
-                  "(no root solved); distances of the traced points to that exact boundary",
-        "max_distance": _num(ver.max_distance),
-        "coverage_gap": _num(ver.coverage_gap),
-        "max_distance_fraction_of_limits": _num(ver.max_scaled_distance),
-        "coverage_gap_fraction_of_limits": _num(ver.scaled_coverage_gap),
-        "kind_mismatches": int(ver.kind_mismatches),
-        "grid_spacing_fraction": float(ver.spacing),
-        "exact_boundary_points": int(ver.exact.points.shape[0]),
-        "solves": {"trace": int(ver.trace_solves), "routh_hurwitz": 0,
-                   "eigenvalue_grid_same_accuracy": int(ver.brute_force_solves)},
-        "routh_hurwitz_coefficient_evaluations": int(ver.evaluations),
-    }
-
-
-def _locus_dict(loc) -> dict:
-    return {
-        "parameter": loc.name,
-        "label": loc.label,
-        "base_value": float(loc.base_value),
-        "poles": _pairs(loc.poles),
-        "zeros": _pairs(loc.zeros),
-        "tolerance": float(loc.tolerance),
-        "solves": int(loc.solves),
-        "exact_solves": int(loc.exact_solves),
-        "branches": [{
-            "direction": "increasing" if b.direction > 0 else "decreasing",
-            "end": b.end,
-            "values": [float(v) for v in b.values],
-            "roots": [_pairs(r) for r in b.roots],
-            "exact_roots": [_pairs(r) for r in b.exact_roots],
-            "tangents": [_pairs(t) for t in b.tangents],
-            "resolved": [bool(r) for r in b.resolved],
-            "product_error": _nums(b.product_error),
-            "sum_error": _nums(b.sum_error),
-            "multiple_roots": [{"value": float(loc.base_value + b.direction * m.s),
-                                "root": [m.root.real, m.root.imag]} for m in b.multiple_roots],
-            "first_unstable": None if b.first_unstable is None else {
-                "value": b.first_unstable.value, "root": [b.first_unstable.root.real, b.first_unstable.root.imag],
-                "kind": b.first_unstable.kind, "mode": b.first_unstable.mode,
-                "first_unstable_value": b.first_unstable.first_unstable_value,
-                "first_unstable_roots": _pairs(b.first_unstable.first_unstable_roots)},
-            "solves": int(b.solves),
-        } for b in loc.branches],
-    }
-
-
-# -- figures -----------------------------------------------------------------------------
-
-def _figure():
-    from matplotlib.figure import Figure
-
-    # fixed margins: a layout engine would redraw every figure several times
-    fig = Figure(figsize=(7.2, 5.8))
-    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.09, top=0.89)
-    return fig
-
-
-def _save(fig, out: Path, stem: str) -> list[Path]:
-    from jsblin._io import write_atomic
-
-    written = []
-    for suffix in (".png", ".svg"):
-        written.append(write_atomic(out / f"{stem}{suffix}", lambda tmp: fig.savefig(tmp, dpi=130)))
-    return written
-
-
-def _save_map_figures(smap, out: Path, extra: dict) -> list[Path]:
-    """The map (Fig. 11) and, when lines were traced, the real-root (Fig. 12) and
-    complex-root (Fig. 13) line maps. ``extra`` may hold ``exact`` (a MapVerification,
-    shaded beside the trace) and ``title``."""
-    from jsblin.plots._stability import plot_stability_lines, plot_stability_map
-
-    exact = extra.get("exact")
-    written = []
-    fig = _figure()
-    plot_stability_map(smap, fig.add_subplot(), verification=exact)
-    if extra.get("title"):
-        fig.suptitle(extra["title"], fontsize=10)
-    written += _save(fig, out, "stability_map")
-    kinds = {ln.kind for ln in smap.lines}
-    for stem, group in (("stability_map_real_roots", ("lambda",)),
-                        ("stability_map_complex_roots", ("damping", "frequency"))):
-        if kinds & set(group):
-            fig = _figure()
-            plot_stability_lines(smap, fig.add_subplot(), kinds=group, verification=exact)
-            if extra.get("title"):
-                fig.suptitle(extra["title"], fontsize=10)
-            written += _save(fig, out, stem)
-    return written
-
-
 # -- commands ----------------------------------------------------------------------------
 
 def _run_locus(args: argparse.Namespace) -> int:
@@ -263,14 +116,11 @@ def _run_locus(args: argparse.Namespace) -> int:
     loc = root_locus(eq, args.param, value_range=value_range, step=args.step, tolerance=args.tolerance)
     print(_locus_summary(name, loc))
     if out is not None:
-        from jsblin.plots._stability import plot_root_locus
+        from jsblin.plots._stability import save_root_locus_figure
 
         out.mkdir(parents=True, exist_ok=True)
-        fig = _figure()
-        plot_root_locus(loc, fig.add_subplot())
-        fig.suptitle(f"{name}: modified root locus (AEDC-TR-75 Sec. 3)", fontsize=10)
-        written = _save(fig, out, "root_locus")
-        written.append(write_json_atomic(out / "root_locus.json", {"aircraft": name, **_locus_dict(loc)}))
+        written = save_root_locus_figure(loc, out, title=f"{name}: modified root locus (AEDC-TR-75 Sec. 3)")
+        written.append(write_json_atomic(out / "root_locus.json", {"aircraft": name, **loc.to_dict()}))
         print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
@@ -328,6 +178,7 @@ def _default_limits(eq, names: Sequence[str]) -> list[float]:
 
 def _run_map(args: argparse.Namespace) -> int:
     from jsblin._io import write_json_atomic
+    from jsblin.stability._json import stability_map_dict
     from jsblin.stability.lateral import lateral_aircraft_names
     from jsblin.stability.region import stability_map
     from jsblin.stability.routh import verify_stability_map
@@ -336,7 +187,7 @@ def _run_map(args: argparse.Namespace) -> int:
         # a JSBSim aircraft: trimmed, linearized and its derivatives measured first
         from jsblin.cli._stability_aircraft import run
 
-        return run(args, map_to_dict=_map_dict)
+        return run(args)
 
     eq, name = _equation_for(args)
     x, y = _parse_params(args.params, eq)
@@ -346,11 +197,13 @@ def _run_map(args: argparse.Namespace) -> int:
     out = _output_dir(args)
     smap = stability_map(eq, x, y, limits, lines=lines, tolerance=args.tolerance)
     ver = verify_stability_map(eq, smap)
-    doc = {"aircraft": name, **_map_dict(smap), "verification": _verification_dict(ver)}
+    doc = {"aircraft": name, **stability_map_dict(smap), "verification": ver.to_dict()}
     print(_map_summary(name, smap, ver))
     if out is not None:
+        from jsblin.plots._stability import save_map_figures
+
         out.mkdir(parents=True, exist_ok=True)
-        written = _save_map_figures(smap, out, {"exact": ver, "title": f"{name}: stability region (AEDC-TR-75 Sec. 4-5)"})
+        written = save_map_figures(smap, out, exact=ver, title=f"{name}: stability region (AEDC-TR-75 Sec. 4-5)")
         written.append(write_json_atomic(out / "stability_map.json", doc))
         print("wrote " + ", ".join(str(p) for p in written))
     return 0

@@ -12,7 +12,7 @@ from typing import Any, Sequence
 import numpy as np
 
 __all__ = ["plot_root_locus", "plot_stability_map", "plot_stability_lines", "plot_stacked_maps",
-           "parameter_label"]
+           "parameter_label", "save_map_figures", "save_root_locus_figure"]
 
 _MODE_STYLE = {
     "spiral": {"color": "C0", "label": "spiral (a real root at zero)"},
@@ -299,3 +299,69 @@ def plot_stacked_maps(stack: Any, ax: Any = None) -> dict[str, Any]:
     ax.grid(True, alpha=0.25)
     out["legend"] = ax.legend(fontsize=7)
     return out
+
+
+# -- figure files of the commands -----------------------------------------------------------
+
+def _figure():
+    from matplotlib.figure import Figure
+
+    # fixed margins: a layout engine would redraw every figure several times
+    fig = Figure(figsize=(7.2, 5.8))
+    fig.subplots_adjust(left=0.11, right=0.97, bottom=0.09, top=0.89)
+    return fig
+
+
+def _save(fig: Any, out: Any, stem: str) -> list:
+    from pathlib import Path
+
+    from jsblin._io import write_atomic
+
+    written = []
+    for suffix in (".png", ".svg"):
+        written.append(write_atomic(Path(out) / f"{stem}{suffix}", lambda tmp: fig.savefig(tmp, dpi=130)))
+    return written
+
+
+def save_map_figures(smap: Any, out: Any, *, exact: Any = None, title: str = "") -> list:
+    """The map (Fig. 11) and, when lines were traced, the real-root (Fig. 12) and
+    complex-root (Fig. 13) line maps, PNG and SVG, written atomically into ``out``.
+
+    Parameters
+    ----------
+    smap : jsblin.stability.region.StabilityMap
+    out : path-like
+        An existing directory.
+    exact : jsblin.stability.routh.MapVerification, optional
+        Shaded beside the trace.
+    title : str
+
+    Returns
+    -------
+    list of pathlib.Path
+    """
+    written = []
+    fig = _figure()
+    plot_stability_map(smap, fig.add_subplot(), verification=exact)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    written += _save(fig, out, "stability_map")
+    kinds = {ln.kind for ln in smap.lines}
+    for stem, group in (("stability_map_real_roots", ("lambda",)),
+                        ("stability_map_complex_roots", ("damping", "frequency"))):
+        if kinds & set(group):
+            fig = _figure()
+            plot_stability_lines(smap, fig.add_subplot(), kinds=group, verification=exact)
+            if title:
+                fig.suptitle(title, fontsize=10)
+            written += _save(fig, out, stem)
+    return written
+
+
+def save_root_locus_figure(loc: Any, out: Any, *, title: str = "") -> list:
+    """The modified root locus (Figs. 1-4), PNG and SVG, written atomically into ``out``."""
+    fig = _figure()
+    plot_root_locus(loc, fig.add_subplot())
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return _save(fig, out, "root_locus")

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["plot_verification_points"]
+__all__ = ["plot_verification_points", "save_aircraft_map_figures"]
 
 
 def plot_verification_points(verification: Any, ax: Any = None) -> dict[str, Any]:
@@ -46,3 +46,46 @@ def plot_verification_points(verification: Any, ax: Any = None) -> dict[str, Any
                                   ha="left" if d[0] > 0.3 else ("right" if d[0] < -0.3 else "center"),
                                   va="bottom" if d[1] > 0.3 else ("top" if d[1] < -0.3 else "center")))
     return {"points": line, "labels": labels}
+
+
+def save_aircraft_map_figures(smap: Any, out: Any, *, exact: Any = None, verification: Any = None,
+                              title: str = "") -> list:
+    """``stability_map`` (Fig. 11), ``stability_map_real_roots`` (Fig. 12: spiral and roll
+    constant-lambda lines) and ``stability_map_complex_roots`` (Fig. 13: Dutch-roll
+    constant damping and frequency lines) of a JSBSim aircraft, PNG, with the
+    verification points, written atomically into the directory ``out``. (No SVG: the
+    annotated maps take about 2 s each to draw.)
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
+    from pathlib import Path
+
+    from matplotlib.figure import Figure
+
+    from jsblin._io import write_atomic
+    from jsblin.plots._stability import plot_stability_lines, plot_stability_map
+
+    out = Path(out)
+    written = []
+    kinds = {ln.kind for ln in smap.lines}
+    for stem, group in (("stability_map", None), ("stability_map_real_roots", ("lambda",)),
+                        ("stability_map_complex_roots", ("damping", "frequency"))):
+        if group is not None and not kinds & set(group):
+            continue
+        fig = Figure(figsize=(9.6, 5.8), layout="constrained")
+        ax = fig.add_subplot()
+        if group is None:
+            plot_stability_map(smap, ax, verification=exact)
+        else:
+            plot_stability_lines(smap, ax, kinds=group, verification=exact)
+        if verification is not None:
+            plot_verification_points(verification, ax)
+        # beside the axes: inside, it hides the labels of the re-flown points outside the region
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, framealpha=0.9)
+        if title:
+            fig.suptitle(title, fontsize=10)
+        written.append(write_atomic(out / f"{stem}.png", lambda tmp: fig.savefig(tmp, dpi=100)))
+    return written

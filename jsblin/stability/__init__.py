@@ -11,17 +11,22 @@ function. Nothing here imports jsbsim or matplotlib.
 - :mod:`~jsblin.stability.locus`: the modified root locus (Sec. 3).
 - :mod:`~jsblin.stability.region`: boundary tracing, lines inside, stacked maps (Sec. 4-5).
 - :mod:`~jsblin.stability.routh`: exact Routh-Hurwitz regions and map verification.
-- :mod:`~jsblin.stability.lateral`: the lateral equation of Sec. 5 / Appendix A.
+- :mod:`~jsblin.stability.lateral`: the lateral equation of Sec. 5 / Appendix A, the
+  derivatives' names and dA/dC, and the affine lateral problem of a linearized aircraft.
 """
 
 from jsblin.stability.lateral import (
+    LATERAL_BODY_STATE_UNITS,
+    LATERAL_BODY_STATES,
     LATERAL_CROSSING_MODES,
     LATERAL_DERIVATIVES,
     LATERAL_STATES,
     LateralAircraft,
+    LateralProblem,
     lateral_aircraft_names,
     lateral_equation,
     lateral_matrix,
+    lateral_problem,
     lateral_sensitivities,
     load_lateral_aircraft,
 )
@@ -74,11 +79,14 @@ __all__ = [
     "Crossing",
     "ErrorEstimate",
     "ExactBoundary",
+    "LATERAL_BODY_STATES",
+    "LATERAL_BODY_STATE_UNITS",
     "LATERAL_CROSSING_MODES",
     "LATERAL_DERIVATIVES",
     "LATERAL_STATES",
     "LINE_KINDS",
     "LateralAircraft",
+    "LateralProblem",
     "LocusBranch",
     "MapVerification",
     "MultipleRoot",
@@ -103,6 +111,7 @@ __all__ = [
     "lateral_aircraft_names",
     "lateral_equation",
     "lateral_matrix",
+    "lateral_problem",
     "lateral_sensitivities",
     "load_lateral_aircraft",
     "locus_zeros",

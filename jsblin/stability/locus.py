@@ -151,6 +151,42 @@ class RootLocus:
     solves: int
     exact_solves: int
 
+    def to_dict(self) -> dict:
+        """JSON-ready dict: the ``root_locus.json`` document (without the aircraft)."""
+        from jsblin.stability._json import nums, pairs
+
+        loc = self
+        return {
+            "parameter": loc.name,
+            "label": loc.label,
+            "base_value": float(loc.base_value),
+            "poles": pairs(loc.poles),
+            "zeros": pairs(loc.zeros),
+            "tolerance": float(loc.tolerance),
+            "solves": int(loc.solves),
+            "exact_solves": int(loc.exact_solves),
+            "branches": [{
+                "direction": "increasing" if b.direction > 0 else "decreasing",
+                "end": b.end,
+                "values": [float(v) for v in b.values],
+                "roots": [pairs(r) for r in b.roots],
+                "exact_roots": [pairs(r) for r in b.exact_roots],
+                "tangents": [pairs(t) for t in b.tangents],
+                "resolved": [bool(r) for r in b.resolved],
+                "product_error": nums(b.product_error),
+                "sum_error": nums(b.sum_error),
+                "multiple_roots": [{"value": float(loc.base_value + b.direction * m.s),
+                                    "root": [m.root.real, m.root.imag]} for m in b.multiple_roots],
+                "first_unstable": None if b.first_unstable is None else {
+                    "value": b.first_unstable.value,
+                    "root": [b.first_unstable.root.real, b.first_unstable.root.imag],
+                    "kind": b.first_unstable.kind, "mode": b.first_unstable.mode,
+                    "first_unstable_value": b.first_unstable.first_unstable_value,
+                    "first_unstable_roots": pairs(b.first_unstable.first_unstable_roots)},
+                "solves": int(b.solves),
+            } for b in loc.branches],
+        }
+
 
 def locus_zeros(eq: CharacteristicEquation, name: str, point: np.ndarray | None = None) -> np.ndarray:
     """The zeros of the locus in ``name``: roots of H = sum_i (dF_i/dx_j) lambda^i (Eq. 24).

@@ -167,6 +167,26 @@ class MapVerification:
     brute_force_solves: int
     evaluations: int
 
+    def to_dict(self) -> dict:
+        """JSON-ready dict: the ``verification`` of ``stability_map.json`` (fractions of the
+        limit widths; no grid or point arrays)."""
+        from jsblin.stability._json import num
+
+        return {
+            "method": "Routh-Hurwitz minors on a grid of the limits, boundary bisected along the grid lines "
+                      "(no root solved); distances of the traced points to that exact boundary",
+            "max_distance": num(self.max_distance),
+            "coverage_gap": num(self.coverage_gap),
+            "max_distance_fraction_of_limits": num(self.max_scaled_distance),
+            "coverage_gap_fraction_of_limits": num(self.scaled_coverage_gap),
+            "kind_mismatches": int(self.kind_mismatches),
+            "grid_spacing_fraction": float(self.spacing),
+            "exact_boundary_points": int(self.exact.points.shape[0]),
+            "solves": {"trace": int(self.trace_solves), "routh_hurwitz": 0,
+                       "eigenvalue_grid_same_accuracy": int(self.brute_force_solves)},
+            "routh_hurwitz_coefficient_evaluations": int(self.evaluations),
+        }
+
 
 class _PlaneEval:
     """Vectorized coefficients in the (x, y) plane and an evaluation counter."""
