@@ -25,8 +25,17 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from jsblin import derivatives as D
+from jsblin._numerics import bracketed_zero
 from jsblin.errors import PropertyError, UnknownNameError, UsageError
 from jsblin.linear import BODY_STATES
+from jsblin.stability import lateral as L
+from jsblin.stability.lateral import (
+    LATERAL_BODY_STATES,
+    LATERAL_DERIVATIVES,
+    LateralAircraft,
+    lateral_problem,
+    lateral_sensitivities,
+)
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +53,7 @@ def patched():
     model = linearize(s, tp)
     d = D.measure_lateral_derivatives(s, tp)
     return dict(config=config, root=root, condition=cond, session=s, trim=tp, model=model, derivs=d,
-                problem=D.lateral_problem(model, d))
+                problem=lateral_problem(model, d))
 
 
 def _xml_constant(aero: ET.Element, name: str) -> float:
@@ -61,7 +70,7 @@ def test_zero_increment_roots_equal_lateral_eigenvalues(patched):
     which moves the roots by about 1e-7 1/s.
     """
     prob = patched["problem"]
-    eq = D.lateral_characteristic_equation(prob, ("Cnb", "Clb"))
+    eq = prob.equation(("Cnb", "Clb"))
     assert np.allclose(eq.base_values, [patched["derivs"].values["Cnb"], patched["derivs"].values["Clb"]])
     ref = np.sort_complex(np.array(prob.lateral_eigenvalues))
     assert ref.size == 4
@@ -114,7 +123,7 @@ def test_patch_reproduces_predicted_change_of_A(patched):
     """Re-linearizing the patched nonlinear model with one increment set moves A by dA * X.
 
     Independent computation: the 9-state Jacobian of the patched JSBSim model (JACMAT,
-    5 points) against the analytic columns of :func:`increment_matrices`; tolerance 1e-3
+    5 points) against the analytic columns of :func:`lateral_sensitivities`; tolerance 1e-3
     of the largest predicted change (measured: 1e-7). A wrong sign of the product of
     inertia gives 0.13 here.
     """
@@ -122,9 +131,9 @@ def test_patch_reproduces_predicted_change_of_A(patched):
     from jsblin.trim import trim
 
     s, a0 = patched["session"], patched["model"].A
-    dA = D.increment_matrices(patched["derivs"].geometry)
+    dA = lateral_sensitivities(patched["derivs"].geometry, BODY_STATES)
     try:
-        for k, name in enumerate(D.LATERAL_DERIVATIVES):
+        for k, name in enumerate(LATERAL_DERIVATIVES):
             x = 0.05 if name[-1] == "b" else 0.2
             D.set_increments(s, {name: x})
             a1 = linearize(s, trim(s)).A
@@ -132,7 +141,7 @@ def test_patch_reproduces_predicted_change_of_A(patched):
             pred = dA[k] * x
             assert np.max(np.abs(a1 - a0 - pred)) < 1e-3 * np.max(np.abs(pred)), name
     finally:
-        D.set_increments(s, {n: 0.0 for n in D.LATERAL_DERIVATIVES})
+        D.set_increments(s, {n: 0.0 for n in LATERAL_DERIVATIVES})
 
 
 def test_zero_increments_fly_as_the_stock_model(patched):
@@ -144,7 +153,7 @@ def test_zero_increments_fly_as_the_stock_model(patched):
     stock = Session(patched["config"], patched["root"], patched["condition"], "off")
     a_stock = linearize(stock, trim(stock)).A
     assert np.max(np.abs(a_stock - patched["model"].A)) <= 1e-12 * np.max(np.abs(a_stock))
-    assert D.get_increments(patched["session"]) == {n: 0.0 for n in D.LATERAL_DERIVATIVES}
+    assert D.get_increments(patched["session"]) == {n: 0.0 for n in LATERAL_DERIVATIVES}
     with pytest.raises(PropertyError):
         D.set_increments(stock, {"Cnb": 0.1})
 
@@ -153,40 +162,40 @@ def test_names_are_checked(patched):
     with pytest.raises(UnknownNameError, match="allowed: CYb"):
         D.increment_property("Cnbeta")
     with pytest.raises(UnknownNameError):
-        D.lateral_characteristic_equation(patched["problem"], ("Cnb", "Clbeta"))
+        patched["problem"].equation(("Cnb", "Clbeta"))
     with pytest.raises(UsageError, match="distinct"):
-        D.lateral_characteristic_equation(patched["problem"], ("Cnb", "Cnb"))
+        patched["problem"].equation(("Cnb", "Cnb"))
     with pytest.raises(UsageError, match="finite"):
         D.set_increments(patched["session"], {"Cnb": float("nan")})
 
 
-def _geometry(**kw) -> D.LateralGeometry:
-    base = dict(wing_area_m2=108.8, span_m=28.9, qbar_pa=17600.0, vt_m_s=232.3, rho_kg_m3=0.65,
+def _geometry(**kw) -> LateralAircraft:
+    base = dict(name="737-like", wing_area_m2=108.8, span_m=28.9, qbar_pa=17600.0, airspeed_m_s=232.3, rho_kg_m3=0.65,
                 mass_kg=40816.0, ixx_kg_m2=5.08e5, izz_kg_m2=1.627e6, ixz_kg_m2=1.06e5, alpha_rad=0.003,
                 beta_rad=0.0, theta_rad=0.003, u_m_s=232.3, v_m_s=0.0, w_m_s=0.69, p_rad_s=0.0, r_rad_s=0.0)
     base.update(kw)
     # consistent air data: V from the velocities, rho from qbar
-    base["vt_m_s"] = math.sqrt(base["u_m_s"] ** 2 + base["v_m_s"] ** 2 + base["w_m_s"] ** 2)
-    base["rho_kg_m3"] = 2 * base["qbar_pa"] / base["vt_m_s"] ** 2
-    return D.LateralGeometry(**base)
+    base["airspeed_m_s"] = math.sqrt(base["u_m_s"] ** 2 + base["v_m_s"] ** 2 + base["w_m_s"] ** 2)
+    base["rho_kg_m3"] = 2 * base["qbar_pa"] / base["airspeed_m_s"] ** 2
+    return LateralAircraft(**base)
 
 
 @settings(max_examples=40, deadline=None)
 @given(ixx=st.floats(1e4, 1e7), izz=st.floats(1e4, 1e7), frac=st.floats(-0.9, 0.9),
-       name=st.sampled_from(D.LATERAL_DERIVATIVES))
+       name=st.sampled_from(LATERAL_DERIVATIVES))
 def test_moment_columns_satisfy_the_inertia_coupling(ixx, izz, frac, name):
     """[Ixx -Ixz; -Ixz Izz] applied to the p_dot, r_dot rows gives the bare moment rows
     (qbar S b per unit derivative in the one axis, zero in the other); side-force
     increments touch only v_dot, by qbar S / m per unit of beta."""
     ixz = frac * math.sqrt(ixx * izz)
     g = _geometry(ixx_kg_m2=ixx, izz_kg_m2=izz, ixz_kg_m2=ixz)
-    dA = D.increment_matrices(g, (name,))[0]
+    dA = lateral_sensitivities(g, BODY_STATES, (name,))[0]
     iv, ip, ir = (BODY_STATES.index(s) for s in ("v", "p", "r"))
     L = ixx * dA[ip] - ixz * dA[ir]
     N = izz * dA[ir] - ixz * dA[ip]
     qsb = g.qbar_pa * g.wing_area_m2 * g.span_m
     col = {"b": iv, "p": ip, "r": ir}[name[-1]]
-    per = 1.0 / g.vt_m_s if name[-1] == "b" else g.span_m / (2 * g.vt_m_s)
+    per = 1.0 / g.airspeed_m_s if name[-1] == "b" else g.span_m / (2 * g.airspeed_m_s)
     if name.startswith("CY"):
         assert np.allclose(L, 0.0) and np.allclose(N, 0.0)
         assert math.isclose(dA[iv, col], g.qbar_pa * g.wing_area_m2 * per / g.mass_kg, rel_tol=1e-9)
@@ -221,7 +230,7 @@ def test_variable_gradient_matches_finite_differences(u, v, w, p, r, var):
         e = np.zeros(9)
         e[i] = h
         num[i] = (f(x0 + e) - f(x0 - e)) / (2 * h)
-    got = D._variable_gradient(g, var)
+    got = L._variable_gradient(g, var)
     scale = 0.5 * rho * vt * vt * (1.0 / vt if var == "b" else b / (2 * vt))
     assert np.max(np.abs(got - num)) < 1e-6 * scale + 1e-9
 
@@ -233,28 +242,27 @@ def test_problem_matrix_is_affine_in_absolute_coordinates(patched):
     x0 = prob.derivatives.values
     vals = {"Cnb": x0["Cnb"] - 0.1, "Clb": x0["Clb"] + 0.05, "Cnr": x0["Cnr"] * 2}
     a = prob.matrix(vals)
-    dA = D.increment_matrices(prob.derivatives.geometry, tuple(vals), D.LATERAL_STATES)
+    dA = lateral_sensitivities(prob.derivatives.geometry, LATERAL_BODY_STATES, tuple(vals))
     pred = prob.A + sum((vals[n] - x0[n]) * dA[k] for k, n in enumerate(vals))
     assert np.allclose(a, pred, rtol=0, atol=1e-14)
-    eq = D.lateral_characteristic_equation(prob, tuple(vals))
+    eq = prob.equation(tuple(vals))
     got = np.sort_complex(eq.roots(np.array(list(vals.values()))))
     assert np.allclose(got, np.sort_complex(np.linalg.eigvals(a)), atol=1e-10)
 
 
 def test_increment_columns_agree_with_the_lateral_equation_of_appendix_a(patched):
-    """Our dimensional columns against jsblin.stability.lateral's (written independently
-    from AEDC-TR-75 Appendix A's L_beta, N_r, C1, C2, C3) for the same aircraft data, in
-    the states v, p, r, phi; 1e-12 relative."""
-    from jsblin.stability.lateral import LateralAircraft, lateral_sensitivities
-
+    """The body-state (v) columns, by the chain rule at the trim, against Appendix A's
+    beta-state columns (L_beta, N_r, C1, C2, C3, written independently) for the same
+    aircraft data moved to v = V beta (diag(V, 1, 1, 1) S diag(1/V, 1, 1, 1)); 1e-12 relative."""
     g = patched["derivs"].geometry
     ac = LateralAircraft(name="737", mass_kg=g.mass_kg, wing_area_m2=g.wing_area_m2, span_m=g.span_m,
                          ixx_kg_m2=g.ixx_kg_m2, izz_kg_m2=g.izz_kg_m2, ixz_kg_m2=g.ixz_kg_m2,
-                         qbar_pa=g.qbar_pa, airspeed_m_s=g.vt_m_s, alpha_rad=g.alpha_rad,
+                         qbar_pa=g.qbar_pa, airspeed_m_s=g.airspeed_m_s, alpha_rad=g.alpha_rad,
                          theta_rad=g.theta_rad, derivatives=patched["derivs"].values)
-    theirs = lateral_sensitivities(ac, D.LATERAL_STATES)
-    ours = D.increment_matrices(g, D.LATERAL_DERIVATIVES, D.LATERAL_STATES)
-    for k, name in enumerate(D.LATERAL_DERIVATIVES):
+    t = np.diag([g.airspeed_m_s, 1.0, 1.0, 1.0])
+    theirs = t @ lateral_sensitivities(ac, ("beta", "p", "r", "phi")) @ np.linalg.inv(t)
+    ours = lateral_sensitivities(g, LATERAL_BODY_STATES)
+    for k, name in enumerate(LATERAL_DERIVATIVES):
         scale = np.max(np.abs(theirs[k]))
         assert scale > 0
         assert np.max(np.abs(ours[k] - theirs[k])) <= 1e-12 * scale, name
@@ -290,7 +298,7 @@ def test_bracketed_zero_finds_the_zero_of_a_kinked_line(root, slope, cubic, kink
     f = lambda s: max(g(s, 0.0), g(s, kink * slope))  # noqa: E731
     f0 = f(0.0)
     guess = -f0 / slope * (1.0 + guess_error)
-    out = D._bracketed_zero(f, f0, guess, xtol=1e-12, ftol=0.0, max_evals=60, max_distance=0.05, min_step=1e-6)
+    out = bracketed_zero(f, f0, guess, xtol=1e-12, ftol=0.0, max_evals=60, max_distance=0.05, min_step=1e-6)
     assert out.converged, out.note
     assert abs(out.s - root) <= 1e-12 + 1e-15
     assert out.evaluations <= 60
@@ -298,18 +306,18 @@ def test_bracketed_zero_finds_the_zero_of_a_kinked_line(root, slope, cubic, kink
 
 def test_bracketed_zero_says_why_it_did_not_converge():
     """No zero nearby, too few evaluations, a failed evaluation: not converged, with a reason."""
-    out = D._bracketed_zero(lambda s: 1.0 + s * s, 1.0, 0.01, xtol=1e-9, ftol=0.0, max_evals=50,
+    out = bracketed_zero(lambda s: 1.0 + s * s, 1.0, 0.01, xtol=1e-9, ftol=0.0, max_evals=50,
                             max_distance=0.1, min_step=1e-4)
     assert not out.converged and math.isnan(out.s) and "both sides" in out.note
-    out = D._bracketed_zero(lambda s: 1.0 - s, 1.0, 1e-3, xtol=1e-12, ftol=0.0, max_evals=2,
+    out = bracketed_zero(lambda s: 1.0 - s, 1.0, 1e-3, xtol=1e-12, ftol=0.0, max_evals=2,
                             max_distance=10.0, min_step=1e-4)
     assert not out.converged and "no sign change after 2 evaluations" in out.note
-    out = D._bracketed_zero(lambda s: 1.0 - s, 1.0, 1e-3, xtol=1e-12, ftol=0.0, max_evals=50,
+    out = bracketed_zero(lambda s: 1.0 - s, 1.0, 1e-3, xtol=1e-12, ftol=0.0, max_evals=50,
                             max_distance=0.5, min_step=1e-4)
     assert not out.converged and "within 0.5" in out.note
-    out = D._bracketed_zero(lambda s: math.nan, 1.0, 0.1, xtol=1e-9, ftol=0.0, max_evals=5,
+    out = bracketed_zero(lambda s: math.nan, 1.0, 0.1, xtol=1e-9, ftol=0.0, max_evals=5,
                             max_distance=1.0, min_step=1e-4)
     assert not out.converged and "not finite" in out.note
-    out = D._bracketed_zero(lambda s: 1.0 - (1e3 * s) ** 3, 1.0, 1e-3, xtol=1e-15, ftol=0.0, max_evals=4,
+    out = bracketed_zero(lambda s: 1.0 - (1e3 * s) ** 3, 1.0, 1e-3, xtol=1e-15, ftol=0.0, max_evals=4,
                             max_distance=1.0, min_step=1e-4)
     assert not out.converged and "bracket still" in out.note and 0.0 < out.s < 2e-3

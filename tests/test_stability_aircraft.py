@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from jsblin import derivatives as D
+from jsblin.stability.lateral import lateral_problem
 
 LIMITS = (-0.2, 0.6, -0.4, 0.2)
 
@@ -34,8 +35,8 @@ def _mapped(condition: str, fcs: str):
     config, root = resolve_config("737")
     s = Session(config, root, named_condition(config, condition), fcs, D.increment_patch())
     tp = trim(s)
-    prob = D.lateral_problem(linearize(s, tp), D.measure_lateral_derivatives(s, tp))
-    eq = D.lateral_characteristic_equation(prob, ("Cnb", "Clb"))
+    prob = lateral_problem(linearize(s, tp), D.measure_lateral_derivatives(s, tp))
+    eq = prob.equation(("Cnb", "Clb"))
     smap = stability_map(eq, "Cnb", "Clb", LIMITS)
     ver = D.verify_boundary_points(s, prob, smap, 5)
     return dict(session=s, problem=prob, eq=eq, map=smap, verification=ver, trim=tp)
@@ -219,7 +220,7 @@ def _cli(argv: list[str]) -> int:
     smap = sub.choices["stability-map"]
     if "--condition" not in smap._option_string_actions:  # noqa: SLF001 - not yet wired there
         SA.add_arguments(smap)
-    smap.set_defaults(func=lambda a: SA.run(a, map_to_dict=ST._map_dict))
+    smap.set_defaults(func=SA.run)
     return run_command(parser.parse_args(argv))
 
 
