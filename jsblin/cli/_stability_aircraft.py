@@ -2,9 +2,9 @@
 
 The part of the ``stability-map`` command for an aircraft that JSBSim flies (the 737, or
 any JSBSim model with explicit condition flags): parse the options, call
-:func:`jsblin.derivatives.aircraft_stability_map` (trim, linearize, measure, trace,
+:func:`jsblin.aircraft_map.aircraft_stability_map` (trim, linearize, measure, trace,
 check, re-fly), print its summary, and write ``DIR/stability_map.json``
-(:meth:`~jsblin.derivatives.AircraftStabilityMap.to_dict`) and the figures
+(:meth:`~jsblin.aircraft_map.AircraftStabilityMap.to_dict`) and the figures
 (:func:`jsblin.plots._stability_aircraft.save_aircraft_map_figures`).
 
 The command's parser and its resolver for aircraft names are
@@ -64,19 +64,21 @@ def run(args: argparse.Namespace) -> int:
         ``aircraft``, ``params``, ``limits``, ``lines``, ``tolerance``, ``output``, the
         CONDITION-FLAGS, ``verify`` and ``points``.
     """
-    from jsblin import derivatives as D
     from jsblin._io import write_json_atomic
+    from jsblin.aircraft_map import aircraft_stability_map
     from jsblin.cli._common import parse_float_list, session_from_args
+    from jsblin.derivatives import increment_patch
 
     params = _params(args.params)
     limits = parse_float_list(args.limits, "--limits", 4) if getattr(args, "limits", None) else None
     out = None if args.output is None else Path(args.output)
     if out is not None and out.exists() and not out.is_dir():
         raise UsageError(f"-o {args.output}: exists and is not a directory")
-    session = session_from_args(args, D.increment_patch())
-    result = D.aircraft_stability_map(session, params=params, limits=limits, lines=_lines(getattr(args, "lines", None)),
-                                      tolerance=getattr(args, "tolerance", None), verify=args.verify,
-                                      points=args.points, strict=args.strict)
+    session = session_from_args(args, increment_patch())
+    result = aircraft_stability_map(session, params=params, limits=limits,
+                                    lines=_lines(getattr(args, "lines", None)),
+                                    tolerance=getattr(args, "tolerance", None), verify=args.verify,
+                                    points=args.points, strict=args.strict)
     print(_summary(session, result))
     if out is not None:
         from jsblin.plots._stability_aircraft import save_aircraft_map_figures
