@@ -321,3 +321,44 @@ def test_bracketed_zero_says_why_it_did_not_converge():
     out = bracketed_zero(lambda s: 1.0 - (1e3 * s) ** 3, 1.0, 1e-3, xtol=1e-15, ftol=0.0, max_evals=4,
                             max_distance=1.0, min_step=1e-4)
     assert not out.converged and "bracket still" in out.note and 0.0 < out.s < 2e-3
+
+
+def test_session_reads_the_reference_data_and_coefficients_in_si(patched):
+    """Session's SI readings at the trim against JSBSim's own English-unit properties
+    converted here with the exact foot and pound (0.3048 m, 0.45359237 kg, g0 9.80665), and
+    qbar against 0.5 rho V^2 of JSBSim's atmosphere; 1e-12 relative (1e-9 for qbar)."""
+    s, tp = patched["session"], patched["trim"]
+    s.xdot(tp.x, tp.u)
+    ft, lbf = 0.3048, 0.45359237 * 9.80665
+    slug = lbf / ft
+    ref = s.reference_geometry()
+    assert ref.span_m == pytest.approx(s.get_property("metrics/bw-ft") * ft, rel=1e-12)
+    assert ref.area_m2 == pytest.approx(s.get_property("metrics/Sw-sqft") * ft * ft, rel=1e-12)
+    assert ref.chord_m == pytest.approx(s.get_property("metrics/cbarw-ft") * ft, rel=1e-12)
+    rho = s.get_property("atmosphere/rho-slugs_ft3") * slug / ft**3
+    vt = s.get_property("velocities/vt-fps") * ft
+    assert s.dynamic_pressure_pa() == pytest.approx(0.5 * rho * vt * vt, rel=1e-9)
+    assert s.mass_kg() == pytest.approx(s.get_property("inertia/mass-slugs") * slug, rel=1e-12)
+    q_n_m2 = s.dynamic_pressure_pa()
+    fy_n = s.get_property("forces/fby-aero-lbs") * lbf
+    l_nm = s.get_property("moments/l-aero-lbsft") * lbf * ft
+    n_nm = s.get_property("moments/n-aero-lbsft") * lbf * ft
+    want = np.array([fy_n / (q_n_m2 * ref.area_m2), l_nm / (q_n_m2 * ref.area_m2 * ref.span_m),
+                     n_nm / (q_n_m2 * ref.area_m2 * ref.span_m)])
+    got = s.lateral_aero_coefficients()
+    assert np.allclose(got, want, rtol=1e-12, atol=1e-15)
+    assert np.allclose(s.lateral_aero_coefficients(qbar_pa=2.0 * q_n_m2), want / 2.0, rtol=1e-12, atol=1e-15)
+
+
+def test_measured_trim_data_are_a_lateral_aircraft(patched):
+    """The measured derivatives' trim data: airspeed sqrt(u^2+v^2+w^2) and alpha, beta, rho
+    from the trim state and qbar by their definitions (1e-12 relative), the measured values
+    as the aircraft's derivatives (exact)."""
+    g, x = patched["derivs"].geometry, patched["trim"].x
+    u, w, v = x[0], x[1], x[4]
+    vt = math.sqrt(u * u + v * v + w * w)
+    assert g.airspeed_m_s == pytest.approx(vt, rel=1e-12)
+    assert g.alpha_rad == pytest.approx(math.atan2(w, u), rel=1e-12, abs=1e-15)
+    assert g.beta_rad == pytest.approx(math.asin(v / vt), rel=1e-12, abs=1e-15)
+    assert g.rho_kg_m3 == pytest.approx(2 * g.qbar_pa / vt**2, rel=1e-12)
+    assert dict(g.derivatives) == patched["derivs"].values

@@ -283,3 +283,55 @@ def test_command_usage_errors_are_one_line(argv, message, tmp_path, capsys):
     assert rc == 2
     assert message in err and err.count("\n") == 1
     assert not out.exists()
+
+
+def test_library_pipeline_is_the_steps_in_order(mapped):
+    """aircraft_stability_map at the fixture's trim traces the same map and re-flies the same
+    points as the steps called one by one (linearize, measure, lateral_problem,
+    stability_map, verify_boundary_points): boundary points within 1e-12 per rad, re-flown
+    max real parts within 1e-9 1/s (each re-trim starts from the session's last state, which
+    moves them by about 1e-12); its document's verification holds those points."""
+    import json
+
+    from jsblin.aircraft_map import aircraft_stability_map
+
+    res = aircraft_stability_map(mapped["session"], mapped["trim"], params=("Cnb", "Clb"), limits=LIMITS,
+                                 lines=(), verify=5)
+    smap, ver = mapped["map"], mapped["verification"]
+    assert [s.mode for s in res.map.boundary] == [s.mode for s in smap.boundary]
+    for a, b in zip(res.map.boundary, smap.boundary):
+        assert np.allclose(a.points, b.points, rtol=0, atol=1e-12)
+    assert np.allclose([p.max_real_part for p in res.verification.points],
+                       [p.max_real_part for p in ver.points], rtol=0, atol=1e-9)
+    doc = json.loads(json.dumps(res.to_dict()))
+    assert [v["max_real_part"] for v in doc["verification"]] == [p.max_real_part for p in res.verification.points]
+    assert doc["verification_summary"]["points"] == 5 and doc["parameters"] == ["Cnb", "Clb"]
+
+
+@pytest.mark.parametrize("kwargs, parameter, message", [
+    (dict(params=("Cnb", "Cnx")), "params", "unknown design parameter 'Cnx'"),
+    (dict(params=("Cnb", "Cnb")), "params", "params needs two different parameters"),
+    (dict(lines=("spiral",)), "lines", "lines: unknown kind 'spiral'"),
+    (dict(limits=(0.0, 1.0, 2.0)), "limits", "limits takes 4 finite numbers"),
+    (dict(tolerance=-1.0), "tolerance", "tolerance must be a positive number"),
+    (dict(verify=51), "verify", "verify takes 0 to 50 points"),
+    (dict(points=4), "points", "points must be 3, 5 or 7"),
+])
+def test_library_errors_name_the_parameter(kwargs, parameter, message):
+    """A bad argument of aircraft_stability_map is a UsageError naming the parameter (its
+    ``parameter`` attribute), raised before any work; a message that begins with the
+    parameter's name gets the command's flag there instead."""
+    import argparse
+
+    from jsblin.aircraft_map import aircraft_stability_map
+    from jsblin.cli._common import flag_message
+    from jsblin.errors import UsageError
+
+    with pytest.raises(UsageError) as err:
+        aircraft_stability_map(None, **kwargs)
+    text = str(err.value)
+    assert err.value.parameter == parameter and text.startswith(message)
+    # the CLI writes the flag of a command that has the option, and the bare name otherwise
+    flagged = "--" + text if text.startswith(parameter) else text
+    assert flag_message(err.value, argparse.Namespace(**{parameter: None})) == flagged
+    assert flag_message(err.value, argparse.Namespace()) == str(err.value)

@@ -171,3 +171,13 @@ def test_lateral_data_set_in_the_aircraft_path_is_found(tmp_path, monkeypatch):
     monkeypatch.setenv("JSBLIN_AIRCRAFT_PATH", str(tmp_path))
     assert "my-fighter" in lateral_aircraft_names()
     assert load_lateral_aircraft("my-fighter").derivatives == load_lateral_aircraft("twinjet-fighter").derivatives
+
+
+def test_data_set_trim_state_defaults(fighter):
+    """A data set gives V, alpha and qbar only: its body velocities are V (cos a, 0, sin a)
+    and its density 2 qbar / V^2 (definitions; 1e-12 relative), wings level."""
+    v, a = fighter.airspeed_m_s, fighter.alpha_rad
+    assert fighter.u_m_s == pytest.approx(v * math.cos(a), rel=1e-12)
+    assert fighter.w_m_s == pytest.approx(v * math.sin(a), rel=1e-12)
+    assert fighter.v_m_s == 0.0 and fighter.beta_rad == 0.0 and fighter.p_rad_s == 0.0 and fighter.r_rad_s == 0.0
+    assert fighter.rho_kg_m3 == pytest.approx(2 * fighter.qbar_pa / v**2, rel=1e-12)
