@@ -22,7 +22,6 @@ from jsblin.errors import UnknownNameError, UsageError
 
 __all__ = ["add_parser"]
 
-_LINE_KINDS = ("lambda", "damping", "frequency")  # jsblin.stability.region.LINE_KINDS, without importing it
 # "-0.6,0.3" and "-0.3,0.3,-0.3,0.3": a leading negative number and more after commas
 _NEGATIVE_LIST = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?(,[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?)*$")
 
@@ -159,12 +158,14 @@ def _parse_params(text: str, eq) -> tuple[str, str]:
 
 
 def _parse_lines(text: str | None) -> tuple[str, ...]:
+    from jsblin.stability import LINE_KINDS
+
     if not text:
         return ()
     kinds = tuple(k.strip() for k in text.split(",") if k.strip())
-    bad = [k for k in kinds if k not in _LINE_KINDS]
+    bad = [k for k in kinds if k not in LINE_KINDS]
     if bad:
-        raise UsageError(f"--lines: unknown kind {bad[0]!r}; allowed: {', '.join(_LINE_KINDS)}")
+        raise UsageError(f"--lines: unknown kind {bad[0]!r}; allowed: {', '.join(LINE_KINDS)}")
     return kinds
 
 

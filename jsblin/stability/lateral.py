@@ -304,7 +304,7 @@ def _body_sensitivities(ac: LateralAircraft, names: Sequence[str], states: Seque
 
 def _kinematic_matrix(ac: LateralAircraft, states: Sequence[str]) -> np.ndarray:
     """The part of the lateral matrix that no derivative changes (kinematics, gravity)."""
-    if tuple(states) not in (("beta", "p", "r", "phi"), ("v", "p", "r", "phi")):
+    if tuple(states) not in (LATERAL_STATES, LATERAL_BODY_STATES):
         raise UsageError(f"lateral_matrix builds states beta|v, p, r, phi; got {', '.join(states)}")
     v = ac.airspeed_m_s
     scale = 1.0 if states[0] == "beta" else v  # v_dot = V beta_dot
@@ -324,7 +324,7 @@ def lateral_matrix(aircraft: LateralAircraft, derivatives: Mapping[str, float] |
     Parameters
     ----------
     states : sequence of str
-        ``("beta", "p", "r", "phi")`` (default) or ``("v", "p", "r", "phi")``.
+        :data:`LATERAL_STATES` (beta, p, r, phi; default) or :data:`LATERAL_BODY_STATES` (v, p, r, phi).
     """
     x = aircraft.derivative_vector(derivatives)
     return _kinematic_matrix(aircraft, states) + np.tensordot(x, lateral_sensitivities(aircraft, states), axes=1)
