@@ -48,7 +48,7 @@ from jsblin.units import (
 
 )
 
-__all__ = ["Session", "MassProperties", "JsbsimTrimSeed", "default_jsbsim_root"]
+__all__ = ["Session", "MassProperties", "ReferenceGeometry", "JsbsimTrimSeed", "default_jsbsim_root"]
 
 _IC_STATE = ("ic/u-fps", "ic/w-fps", "ic/q-rad_sec", "ic/theta-rad", "ic/v-fps",
              "ic/p-rad_sec", "ic/r-rad_sec", "ic/phi-rad", "ic/psi-true-rad")

@@ -22,9 +22,6 @@ PROPERTY_NAMES_ALLOWED = {
     # the aircraft descriptions: the generic model's standard controls, and the runtime
     # copy's XML patches, are written in JSBSim's own names
     "aircraft.py",
-    # its extra aerodynamic functions are XML of the runtime copy; its direct property
-    # reads move into Session with issue 11 item 3 (branch stab)
-    "derivatives.py",
 }
 # The prefixes of JSBSim's property tree that jsblin's code has used.
 _PROPERTY = re.compile(r"(ic|aero|fcs|velocities|accelerations|propulsion|inertia|metrics|forces|moments"
