@@ -314,6 +314,13 @@ class BoundarySample:
     polyline: tuple[int, ...]
     segment: tuple[int, ...]
 
+    def to_dict(self) -> dict:
+        """JSON-ready dict (points and normals as ``[x, y]`` lists)."""
+        from jsblin.stability._json import points
+
+        return {"points": points(self.points), "normals": points(self.normals),
+                "polyline": list(self.polyline), "segment": list(self.segment)}
+
 
 def sample_boundary(polylines: Sequence[np.ndarray], count: int = 5,
                     scales: Sequence[float] = (1.0, 1.0)) -> BoundarySample:

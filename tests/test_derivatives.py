@@ -271,7 +271,7 @@ def test_increment_columns_agree_with_the_lateral_equation_of_appendix_a(patched
 def test_sample_boundary_spreads_points_by_arc_length():
     """Five points on the perimeter of a 2 x 1 rectangle (drawn with axis scales 2 and 1,
     so a unit square of perimeter 4) sit at scaled arc lengths 0.4, 1.2, 2.0, 2.8, 3.6
-    (worked by hand), with unit normals perpendicular to their side."""
+    (worked by hand), with unit normals perpendicular to their side; 1e-12, and the same in to_dict."""
     rect = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0], [0.0, 0.0]])
     smp = D.sample_boundary([rect], 5, scales=(2.0, 1.0))
     expect = np.array([[0.8, 0.0], [2.0, 0.2], [2.0, 1.0], [0.4, 1.0], [0.0, 0.4]])
@@ -279,6 +279,8 @@ def test_sample_boundary_spreads_points_by_arc_length():
     assert smp.segment == (0, 1, 2, 2, 3)
     assert np.allclose(np.hypot(*smp.normals.T), 1.0)
     assert np.allclose(smp.normals[0], [0.0, 1.0]) and np.allclose(smp.normals[1], [-1.0, 0.0])
+    doc = smp.to_dict()
+    assert np.allclose(doc["points"], expect, atol=1e-12) and doc["segment"] == [0, 1, 2, 2, 3]
     with pytest.raises(UsageError, match="no segment"):
         D.sample_boundary([np.array([[0.0, 0.0]])], 3)
 
