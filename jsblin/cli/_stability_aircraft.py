@@ -79,7 +79,7 @@ def run(args: argparse.Namespace) -> int:
                                     lines=_lines(getattr(args, "lines", None)),
                                     tolerance=getattr(args, "tolerance", None), verify=args.verify,
                                     points=args.points, strict=args.strict)
-    print(_summary(session, result))
+    print(_summary(result))
     if out is not None:
         from jsblin.plots._stability_aircraft import save_aircraft_map_figures
 
@@ -95,15 +95,15 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _summary(session, result) -> str:
+def _summary(result) -> str:
     from jsblin._text import format_table
 
     tp, problem, smap, margin = result.trim, result.problem, result.map, result.margin
     exact, verification = result.exact, result.verification
     x, y = smap.names
     d = problem.derivatives
-    lines = [f"{session.config.name}: {tp.condition.description or 'explicit condition'} "
-             f"(fcs {session.fcs}, trim {tp.how}); measured derivatives, body axes about the c.g., per rad:",
+    lines = [f"{result.aircraft}: {tp.condition.description or 'explicit condition'} "
+             f"(fcs {result.fcs}, trim {tp.how}); measured derivatives, body axes about the c.g., per rad:",
              "  " + "  ".join(f"{n} {d.values[n]:+.4f}" for n in d.values)]
     lines.append(f"map {x}-{y} over {list(smap.limits)}: {'closed' if smap.closed else 'NOT closed'}, "
                  f"{smap.solves} solves; base point ({smap.base_point[0]:+.4f}, {smap.base_point[1]:+.4f}) "
