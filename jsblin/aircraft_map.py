@@ -97,11 +97,9 @@ class AircraftStabilityMap:
         base point's margin, the exact Routh-Hurwitz comparison (``exact_check``) and
         ``verification``: one entry per re-flown boundary point with its ``max_real_part``.
         """
-        from jsblin.stability._json import stability_map_dict
-
         smap, problem, exact, ver = self.map, self.problem, self.exact, self.verification
         doc = {"aircraft": self.aircraft, "fcs": self.fcs, "condition": self.model.condition}
-        doc.update(stability_map_dict(smap))
+        doc.update(smap.to_dict())
         doc["base_modes"] = [{"name": m.name, "eigenvalues": [[z.real, z.imag] for z in m.eigenvalues],
                               "damping_ratio": m.damping_ratio, "natural_frequency_rad_s": m.natural_frequency_rad_s,
                               "time_constant_s": m.time_constant_s} for m in self.base_modes.modes]

@@ -179,7 +179,6 @@ def _default_limits(eq, names: Sequence[str]) -> list[float]:
 
 def _run_map(args: argparse.Namespace) -> int:
     from jsblin._io import write_json_atomic
-    from jsblin.stability._json import stability_map_dict
     from jsblin.stability.lateral import lateral_aircraft_names
     from jsblin.stability.region import stability_map
     from jsblin.stability.routh import verify_stability_map
@@ -198,7 +197,7 @@ def _run_map(args: argparse.Namespace) -> int:
     out = _output_dir(args)
     smap = stability_map(eq, x, y, limits, lines=lines, tolerance=args.tolerance)
     ver = verify_stability_map(eq, smap)
-    doc = {"aircraft": name, **stability_map_dict(smap), "verification": ver.to_dict()}
+    doc = {"aircraft": name, **smap.to_dict(), "verification": ver.to_dict()}
     print(_map_summary(name, smap, ver))
     if out is not None:
         from jsblin.plots._stability import save_map_figures

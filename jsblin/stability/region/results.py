@@ -164,6 +164,43 @@ class StabilityMap:
     lines: tuple[RegionLine, ...] = ()
     line_solves: int = 0
 
+    def to_dict(self) -> dict:
+        """JSON-ready dict: the traced map as ``stability_map.json`` holds it for any equation
+        (``boundary`` polylines with their crossing root, the base point, the limits,
+        ``solves``, the error estimates, the lines; complex numbers as ``[re, im]``, NaN as null)."""
+        from jsblin.stability._json import num, nums, pairs, points
+
+        smap = self
+        return {
+            "parameters": list(smap.names),
+            "labels": list(smap.labels),
+            "base_point": [float(v) for v in smap.base_point],
+            "base_roots": pairs(smap.base_roots),
+            "base_stable": bool(smap.base_stable),
+            "limits": [float(v) for v in smap.limits],
+            "fixed": {k: float(v) for k, v in smap.fixed.items()},
+            "first_point": None if smap.first_point is None else [float(v) for v in smap.first_point],
+            "closed": bool(smap.closed),
+            "boundary": [{"crossing": s.crossing, "mode": s.mode, "points": points(s.points),
+                          "frequency_rad_s": nums(s.frequency_rad_s), "resolved": [bool(r) for r in s.resolved],
+                          "product_error": nums(s.product_error), "sum_error": nums(s.sum_error)}
+                         for s in smap.boundary],
+            "multiple_root_points": [{"point": [float(v) for v in m.point], "roots": pairs(m.roots)}
+                                     for m in smap.multiple_root_points],
+            "corner_points": points(smap.corner_points),
+            "solves": int(smap.solves),
+            "steps": int(smap.steps),
+            "tolerance": float(smap.tolerance),
+            "zone": float(smap.zone),
+            "error_estimates": {"max_product_error": num(smap.max_product_error),
+                                "max_sum_error": num(smap.max_sum_error),
+                                "note": "Eq. 29 |prod(lambda) - (-1)^n F0/Fn| and Eq. 30 |sum(lambda) + F(n-1)/Fn| "
+                                        "of the moved roots at each point, before re-solving"},
+            "lines": [{"kind": ln.kind, "level": float(ln.level), "seed": [float(v) for v in ln.seed],
+                       "points": points(ln.points)} for ln in smap.lines],
+            "line_solves": int(smap.line_solves),
+        }
+
 
 @dataclass(frozen=True, eq=False)
 class StackedStabilityMaps:
