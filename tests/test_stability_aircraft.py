@@ -207,25 +207,8 @@ def test_base_point_margin_matches_the_determinant_line(mapped):
 # -- the command --------------------------------------------------------------------------
 
 
-def _cli(argv: list[str]) -> int:
-    """``jsblin stability-map`` for a JSBSim aircraft, wired as jsblin.cli._stability's parser
-    plus jsblin.cli._stability_aircraft (its options and runner)."""
-    from jsblin.cli import _stability as ST
-    from jsblin.cli import _stability_aircraft as SA
-    from jsblin.cli._common import ArgumentParser, run_command
-
-    parser = ArgumentParser(prog="jsblin")
-    sub = parser.add_subparsers(dest="command")
-    ST.add_parser(sub)
-    smap = sub.choices["stability-map"]
-    if "--condition" not in smap._option_string_actions:  # noqa: SLF001 - not yet wired there
-        SA.add_arguments(smap)
-    smap.set_defaults(func=SA.run)
-    return run_command(parser.parse_args(argv))
-
-
 @pytest.mark.slow
-def test_command_writes_the_map_document_and_figures(tmp_path, capsys, monkeypatch):
+def test_command_writes_the_map_document_and_figures(tmp_path, run_cli, monkeypatch):
     """The 737 at condition VI with its yaw damper: stability_map.json holds the boundary
     polylines with a crossing mode each, the base point (the measured Cnb, Clb), the limits,
     the solves and ``verification`` (a ``max_real_part`` per re-flown point, |.| < 0.005 1/s);
@@ -234,8 +217,8 @@ def test_command_writes_the_map_document_and_figures(tmp_path, capsys, monkeypat
 
     monkeypatch.setenv("MPLBACKEND", "Agg")
     out = tmp_path / "map"
-    rc = _cli(["stability-map", "737", "--condition", "VI", "--fcs", "on", "--params", "Cnb,Clb",
-               "--lines", "damping", "--verify", "3", "-o", str(out)])
+    rc, text, _ = run_cli(["stability-map", "737", "--condition", "VI", "--fcs", "on", "--params", "Cnb,Clb",
+                          "--lines", "damping", "--verify", "3", "-o", str(out)])
     assert rc == 0
     doc = json.loads((out / "stability_map.json").read_text())
     assert doc["aircraft"] == "737" and doc["fcs"] == "on"
@@ -261,7 +244,6 @@ def test_command_writes_the_map_document_and_figures(tmp_path, capsys, monkeypat
     for stem in ("stability_map", "stability_map_complex_roots"):
         assert (out / f"{stem}.png").stat().st_size > 10_000
     assert not (out / "stability_map_real_roots.png").exists()
-    text = capsys.readouterr().out
     assert "verification in the patched nonlinear model" in text and "base point to boundary" in text
 
 
@@ -275,11 +257,10 @@ def test_command_writes_the_map_document_and_figures(tmp_path, capsys, monkeypat
     (["--params", "Cnb,Clb", "--limits", "0.5,1,0,1"], "must lie inside the limits"),
     (["--params", "Cnb,Clb", "--limits", "0.2,0.35,-0.2,-0.1"], "no stability boundary inside the limits"),
 ])
-def test_command_usage_errors_are_one_line(argv, message, tmp_path, capsys):
+def test_command_usage_errors_are_one_line(argv, message, tmp_path, run_cli):
     """Bad parameters get exit status 2, one line on stderr naming the problem, and no output."""
     out = tmp_path / "never"
-    rc = _cli(["stability-map", "737", "--condition", "VI", *argv, "-o", str(out)])
-    err = capsys.readouterr().err
+    rc, _, err = run_cli(["stability-map", "737", "--condition", "VI", *argv, "-o", str(out)])
     assert rc == 2
     assert message in err and err.count("\n") == 1
     assert not out.exists()
@@ -318,11 +299,8 @@ def test_library_pipeline_is_the_steps_in_order(mapped):
     (dict(points=4), "points", "points must be 3, 5 or 7"),
 ])
 def test_library_errors_name_the_parameter(kwargs, parameter, message):
-    """A bad argument of aircraft_stability_map is a UsageError naming the parameter (its
-    ``parameter`` attribute), raised before any work; a message that begins with the
-    parameter's name gets the command's flag there instead."""
-    import argparse
-
+    """A bad argument of aircraft_stability_map is a UsageError naming the parameter (in
+    ``parameter``), raised before any work; the CLI shows it as the flag (cli._common.FLAGS)."""
     from jsblin.aircraft_map import aircraft_stability_map
     from jsblin.cli._common import flag_message
     from jsblin.errors import UsageError
@@ -330,8 +308,6 @@ def test_library_errors_name_the_parameter(kwargs, parameter, message):
     with pytest.raises(UsageError) as err:
         aircraft_stability_map(None, **kwargs)
     text = str(err.value)
-    assert err.value.parameter == parameter and text.startswith(message)
-    # the CLI writes the flag of a command that has the option, and the bare name otherwise
+    assert err.value.parameter == (parameter,) and text.startswith(message)
     flagged = "--" + text if text.startswith(parameter) else text
-    assert flag_message(err.value, argparse.Namespace(**{parameter: None})) == flagged
-    assert flag_message(err.value, argparse.Namespace()) == str(err.value)
+    assert flag_message(err.value) == flagged
