@@ -1,7 +1,11 @@
-"""The stability map of a trimmed JSBSim aircraft in two lateral derivatives, end to end.
+"""Stability maps and root loci of an aircraft in its lateral derivatives, end to end.
 
-``jsblin stability-map AIRCRAFT CONDITION-FLAGS`` as a library call
-(:func:`aircraft_stability_map`): trim, linearize, measure the lateral derivatives
+``jsblin stability-map`` and ``jsblin root-locus`` as library calls. For a lateral
+data set (a jsblin folder of ``kind = "lateral-derivatives"``, AEDC-TR-75's twin-jet
+fighter): :func:`dataset_stability_map` and :func:`dataset_root_locus` trace the map or
+the locus of its characteristic equation. For a JSBSim aircraft,
+``jsblin stability-map AIRCRAFT CONDITION-FLAGS`` is
+:func:`aircraft_stability_map`: trim, linearize, measure the lateral derivatives
 (:mod:`jsblin.derivatives`), trace the map on the affine lateral model
 (:mod:`jsblin.stability`), check it against the exact Routh-Hurwitz region, and re-fly
 boundary points in the patched nonlinear model. The result
@@ -27,7 +31,9 @@ from jsblin.errors import UsageError
 from jsblin.stability import LINE_KINDS
 from jsblin.stability.lateral import LATERAL_DERIVATIVES, LateralProblem
 
-__all__ = ["AircraftStabilityMap", "aircraft_stability_map", "default_limits", "DEFAULT_HALF_WIDTH"]
+__all__ = ["AircraftStabilityMap", "aircraft_stability_map", "default_limits", "DEFAULT_HALF_WIDTH",
+           "DataSetStabilityMap", "dataset_stability_map", "DataSetRootLocus", "dataset_root_locus",
+           "dataset_default_limits"]
 
 
 #: Half-width of the default limits about the base point, per rad: wide enough to hold
@@ -126,7 +132,8 @@ class AircraftStabilityMap:
         return doc
 
 
-def _check_map_options(params, limits, lines, tolerance, verify, points) -> tuple:
+def _check_map_options(params, limits, lines, tolerance, verify, points,
+                       allowed: Sequence[str] = LATERAL_DERIVATIVES) -> tuple:
     from jsblin.errors import UnknownNameError
 
     params = tuple(params)
@@ -134,8 +141,8 @@ def _check_map_options(params, limits, lines, tolerance, verify, points) -> tupl
         raise UsageError(f"params takes two derivatives (x, y), got {len(params)}: {', '.join(map(str, params))}",
                          parameter="params")
     for n in params:
-        if n not in LATERAL_DERIVATIVES:
-            raise UnknownNameError(f"unknown design parameter {n!r}; allowed: {', '.join(LATERAL_DERIVATIVES)}",
+        if n not in allowed:
+            raise UnknownNameError(f"unknown design parameter {n!r}; allowed: {', '.join(allowed)}",
                                    parameter="params")
     if params[0] == params[1]:
         raise UsageError(f"params needs two different parameters, got {params[0]},{params[1]}", parameter="params")
@@ -226,3 +233,118 @@ def aircraft_stability_map(session, trim_point=None, *, params: Sequence[str] = 
         aircraft=session.config.name, fcs=session.fcs, runtime_root=str(session.runtime.root),
         runtime_patch=session.runtime.patch, trim=tp, model=model, derivatives=derivatives, problem=problem,
         base_modes=modes, map=smap, exact=exact, margin=margin, verification=verification)
+
+
+# -- lateral data sets -----------------------------------------------------------------
+
+def dataset_default_limits(eq, names: Sequence[str]) -> tuple[float, ...]:
+    """Limits of a data set's map: +-max(0.3, 1.5 |base value|) per parameter (AEDC-TR-75
+    Fig. 11 spans +-0.3 about the origin, which holds the multiple-root point)."""
+    out: list[float] = []
+    for n in names:
+        half = max(0.3, 1.5 * abs(float(eq.base_values[eq.index(n)])))
+        out += [-half, half]
+    return tuple(out)
+
+
+@dataclass(frozen=True, eq=False)
+class DataSetStabilityMap:
+    """A lateral data set's stability map and its exact Routh-Hurwitz check.
+
+    Attributes
+    ----------
+    aircraft : str
+        The data set's name.
+    map : jsblin.stability.region.StabilityMap
+    exact : jsblin.stability.routh.MapVerification
+    """
+
+    aircraft: str
+    map: object
+    exact: object
+
+    def to_dict(self) -> dict:
+        """The ``stability_map.json`` document of ``jsblin stability-map`` for a data set."""
+        return {"aircraft": self.aircraft, **self.map.to_dict(), "verification": self.exact.to_dict()}
+
+
+def dataset_stability_map(name: str, *, params: Sequence[str] = ("Cnb", "Clb"),
+                          limits: Sequence[float] | None = None, lines: Sequence[str] = (),
+                          tolerance: float | None = None) -> DataSetStabilityMap:
+    """Trace the stability map of the lateral data set ``name`` and check it exactly.
+
+    Parameters
+    ----------
+    name : str
+        A lateral data set (:func:`jsblin.stability.lateral.lateral_aircraft_names`).
+    params : (str, str)
+        Abscissa and ordinate, two different derivatives of the data set's equation.
+    limits : (float, float, float, float), optional
+        ``x_min, x_max, y_min, y_max``, absolute per rad; default
+        :func:`dataset_default_limits`.
+    lines : sequence of str
+        Lines traced inside the region: any of ``lambda``, ``damping``, ``frequency``.
+    tolerance : float, optional
+        The tracer's error tolerance, 1/s.
+
+    Raises
+    ------
+    UsageError
+        A bad argument (its ``parameter`` names it), limits that do not hold the base
+        point, or no boundary inside the limits.
+    """
+    from jsblin.stability.region import stability_map
+    from jsblin.stability.routh import verify_stability_map
+
+    eq = _dataset_equation(name)
+    params, limits, lines = _check_map_options(params, limits, lines, tolerance, 0, 5, allowed=eq.names)
+    limits = dataset_default_limits(eq, params) if limits is None else limits
+    smap = stability_map(eq, params[0], params[1], limits, lines=lines, tolerance=tolerance)
+    return DataSetStabilityMap(aircraft=name, map=smap, exact=verify_stability_map(eq, smap))
+
+
+@dataclass(frozen=True, eq=False)
+class DataSetRootLocus:
+    """A lateral data set's modified root locus in one parameter.
+
+    Attributes
+    ----------
+    aircraft : str
+    locus : jsblin.stability.locus.RootLocus
+    """
+
+    aircraft: str
+    locus: object
+
+    def to_dict(self) -> dict:
+        """The ``root_locus.json`` document of ``jsblin root-locus``."""
+        return {"aircraft": self.aircraft, **self.locus.to_dict()}
+
+
+def dataset_root_locus(name: str, param: str, *, value_range: Sequence[float] | None = None,
+                       step: float | None = None, tolerance: float | None = None) -> DataSetRootLocus:
+    """The modified root locus (AEDC-TR-75 Sec. 3) of the data set ``name`` in ``param``.
+
+    ``value_range`` is ``(a, b)``, absolute values (default: run to the zeros of Eq. 24);
+    ``step`` the initial step of the parameter and ``tolerance`` the error tolerance, 1/s.
+    """
+    from jsblin.stability.locus import root_locus
+
+    eq = _dataset_equation(name)
+    eq.index(param)
+    for what, value in (("step", step), ("tolerance", tolerance)):
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise UsageError(f"{what} must be a positive number, got {value}", parameter=what)
+    return DataSetRootLocus(aircraft=name, locus=root_locus(eq, param, value_range=value_range, step=step,
+                                                            tolerance=tolerance))
+
+
+def _dataset_equation(name: str):
+    from jsblin.errors import UnknownNameError
+    from jsblin.stability.lateral import lateral_aircraft_names, lateral_equation, load_lateral_aircraft
+
+    known = lateral_aircraft_names()
+    if name not in known:
+        raise UnknownNameError(f"unknown lateral data set {name!r}; allowed: {', '.join(known)}",
+                               parameter="aircraft")
+    return lateral_equation(load_lateral_aircraft(name))

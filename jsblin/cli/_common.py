@@ -40,6 +40,8 @@ FLAGS = {
     "lines": "--lines",
     "tolerance": "--tolerance",
     "verify": "--verify",
+    "step": "--step",
+    "value_range": "--range",
 }
 """The flag of each library parameter that a :class:`UsageError` may name."""
 

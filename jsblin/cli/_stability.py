@@ -1,8 +1,9 @@
 """``jsblin root-locus AIRCRAFT --param NAME`` and ``jsblin stability-map AIRCRAFT --params X,Y``.
 
 The modified root locus and the stability-region map of AEDC-TR-75 for an aircraft's
-characteristic equation. The aircraft name is resolved by :func:`_equation_for` (for now
-the lateral-derivative data sets under ``aircraft/``, i.e. ``twinjet-fighter``).
+characteristic equation: for a lateral data set (``twinjet-fighter``) through
+:func:`jsblin.aircraft_map.dataset_stability_map` and :func:`~jsblin.aircraft_map.dataset_root_locus`,
+for a JSBSim aircraft through :mod:`jsblin.cli._stability_aircraft`.
 
 ``-o DIR`` writes ``root_locus.json`` / ``stability_map.json`` and the figures (PNG and
 SVG) atomically; nothing is written when the work fails. Without ``-o`` only the
@@ -12,10 +13,9 @@ summary is printed.
 from __future__ import annotations
 
 import argparse
-import math
 import re
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 from jsblin.cli._common import add_output_dir, parse_float_list
 from jsblin.errors import UnknownNameError, UsageError
@@ -70,18 +70,13 @@ def _allow_negative_lists(parser: argparse.ArgumentParser) -> None:
     parser._negative_number_matcher = _NEGATIVE_LIST  # noqa: SLF001
 
 
-def _equation_for(args: argparse.Namespace):
-    """The characteristic equation and display name of ``args.aircraft``.
-
-    For now the lateral-derivative data sets under ``aircraft/`` (AEDC-TR-75 Sec. 5.4's
-    twin-jet fighter); other names are a usage error listing the allowed ones.
-    """
-    from jsblin.stability.lateral import lateral_aircraft_names, lateral_equation, load_lateral_aircraft
+def _check_data_set(args: argparse.Namespace) -> None:
+    """A usage error listing the lateral data sets when ``args.aircraft`` is none of them."""
+    from jsblin.stability.lateral import lateral_aircraft_names
 
     known = lateral_aircraft_names()
     if args.aircraft not in known:
         raise UnknownNameError(f"unknown aircraft {args.aircraft!r} for {args.command}; allowed: {', '.join(known)}")
-    return lateral_equation(load_lateral_aircraft(args.aircraft)), args.aircraft
 
 
 def _output_dir(args: argparse.Namespace) -> Path | None:
@@ -93,33 +88,27 @@ def _output_dir(args: argparse.Namespace) -> Path | None:
     return out
 
 
-def _positive(value: float | None, what: str) -> None:
-    if value is not None and not (math.isfinite(value) and value > 0):
-        raise UsageError(f"{what} must be a positive number, got {value}")
-
-
 # -- commands ----------------------------------------------------------------------------
 
 def _run_locus(args: argparse.Namespace) -> int:
     from jsblin._io import write_json_atomic
-    from jsblin.stability.locus import root_locus
+    from jsblin.aircraft_map import dataset_root_locus
 
-    eq, name = _equation_for(args)
-    eq.index(args.param)
+    _check_data_set(args)
     value_range = None
     if args.value_range is not None:
         value_range = tuple(parse_float_list(args.value_range, "--range", 2))
-    _positive(args.step, "--step")
-    _positive(args.tolerance, "--tolerance")
     out = _output_dir(args)
-    loc = root_locus(eq, args.param, value_range=value_range, step=args.step, tolerance=args.tolerance)
+    result = dataset_root_locus(args.aircraft, args.param, value_range=value_range, step=args.step,
+                                tolerance=args.tolerance)
+    loc, name = result.locus, result.aircraft
     print(_locus_summary(name, loc))
     if out is not None:
         from jsblin.plots._stability import save_root_locus_figure
 
         out.mkdir(parents=True, exist_ok=True)
         written = save_root_locus_figure(loc, out, title=f"{name}: modified root locus (AEDC-TR-75 Sec. 3)")
-        written.append(write_json_atomic(out / "root_locus.json", {"aircraft": name, **loc.to_dict()}))
+        written.append(write_json_atomic(out / "root_locus.json", result.to_dict()))
         print("wrote " + ", ".join(str(p) for p in written))
     return 0
 
@@ -146,42 +135,23 @@ def _locus_summary(name: str, loc) -> str:
     return "\n".join(lines)
 
 
-def _parse_params(text: str, eq) -> tuple[str, str]:
+def parse_params(text: str) -> tuple[str, str]:
+    """``--params X,Y`` as two names (the library checks them against the equation's)."""
     names = [p.strip() for p in text.split(",")]
     if len(names) != 2 or not all(names):
         raise UsageError(f"--params takes two names X,Y, got {text!r}")
-    for n in names:
-        eq.index(n)
-    if names[0] == names[1]:
-        raise UsageError(f"--params needs two different parameters, got {text!r}")
     return names[0], names[1]
 
 
-def _parse_lines(text: str | None) -> tuple[str, ...]:
-    from jsblin.stability import LINE_KINDS
-
-    if not text:
-        return ()
-    kinds = tuple(k.strip() for k in text.split(",") if k.strip())
-    bad = [k for k in kinds if k not in LINE_KINDS]
-    if bad:
-        raise UsageError(f"--lines: unknown kind {bad[0]!r}; allowed: {', '.join(LINE_KINDS)}")
-    return kinds
-
-
-def _default_limits(eq, names: Sequence[str]) -> list[float]:
-    out: list[float] = []
-    for n in names:
-        half = max(0.3, 1.5 * abs(float(eq.base_values[eq.index(n)])))
-        out += [-half, half]
-    return out
+def parse_lines(text: str) -> tuple[str, ...]:
+    """``--lines KINDS`` as a tuple of kinds (the library checks them)."""
+    return tuple(k.strip() for k in text.split(",") if k.strip())
 
 
 def _run_map(args: argparse.Namespace) -> int:
     from jsblin._io import write_json_atomic
+    from jsblin.aircraft_map import dataset_stability_map
     from jsblin.stability.lateral import lateral_aircraft_names
-    from jsblin.stability.region import stability_map
-    from jsblin.stability.routh import verify_stability_map
 
     if args.aircraft not in lateral_aircraft_names():
         # a JSBSim aircraft: trimmed, linearized and its derivatives measured first
@@ -189,22 +159,19 @@ def _run_map(args: argparse.Namespace) -> int:
 
         return run(args)
 
-    eq, name = _equation_for(args)
-    x, y = _parse_params(args.params, eq)
-    limits = parse_float_list(args.limits, "--limits", 4) if args.limits else _default_limits(eq, (x, y))
-    lines = _parse_lines(args.lines)
-    _positive(args.tolerance, "--tolerance")
+    params = parse_params(args.params)
+    limits = parse_float_list(args.limits, "--limits", 4) if args.limits else None
     out = _output_dir(args)
-    smap = stability_map(eq, x, y, limits, lines=lines, tolerance=args.tolerance)
-    ver = verify_stability_map(eq, smap)
-    doc = {"aircraft": name, **smap.to_dict(), "verification": ver.to_dict()}
+    result = dataset_stability_map(args.aircraft, params=params, limits=limits,
+                                   lines=parse_lines(args.lines or ""), tolerance=args.tolerance)
+    name, smap, ver = result.aircraft, result.map, result.exact
     print(_map_summary(name, smap, ver))
     if out is not None:
         from jsblin.plots._stability import save_map_figures
 
         out.mkdir(parents=True, exist_ok=True)
         written = save_map_figures(smap, out, exact=ver, title=f"{name}: stability region (AEDC-TR-75 Sec. 4-5)")
-        written.append(write_json_atomic(out / "stability_map.json", doc))
+        written.append(write_json_atomic(out / "stability_map.json", result.to_dict()))
         print("wrote " + ", ".join(str(p) for p in written))
     return 0
 

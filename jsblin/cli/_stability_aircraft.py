@@ -44,17 +44,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                    help="Lagrange formula of the linearizations and the derivative measurement (default 5)")
 
 
-def _params(text: str) -> tuple[str, ...]:
-    names = [p.strip() for p in text.split(",")]
-    if len(names) != 2 or not all(names):
-        raise UsageError(f"--params takes two names X,Y, got {text!r}")
-    return tuple(names)
-
-
-def _lines(text: str | None) -> tuple[str, ...]:
-    return tuple(k.strip() for k in (text if text is not None else _DEFAULT_LINES).split(",") if k.strip())
-
-
 def run(args: argparse.Namespace) -> int:
     """``stability-map`` for a JSBSim aircraft.
 
@@ -67,16 +56,17 @@ def run(args: argparse.Namespace) -> int:
     from jsblin._io import write_json_atomic
     from jsblin.aircraft_map import aircraft_stability_map
     from jsblin.cli._common import parse_float_list, session_from_args
+    from jsblin.cli._stability import parse_lines, parse_params
     from jsblin.derivatives import increment_patch
 
-    params = _params(args.params)
+    params = parse_params(args.params)
     limits = parse_float_list(args.limits, "--limits", 4) if getattr(args, "limits", None) else None
     out = None if args.output is None else Path(args.output)
     if out is not None and out.exists() and not out.is_dir():
         raise UsageError(f"-o {args.output}: exists and is not a directory")
     session = session_from_args(args, increment_patch())
     result = aircraft_stability_map(session, params=params, limits=limits,
-                                    lines=_lines(getattr(args, "lines", None)),
+                                    lines=parse_lines(_DEFAULT_LINES if args.lines is None else args.lines),
                                     tolerance=getattr(args, "tolerance", None), verify=args.verify,
                                     points=args.points, strict=args.strict)
     print(_summary(result))
