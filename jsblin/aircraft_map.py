@@ -127,7 +127,7 @@ class AircraftStabilityMap:
         checked = None if ver is None else ver.to_dict()
         doc["verification"] = [] if checked is None else checked["points"]
         doc["verification_summary"] = None if checked is None else checked["summary"]
-        doc["trim"] = self.trim.to_dict()
+        doc["trim"] = self.trim.to_dict()["trim"]
         doc["runtime_model"] = {"root": self.runtime_root, "patch": self.runtime_patch}
         return doc
 

@@ -129,6 +129,7 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
         input_steps["thrust"] = float(su[k] * abs(dT))
     step_doc = dict(sx.as_dict())
     step_doc.update(input_steps)
+    trim_doc = trim_point.to_dict()
     model = LinearModel(
         aircraft=session.config.name,
         states=BODY_STATES,
@@ -145,8 +146,8 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
         axes="body",
         points=points,
         steps=step_doc,
-        condition=trim_point.condition_dict(),
-        trim=trim_point.to_dict(),
+        condition=trim_doc["condition"],
+        trim=trim_doc["trim"],
         provenance={
             "jsblin": __version__,
             "jsbsim": session.jsbsim_version,

@@ -28,7 +28,7 @@ from jsblin.conditions import FlightCondition
 from jsblin.errors import TrimError
 from jsblin.session import MassProperties, Session
 
-__all__ = ["TrimPoint", "trim", "TRIM_TOL_LINEAR_M_S2", "TRIM_TOL_ANGULAR_RAD_S2", "RESIDUAL_NAMES"]
+__all__ = ["TrimPoint", "trim", "format_trim", "TRIM_TOL_LINEAR_M_S2", "TRIM_TOL_ANGULAR_RAD_S2", "RESIDUAL_NAMES"]
 
 TRIM_TOL_LINEAR_M_S2 = 1e-6
 TRIM_TOL_ANGULAR_RAD_S2 = 1e-7
@@ -81,6 +81,10 @@ class TrimPoint:
         Read back from JSBSim.
     properties : dict
         JSBSim property values that recreate the trim point in plain JSBSim.
+    fcs : str
+        The session's FCS setting (``"on"`` or ``"off"``, the bare airframe).
+    runtime_model : dict
+        The runtime copy the trim was made in: its ``root`` and its ``patch``.
     notes : tuple of str
     """
 
@@ -107,18 +111,26 @@ class TrimPoint:
     jsbsim_trim: str
     mass: MassProperties
     properties: dict
+    fcs: str
+    runtime_model: dict
     notes: tuple[str, ...] = field(default_factory=tuple)
 
-    def condition_dict(self) -> dict:
-        """The ``condition`` part of the result document: asked for, and ``achieved``."""
-        doc = self.condition.to_dict()
-        doc["achieved"] = {"altitude_m": self.altitude_m, "mach": self.mach, "vc_kt": self.vc_kt,
-                           "vt_m_s": self.vt_m_s, "gamma_deg": self.gamma_deg, "alpha_deg": self.alpha_deg,
-                           "weight_kg": self.mass.weight_kg, "cg_mac": self.mass.cg_mac}
-        return doc
-
     def to_dict(self) -> dict:
-        """The ``trim`` part of the result document (JSON-ready)."""
+        """The trim's document (``jsblin trim --json``), JSON-ready.
+
+        Keys: ``aircraft``, ``fcs``, ``condition`` (asked for, and ``achieved``),
+        ``trim`` (states, controls, residuals, air data, mass, the properties that
+        recreate the point, notes) and ``runtime_model``. A linear model's document
+        carries its ``condition`` and ``trim`` parts.
+        """
+        condition = self.condition.to_dict()
+        condition["achieved"] = {"altitude_m": self.altitude_m, "mach": self.mach, "vc_kt": self.vc_kt,
+                                 "vt_m_s": self.vt_m_s, "gamma_deg": self.gamma_deg, "alpha_deg": self.alpha_deg,
+                                 "weight_kg": self.mass.weight_kg, "cg_mac": self.mass.cg_mac}
+        return {"aircraft": self.condition.aircraft, "fcs": self.fcs, "condition": condition,
+                "trim": self._trim_part(), "runtime_model": dict(self.runtime_model)}
+
+    def _trim_part(self) -> dict:
         return {
             "converged": self.converged,
             "how": self.how,
@@ -412,5 +424,43 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
         converged=True, how=how, gamma_deg=math.degrees(gamma_flown), alpha_deg=math.degrees(air["alpha_rad"]),
         beta_deg=math.degrees(air["beta_rad"]), vt_m_s=air["vt_m_s"], mach=air["mach"], vc_kt=air["vc_kt"],
         altitude_m=session.alt_m, qbar_pa=air["qbar_pa"], thrust_n=thrusts, level_deficit_m_s2=deficit,
-        iterations=iters, jsbsim_trim=jsb, mass=session.mass_properties(), properties=props, notes=tuple(notes),
+        iterations=iters, jsbsim_trim=jsb, mass=session.mass_properties(), properties=props, fcs=session.fcs,
+        runtime_model={"root": str(session.runtime.root), "patch": session.runtime.patch}, notes=tuple(notes),
     )
+
+
+def format_trim(tp: TrimPoint) -> str:
+    """The trim summary as aligned text (what ``jsblin trim`` prints)."""
+    from jsblin._text import format_table
+
+    c = tp.condition
+    lines = [f"{c.aircraft}  {('condition ' + c.condition_id + ': ') if c.condition_id else ''}"
+             f"{c.description}  (c.g. {c.cg_label}, fcs {tp.fcs})"]
+    if tp.how == "descent_at_thrust_limit":
+        lines.append(f"NOT LEVEL: level flight needs more thrust than the engines give (u_dot "
+                     f"{tp.level_deficit_m_s2:+.3f} m/s^2 left at full throttle); trimmed the steady descent at "
+                     f"full throttle: gamma {tp.gamma_deg:.2f} deg")
+    else:
+        lines.append(f"trim: {tp.how}, gamma {tp.gamma_deg:.2f} deg, {tp.iterations} Newton iterations "
+                     f"(JSBSim's own trim: {tp.jsbsim_trim})")
+    rows = [["altitude_m", f"{c.altitude_m:.1f}", f"{tp.altitude_m:.1f}"],
+            ["mach", "" if c.table_mach is None and c.mach is None else f"{(c.table_mach or c.mach):.3f}", f"{tp.mach:.4f}"],
+            ["vc_kt", "" if c.table_vc_kt is None and c.vc_kt is None else f"{(c.table_vc_kt or c.vc_kt):.1f}", f"{tp.vc_kt:.1f}"],
+            ["gamma_deg", f"{c.gamma_deg:.2f}", f"{tp.gamma_deg:.3f}"]]
+    if c.weight_kg is not None:
+        rows.append(["weight_kg", f"{c.weight_kg:.1f}", f"{tp.mass.weight_kg:.1f}"])
+        rows.append(["cg_mac", f"{c.cg_mac:.3f}", f"{tp.mass.cg_mac:.4f}"])
+    held = "Mach" if c.hold == "mach" else "calibrated airspeed"
+    lines.append(format_table(["", "asked" if c.condition_id is None else "table", f"achieved (held {held})"], rows, "lrr"))
+    srows = [[n, f"{v:.6g}", u] for n, v, u in zip(Session.states, tp.x,
+                                                   ("m/s", "m/s", "rad/s", "rad", "m/s", "rad/s", "rad/s", "rad", "rad"))]
+    srows += [["alpha", f"{tp.alpha_deg:.4f}", "deg"], ["beta", f"{tp.beta_deg:.4f}", "deg"],
+              ["qbar", f"{tp.qbar_pa:.1f}", "Pa"]]
+    lines.append(format_table(["state", "value", "unit"], srows, "lrl"))
+    crow = [[n, f"{v:.6g}", u] for n, v, u in zip(tp.control_names, tp.u, tp.control_units)]
+    crow += [[f"thrust engine {i}", f"{t:.1f}", "N"] for i, t in enumerate(tp.thrust_n)]
+    lines.append(format_table(["control", "value", "unit"], crow, "lrl"))
+    rrow = [[n, f"{v:+.2e}", "m/s^2" if n in ("u_dot", "w_dot", "v_dot") else "rad/s^2"] for n, v in tp.residuals.items()]
+    lines.append(format_table(["residual", "value", "unit"], rrow, "lrl"))
+    lines += [f"note: {n}" for n in tp.notes + c.notes if not n.startswith("table:")]
+    return "\n\n".join(lines)

@@ -52,7 +52,7 @@ def format_matrix(name: str, matrix, rows, cols, units_rows=None) -> str:
 
 def _run(args: argparse.Namespace) -> int:
     from jsblin.cli._common import load_trimmed
-    from jsblin.cli._trim import format_trim
+    from jsblin.trim import format_trim
     from jsblin.errors import UsageError
     from jsblin.linearize import linearize
 
@@ -84,7 +84,7 @@ def _run(args: argparse.Namespace) -> int:
 
         print(json.dumps(model.to_dict(extra), indent=2))
     else:
-        print(format_trim(session, tp))
+        print(format_trim(tp))
         print()
         rows = [f"{s}_dot" for s in model.states]
         print(f"linear model: {model.axes} axes, {model.points}-point Lagrange formula (TM-78710 Eq. "
