@@ -340,11 +340,6 @@ def dataset_root_locus(name: str, param: str, *, value_range: Sequence[float] | 
 
 
 def _dataset_equation(name: str):
-    from jsblin.errors import UnknownNameError
-    from jsblin.stability.lateral import lateral_aircraft_names, lateral_equation, load_lateral_aircraft
+    from jsblin.stability.lateral import lateral_equation, load_lateral_aircraft
 
-    known = lateral_aircraft_names()
-    if name not in known:
-        raise UnknownNameError(f"unknown lateral data set {name!r}; allowed: {', '.join(known)}",
-                               parameter="aircraft")
     return lateral_equation(load_lateral_aircraft(name))

@@ -92,6 +92,7 @@ def test_stability_map_command_writes_the_map(map_run):
     (["stability-map", "twinjet-fighter", "--params", "Cnb,Clb", "--lines", "ratio"], "unknown kind 'ratio'"),
     (["stability-map", "f-16", "--params", "Cnb,Clb"], "unknown aircraft 'f-16': no jsblin folder (737, twinjet-fighter)"),
     (["root-locus", "twinjet-fighter", "--param", "Cxx"], "unknown design parameter 'Cxx'"),
+    (["root-locus", "737", "--param", "Clb"], "unknown lateral aircraft '737'; allowed: twinjet-fighter"),
     (["root-locus", "twinjet-fighter", "--param", "Clb", "--range", "0,0.3"], "must contain its base value"),
     (["root-locus", "twinjet-fighter", "--param", "Clb", "--tolerance", "-1"], "--tolerance must be a positive"),
 ])

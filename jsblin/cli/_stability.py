@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from jsblin.cli._common import add_output_dir, parse_float_list
-from jsblin.errors import UnknownNameError, UsageError
+from jsblin.errors import UsageError
 
 __all__ = ["add_parser"]
 
@@ -70,15 +70,6 @@ def _allow_negative_lists(parser: argparse.ArgumentParser) -> None:
     parser._negative_number_matcher = _NEGATIVE_LIST  # noqa: SLF001
 
 
-def _check_data_set(args: argparse.Namespace) -> None:
-    """A usage error listing the lateral data sets when ``args.aircraft`` is none of them."""
-    from jsblin.stability.lateral import lateral_aircraft_names
-
-    known = lateral_aircraft_names()
-    if args.aircraft not in known:
-        raise UnknownNameError(f"unknown aircraft {args.aircraft!r} for {args.command}; allowed: {', '.join(known)}")
-
-
 def _output_dir(args: argparse.Namespace) -> Path | None:
     if args.output is None:
         return None
@@ -94,7 +85,6 @@ def _run_locus(args: argparse.Namespace) -> int:
     from jsblin._io import write_json_atomic
     from jsblin.aircraft_map import dataset_root_locus
 
-    _check_data_set(args)
     value_range = None
     if args.value_range is not None:
         value_range = tuple(parse_float_list(args.value_range, "--range", 2))
