@@ -20,15 +20,14 @@ from dataclasses import dataclass
 from typing import Sequence
 
 from jsblin.derivatives import (
-    BaseMargin,
     BoundaryVerification,
     LateralDerivatives,
-    base_point_margin,
     measure_lateral_derivatives,
     verify_boundary_points,
 )
 from jsblin.errors import UsageError
 from jsblin.stability import LINE_KINDS
+from jsblin.stability.boundary import BaseMargin, base_point_margin
 from jsblin.stability.lateral import LATERAL_DERIVATIVES, LateralProblem
 
 __all__ = ["AircraftStabilityMap", "aircraft_stability_map", "default_limits", "DEFAULT_HALF_WIDTH",
@@ -175,7 +174,7 @@ def aircraft_stability_map(session, trim_point=None, *, params: Sequence[str] = 
     lateral model (:meth:`LateralProblem.equation`,
     :func:`jsblin.stability.region.stability_map`), compare it with the exact
     Routh-Hurwitz region (:func:`jsblin.stability.routh.verify_stability_map`), take the
-    base point's margin (:func:`jsblin.derivatives.base_point_margin`) and re-fly ``verify`` boundary
+    base point's margin (:func:`jsblin.stability.boundary.base_point_margin`) and re-fly ``verify`` boundary
     points in the patched nonlinear model (:func:`jsblin.derivatives.verify_boundary_points`).
 
     Parameters

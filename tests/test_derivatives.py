@@ -29,6 +29,7 @@ from jsblin._numerics import bracketed_zero
 from jsblin.errors import PropertyError, UnknownNameError, UsageError
 from jsblin.linear import BODY_STATES
 from jsblin.stability import lateral as L
+from jsblin.stability.boundary import sample_boundary
 from jsblin.stability.lateral import (
     LATERAL_BODY_STATES,
     LATERAL_DERIVATIVES,
@@ -273,7 +274,7 @@ def test_sample_boundary_spreads_points_by_arc_length():
     so a unit square of perimeter 4) sit at scaled arc lengths 0.4, 1.2, 2.0, 2.8, 3.6
     (worked by hand), with unit normals perpendicular to their side; 1e-12, and the same in to_dict."""
     rect = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0], [0.0, 0.0]])
-    smp = D.sample_boundary([rect], 5, scales=(2.0, 1.0))
+    smp = sample_boundary([rect], 5, scales=(2.0, 1.0))
     expect = np.array([[0.8, 0.0], [2.0, 0.2], [2.0, 1.0], [0.4, 1.0], [0.0, 0.4]])
     assert np.allclose(smp.points, expect, atol=1e-12)
     assert smp.segment == (0, 1, 2, 2, 3)
@@ -282,7 +283,7 @@ def test_sample_boundary_spreads_points_by_arc_length():
     doc = smp.to_dict()
     assert np.allclose(doc["points"], expect, atol=1e-12) and doc["segment"] == [0, 1, 2, 2, 3]
     with pytest.raises(UsageError, match="no segment"):
-        D.sample_boundary([np.array([[0.0, 0.0]])], 3)
+        sample_boundary([np.array([[0.0, 0.0]])], 3)
 
 
 @settings(max_examples=60, deadline=None)

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 
 from jsblin import derivatives as D
+from jsblin.stability.boundary import BoundarySample, base_point_margin
 from jsblin.stability.lateral import lateral_problem
 
 LIMITS = (-0.2, 0.6, -0.4, 0.2)
@@ -108,7 +109,7 @@ def test_verification_does_not_depend_on_where_the_trace_put_its_points(mapped):
     nrm = np.array([p.normal for p in ver.points])
     for sign in (-1.0, 1.0):
         shift = sign * 0.5 * smap.zone / np.hypot(*(nrm / widths).T)
-        moved = D.BoundarySample(points=pts + shift[:, None] * nrm, normals=nrm,
+        moved = BoundarySample(points=pts + shift[:, None] * nrm, normals=nrm,
                                  polyline=(0,) * len(pts), segment=(0,) * len(pts))
         again = D.verify_points(mapped["session"], mapped["problem"], smap.names, moved,
                                 [p.crossing for p in ver.points], scales=ver.scales, zone=ver.zone)
@@ -195,7 +196,7 @@ def test_base_point_margin_matches_the_determinant_line(mapped):
     within the zone; the nearest boundary is the spiral's, and the straight-line distance
     to it is at most the Clb margin."""
     prob, smap = mapped["problem"], mapped["map"]
-    m = D.base_point_margin(smap)
+    m = base_point_margin(smap)
     cnb0, clb0 = smap.base_point
     det = lambda clb: np.linalg.det(prob.matrix({"Cnb": cnb0, "Clb": clb}))
     clb_star = clb0 - det(clb0) * 0.01 / (det(clb0 + 0.01) - det(clb0))

@@ -11,6 +11,8 @@ function. Nothing here imports jsbsim or matplotlib.
 - :mod:`~jsblin.stability.locus`: the modified root locus (Sec. 3).
 - :mod:`~jsblin.stability.region`: boundary tracing, lines inside, stacked maps (Sec. 4-5).
 - :mod:`~jsblin.stability.routh`: exact Routh-Hurwitz regions and map verification.
+- :mod:`~jsblin.stability.boundary`: points spread along a traced boundary and the base
+  point's margin to it.
 - :mod:`~jsblin.stability.lateral`: the lateral equation of Sec. 5 / Appendix A, the
   derivatives' names and dA/dC, and the affine lateral problem of a linearized aircraft.
 """

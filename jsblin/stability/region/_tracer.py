@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 
+from jsblin.stability.boundary import nearest_on_segment
 from jsblin.stability.movement import (
     RootSolver,
     StepController,
@@ -462,7 +463,7 @@ class Tracer:
             seg.add(p_new, abs(lam_new[k].imag), resolved, err.product_error, err.sum_error)
             if not armed and self.scaled_distance(p_new, p1) > 3.0 * close_r:
                 armed = True
-            if armed and _segment_distance(p1 / self.W, p / self.W, p_new / self.W) < close_r:
+            if armed and nearest_on_segment(p1 / self.W, p / self.W, p_new / self.W)[0] < close_r:
                 seg.points[-1] = np.array(p1, dtype=float)
                 self.segments.append(seg.build())
                 return True
@@ -534,11 +535,3 @@ class Tracer:
             if -self.zone < d < best_d:
                 best, best_d = i, d
         return best
-
-
-def _segment_distance(c: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
-    """Distance from ``c`` to the segment from ``a`` to ``b``."""
-    ab = b - a
-    den = float(ab @ ab)
-    w = 0.0 if den == 0 else float(np.clip((c - a) @ ab / den, 0.0, 1.0))
-    return float(np.linalg.norm(a + w * ab - c))
