@@ -27,6 +27,7 @@ _COMMAND_MODULES = (
     "jsblin.cli._modes",
     "jsblin.cli._compare",
     "jsblin.cli._response",
+    "jsblin.cli._validate",
     "jsblin.cli._sweep",
     "jsblin.cli._stability",
 )

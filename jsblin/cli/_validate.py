@@ -1,0 +1,83 @@
+"""``jsblin validate AIRCRAFT CONDITION-FLAGS``: how far the linear model follows JSBSim."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any
+
+from jsblin.cli._common import add_condition_flags, add_output_dir
+from jsblin.errors import UsageError
+
+__all__ = ["add_parser", "write_validation"]
+
+
+def add_parser(subparsers: Any) -> None:
+    """Register ``jsblin validate``."""
+    p = subparsers.add_parser(
+        "validate", help="fly small inputs on every axis in JSBSim and in the linear model, and judge",
+        description="Trim, linearize (body axes, 5-point), then fly from the trim a small doublet on each "
+                    "control surface (elevator, aileron, rudder) and a throttle step in JSBSim and in the "
+                    "linear model; print the normalized RMS mismatch per axis and state, and a verdict per "
+                    "axis and overall with the reason when it fails. Bounds: 2 %% on q and theta (elevator), "
+                    "p and phi (aileron), r and phi (rudder); 5 %% on u and theta (throttle).",
+        epilog="outputs with -o DIR: validation.json, validation.csv (mismatch per axis and state), "
+               "validation.png (one panel per axis). Exit status 0 whatever the verdict; 1 when the "
+               "trim fails, 2 for bad flags.")
+    add_condition_flags(p)
+    p.add_argument("--duration", type=float, default=15.0, metavar="S",
+                   help="length of every run, s (default 15)")
+    add_output_dir(p)
+    p.add_argument("--json", action="store_true", help="print validation.json on stdout instead of the table")
+    p.set_defaults(func=_run)
+
+
+def write_validation(validation: Any, out_dir: Path) -> list[Path]:
+    """Write ``validation.json``, ``validation.csv`` and ``validation.png`` into ``out_dir`` (atomically)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from jsblin._io import write_atomic, write_json_atomic, write_text_atomic
+    from jsblin.plots import plot_validation
+
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = [write_json_atomic(out_dir / "validation.json", validation.to_dict()),
+               write_text_atomic(out_dir / "validation.csv", validation.csv())]
+    fig = plot_validation(validation)["title"][0].figure
+    try:
+        written.append(write_atomic(out_dir / "validation.png", lambda tmp: fig.savefig(tmp, dpi=110)))
+    finally:
+        plt.close(fig)
+    return written
+
+
+def _run(args: argparse.Namespace) -> int:
+    import json
+    import sys
+
+    from jsblin.validate import DURATION_S
+
+    if not (math.isfinite(args.duration) and args.duration > 2.0):
+        raise UsageError(f"--duration must be more than 2 s (the inputs begin at 1 s), got {args.duration:g}")
+    out_dir = Path(args.output) if args.output else None
+    if out_dir is not None and out_dir.exists() and not out_dir.is_dir():
+        raise UsageError(f"-o {args.output}: exists and is not a directory")
+
+    from jsblin.cli._common import load_trimmed
+    from jsblin.linearize import linearize
+    from jsblin.validate import validate
+
+    session, trim_point = load_trimmed(args)
+    model = linearize(session, trim_point)
+    result = validate(session, trim_point, model, duration_s=args.duration if args.duration else DURATION_S)
+    if args.json:
+        print(json.dumps(result.to_dict(), indent=2))
+    else:
+        print(result)
+    if out_dir is not None:
+        written = write_validation(result, out_dir)
+        print("wrote " + ", ".join(str(p) for p in written), file=sys.stderr if args.json else sys.stdout)
+    return 0

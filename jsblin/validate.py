@@ -1,0 +1,633 @@
+"""How far to trust a linear model: small inputs flown in JSBSim and in the model, and a verdict.
+
+:func:`validate` flies, from the trim point, one small input per control axis in JSBSim
+and in the linear model (:func:`jsblin.response.run_response`), measures the project's
+normalized RMS mismatch (:func:`jsblin.response.mismatch`: RMS of linear minus nonlinear
+over the run, divided by the largest nonlinear excursion from JSBSim's own unforced
+run) on the states that axis is about, and says per axis and overall whether the model
+follows, and why not when it does not.
+
+The inputs are sized as a flight-test engineer sizes them for parameter
+identification: small enough that the aircraft stays in its linear range, large
+enough that the response stands well above what JSBSim does unprovoked (the unforced
+drift, the integration error of its step), and shaped to the mode the axis excites.
+
+- **Elevator**: a doublet of 1.5 % of the elevator's travel (0.52 deg on the 737's
+  +-17.2 deg; the 737's 0.5 deg doublet follows within 0.7 %), judged on q and theta.
+- **Aileron**: a doublet of 2.5 % of the travel (1.0 deg on the 737), on p and phi.
+- **Rudder**: a doublet of 2.5 % of the travel, on r and phi.
+  Lateral surfaces get the larger share because roll and yaw damping are weaker
+  per unit of travel than pitch stiffness, and their responses are smaller.
+- **Throttle**: a step of 5 % of full throttle (down when the trim has no room above),
+  judged on u and theta within 5 %, not 2 %: the 9-state model has no engine state
+  (a zero-dt evaluation gives the steady thrust of the throttle), while JSBSim's
+  turbines and pistons spool over a second or more, so a thrust step cannot follow
+  as closely as a surface input does.
+
+A doublet of half-width T puts most of its energy at omega = 2.33 / T (the maximum of
+``sin^2(omega T / 2) / omega``), so T = 2.33 / omega of the mode the axis excites: the
+short period for the elevator, the roll mode's |lambda| for the aileron, the Dutch roll
+for the rudder, held between 0.3 and 2.5 s (1 s when the mode is not found). Every input
+begins at 1 s, so the figure shows the steady start it is measured against; the runs
+last 15 s.
+
+When an axis does not follow, the reasons are looked for in this order and all that
+apply are given:
+
+- ``not linearizable at this point: kink exactly at the trim in ...``: the linear
+  model's per-column record (``model.provenance["columns"][name]["kink_at_trim"]``,
+  written by the kink-aware Jacobian) says the left and right derivatives differ at
+  the trim in the axis's control or in a state; the verdict is then
+  ``"not linearizable"``.
+- JSBSim's own step: the linear model stepped by rectangular Euler at the run's step
+  (JSBSim integrates the body rates that way) is compared with JSBSim; when it
+  follows and the exact solution does not, the mismatch is JSBSim's integration
+  error, and the fastest mode's ``|lambda| h`` is named when it passes twice the bound.
+- The unforced flight drifts in a judged state by more than a tenth of the input's
+  excursion.
+- The amplitude test: the input flown again at half the amplitude. A mismatch that
+  halves is JSBSim's nonlinearity at this amplitude; one that does not shrink means the
+  model's slopes are not the local ones.
+- The model's own error estimate passes 1 % in the axis's column of B.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from jsblin.errors import UsageError
+
+__all__ = [
+    "AXES",
+    "DURATION_S",
+    "VERDICTS",
+    "AxisPlan",
+    "AxisValidation",
+    "Validation",
+    "plan_inputs",
+    "validate",
+    "euler_linear_response",
+]
+
+DURATION_S = 15.0
+"""Length of every validation run, s."""
+
+VERDICTS = ("pass", "fail", "not linearizable", "not flown")
+"""Verdicts of an axis: ``not flown`` for a control the model lacks, that does nothing,
+or that sits at the end of its travel."""
+
+
+@dataclass(frozen=True)
+class _AxisRule:
+    control: str
+    shape: str
+    travel_fraction: float
+    states: tuple[str, ...]
+    bound: float
+    mode: str | None
+
+
+_RULES = (
+    _AxisRule("elevator", "doublet", 0.015, ("q", "theta"), 0.02, "short_period"),
+    _AxisRule("aileron", "doublet", 0.025, ("p", "phi"), 0.02, "roll"),
+    _AxisRule("rudder", "doublet", 0.025, ("r", "phi"), 0.02, "dutch_roll"),
+    _AxisRule("throttle", "step", 0.05, ("u", "theta"), 0.05, None),
+)
+AXES = tuple(r.control for r in _RULES)
+"""The control axes validated, in order."""
+
+_START_S = 1.0
+_HALF_WIDTH_LIMITS_S = (0.3, 2.5)
+_DEFAULT_HALF_WIDTH_S = 1.0
+_DOUBLET_PEAK = 2.331  # omega T at the peak of a doublet's spectrum, |U| ~ sin^2(omega T/2)/omega
+_DRIFT_SHARE = 0.1
+# The rows of B whose error estimates bear on an axis: its own motion's states.
+_LONGITUDINAL = ("u", "w", "q", "theta")
+_LATERAL = ("v", "p", "r", "phi", "psi")
+_ERROR_ESTIMATE_FLAG = 0.01
+# B column entries smaller than this share of the largest column's scaled effect count as
+# no effect: a control the model carries (a generic rudder command) that moves nothing.
+_NO_EFFECT_REL = 1e-9
+
+
+@dataclass(frozen=True)
+class AxisPlan:
+    """The input flown on one axis.
+
+    Attributes
+    ----------
+    axis : str
+        The control (``"elevator"``, ``"aileron"``, ``"rudder"``, ``"throttle"``).
+    spec : str
+        The input in :data:`jsblin.response.INPUT_GRAMMAR` form, e.g.
+        ``"elevator:doublet:0.5157:1.56@1"``.
+    shape : str
+        ``"doublet"`` or ``"step"``.
+    amplitude : float
+        Peak perturbation, in ``unit`` (signed: a throttle step may go down).
+    unit : str
+        The control's unit.
+    duration_s : float or None
+        Whole doublet length, s (None for a step).
+    start_s : float
+        When the input begins, s.
+    states : tuple of str
+        The states the axis is judged on.
+    bound : float
+        Pass bound on their normalized RMS mismatch (dimensionless).
+    why : str
+        How the amplitude and duration were chosen.
+    skip : str
+        Why the axis is not flown (empty when it is).
+    """
+
+    axis: str
+    spec: str
+    shape: str
+    amplitude: float
+    unit: str
+    duration_s: float | None
+    start_s: float
+    states: tuple[str, ...]
+    bound: float
+    why: str
+    skip: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class AxisValidation:
+    """The outcome on one axis.
+
+    Attributes
+    ----------
+    plan : AxisPlan
+    mismatch : tuple of jsblin.response.Mismatch
+        One per state of the model, in its order (empty when not flown).
+    verdict : str
+        One of :data:`VERDICTS`.
+    reasons : tuple of str
+        Why it failed (or why not flown); empty on a pass.
+    worst_state : str
+        The judged state with the largest normalized RMS ('' when not flown).
+    worst_normalized_rms : float
+        Its normalized RMS mismatch (NaN when not flown).
+    euler_normalized_rms : dict of str to float
+        Judged states: the mismatch of the linear model stepped by rectangular Euler at
+        the run's step against JSBSim (computed when the axis fails).
+    half_amplitude_normalized_rms : dict of str to float
+        Judged states: the mismatch at half the amplitude (computed when the axis fails
+        for no reason found before).
+    run : jsblin.response.ResponseRun or None
+        The time histories (not in :meth:`to_dict`).
+    """
+
+    plan: AxisPlan
+    mismatch: tuple[Any, ...]
+    verdict: str
+    reasons: tuple[str, ...]
+    worst_state: str
+    worst_normalized_rms: float
+    euler_normalized_rms: dict = field(default_factory=dict)
+    half_amplitude_normalized_rms: dict = field(default_factory=dict)
+    run: Any = field(default=None, repr=False)
+
+    def normalized_rms(self, state: str) -> float:
+        """The normalized RMS mismatch of ``state`` (NaN when not flown or still)."""
+        for m in self.mismatch:
+            if m.state == state:
+                return m.normalized_rms
+        return float("nan")
+
+    def to_dict(self) -> dict:
+        """JSON-ready: the plan, every state's mismatch, the verdict and its reasons."""
+        p = self.plan
+        return {
+            "axis": p.axis, "input": p.spec, "shape": p.shape, "amplitude": _num(p.amplitude), "unit": p.unit,
+            "duration_s": _num(p.duration_s), "start_s": p.start_s, "states": list(p.states),
+            "bound": p.bound, "why": p.why, "verdict": self.verdict, "reasons": list(self.reasons),
+            "worst_state": self.worst_state, "worst_normalized_rms": _num(self.worst_normalized_rms),
+            "mismatch": [{"state": m.state, "unit": m.unit, "rms": _num(m.rms), "peak": _num(m.peak),
+                          "excursion": _num(m.excursion), "normalized_rms": _num(m.normalized_rms),
+                          "normalized_peak": _num(m.normalized_peak), "judged": m.state in p.states}
+                         for m in self.mismatch],
+            "euler_normalized_rms": {k: _num(v) for k, v in self.euler_normalized_rms.items()},
+            "half_amplitude_normalized_rms": {k: _num(v) for k, v in self.half_amplitude_normalized_rms.items()},
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class Validation:
+    """Linear against nonlinear on every control axis from one trim point.
+
+    Attributes
+    ----------
+    aircraft : str
+    condition : dict
+        The model's condition (asked and achieved), JSON-ready.
+    duration_s, dt_s : float
+        Length and step of every run, s.
+    states, state_units : tuple of str
+        The model's states.
+    axes : tuple of AxisValidation
+        In :data:`AXES` order, for the controls the aircraft has.
+    verdict : str
+        ``"pass"`` when every flown axis passes; ``"not linearizable"`` when every axis
+        that does not pass is not linearizable at the trim; ``"fail"`` otherwise.
+    drift : dict of str to float
+        Largest move of each state in JSBSim's unforced run from the trim, SI.
+    fastest_mode_per_s : float
+        Largest |eigenvalue| of A, 1/s (``|lambda| h`` against the step says whether
+        JSBSim's step resolves it).
+    """
+
+    aircraft: str
+    condition: dict
+    duration_s: float
+    dt_s: float
+    states: tuple[str, ...]
+    state_units: tuple[str, ...]
+    axes: tuple[AxisValidation, ...]
+    verdict: str
+    drift: dict
+    fastest_mode_per_s: float
+
+    def axis(self, name: str) -> AxisValidation:
+        """The result of axis ``name``; an axis not validated raises UnknownNameError."""
+        from jsblin.errors import UnknownNameError
+
+        for a in self.axes:
+            if a.plan.axis == name:
+                return a
+        raise UnknownNameError(f"axis {name!r} was not validated; the axes are "
+                               f"{', '.join(a.plan.axis for a in self.axes)}")
+
+    def to_dict(self) -> dict:
+        """The ``validation`` document (``validation.json``, and ``linear_model.json``'s key)."""
+        from jsblin.linear import _jsonable
+
+        return {
+            "aircraft": self.aircraft, "condition": _jsonable(self.condition), "duration_s": self.duration_s,
+            "dt_s": self.dt_s, "metric": "normalized RMS: rms(linear - JSBSim) / max|JSBSim - JSBSim unforced|",
+            "verdict": self.verdict, "states": list(self.states), "state_units": list(self.state_units),
+            "drift": {k: _num(v) for k, v in self.drift.items()},
+            "fastest_mode_per_s": _num(self.fastest_mode_per_s),
+            "axes": [a.to_dict() for a in self.axes],
+        }
+
+    def csv(self) -> str:
+        """One row per axis and state: the mismatch, whether judged, the bound and verdict."""
+        lines = ["axis,input,state,unit,excursion,rms,peak,normalized_rms,normalized_peak,judged,bound,verdict"]
+        for a in self.axes:
+            for m in a.mismatch:
+                judged = m.state in a.plan.states
+                vals = [m.excursion, m.rms, m.peak, m.normalized_rms, m.normalized_peak]
+                lines.append(",".join([a.plan.axis, a.plan.spec, m.state, m.unit]
+                                      + [f"{v:.6g}" for v in vals]
+                                      + [str(judged).lower(), f"{a.plan.bound:g}" if judged else "", a.verdict]))
+        return "\n".join(lines) + "\n"
+
+    def __str__(self) -> str:
+        from jsblin._text import format_table
+
+        head = ["axis", "input"] + list(self.states) + ["bound", "verdict"]
+        rows = []
+        for a in self.axes:
+            if not a.mismatch:
+                rows.append([a.plan.axis, "-"] + ["-"] * len(self.states) + ["-", a.verdict])
+                continue
+            cells = []
+            for m in a.mismatch:
+                text = _pct(m.normalized_rms)
+                cells.append(f"[{text}]" if m.state in a.plan.states else text)
+            rows.append([a.plan.axis, _describe(a.plan)] + cells + [f"{100 * a.plan.bound:g} %", a.verdict])
+        out = [f"validation of the linear model of {self.aircraft} against JSBSim: normalized RMS mismatch over "
+               f"{self.duration_s:g} s at {1.0 / self.dt_s:.4g} Hz, about JSBSim's run without input "
+               f"([judged] states)",
+               format_table(head, rows, "ll" + "r" * len(self.states) + "rl")]
+        for a in self.axes:
+            for r in a.reasons:
+                out.append(f"  {a.plan.axis}: {r}")
+        out.append(f"verdict: {self.verdict}")
+        return "\n".join(out)
+
+
+def _num(x: Any) -> Any:
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def _pct(x: float) -> str:
+    return "-" if not math.isfinite(x) else f"{100.0 * x:.2f} %"
+
+
+def _describe(plan: AxisPlan) -> str:
+    text = f"{plan.shape} {plan.amplitude:+.3g} {plan.unit}"
+    if plan.duration_s is not None:
+        text += f" {plan.duration_s:.3g} s"
+    return text
+
+
+# ---------------------------------------------------------------- planning
+
+
+def _mode_omega(table: Any, name: str | None) -> float | None:
+    """The mode's frequency, 1/s: omega_n of a pair, sqrt(l1 l2) of a split pair, |l| of one root."""
+    if name is None or table is None:
+        return None
+    mode = table.get(name)
+    if mode is None:
+        return None
+    mags = [abs(complex(x)) for x in mode.eigenvalues]
+    if not mags or not all(math.isfinite(v) and v > 0.0 for v in mags):
+        return None
+    return float(math.sqrt(mags[0] * mags[1])) if len(mags) == 2 else float(mags[0])
+
+
+def plan_inputs(controls: Sequence[Any], u0: Sequence[float], model: Any,
+                mode_table: Any = None) -> tuple[AxisPlan, ...]:
+    """The input of every axis the aircraft has (see the module docstring for the sizes).
+
+    Parameters
+    ----------
+    controls : sequence of jsblin.aircraft.Control
+        The session's controls (``name``, ``unit``, ``min``, ``max``).
+    u0 : sequence of float
+        Trim controls, control units.
+    model : LinearModel
+        For the inputs' effect (a control whose B column is zero is not flown).
+    mode_table : jsblin.modes.ModeTable, optional
+        The model's modes, for the doublet widths (computed when omitted).
+
+    Returns
+    -------
+    tuple of AxisPlan
+        In :data:`AXES` order, for the controls present.
+    """
+    if mode_table is None:
+        from jsblin.modes import modes
+
+        try:
+            mode_table = modes(model)
+        except Exception:  # an unnameable set of roots only costs the mode-matched widths
+            mode_table = None
+    by_name = {c.name: (i, c) for i, c in enumerate(controls)}
+    imap = (getattr(model, "provenance", None) or {}).get("input_map", {}) or {}
+    control_to_input = {v.get("control", k): k for k, v in imap.items()}
+    plans = []
+    for rule in _RULES:
+        if rule.control not in by_name:
+            continue
+        i, c = by_name[rule.control]
+        lo, hi, trim_value = float(c.min), float(c.max), float(u0[i])
+        travel = hi - lo
+        amp = rule.travel_fraction * travel
+        base = dict(axis=rule.control, shape=rule.shape, unit=str(c.unit), start_s=_START_S,
+                    states=rule.states, bound=rule.bound)
+        inp = control_to_input.get(rule.control, rule.control)
+        col = list(model.inputs).index(inp) if inp in model.inputs else None
+        if col is None or not np.any(np.abs(np.asarray(model.B)[:, col]) > 0.0):
+            plans.append(AxisPlan(spec="", amplitude=0.0, duration_s=None, why="",
+                                  skip=f"{rule.control} has no effect in the linear model (its column of B is zero)",
+                                  **base))
+            continue
+        if rule.shape == "step":
+            room_up, room_down = hi - trim_value, trim_value - lo
+            if room_up >= amp:
+                signed = amp
+            elif room_down >= amp:
+                signed = -amp
+            else:
+                plans.append(AxisPlan(spec="", amplitude=0.0, duration_s=None, why="",
+                                      skip=f"{rule.control} at {trim_value:.4g} {c.unit} has less than "
+                                           f"{100 * rule.travel_fraction:g} % of travel either way", **base))
+                continue
+            why = (f"{100 * rule.travel_fraction:g} % of full {rule.control}, "
+                   f"{'up' if signed > 0 else 'down (no room above the trim)'}")
+            spec = f"{rule.control}:step:{signed:.10g}@{_START_S:g}"
+            plans.append(AxisPlan(spec=spec, amplitude=signed, duration_s=None, why=why, **base))
+            continue
+        room = min(hi - trim_value, trim_value - lo)
+        why = f"{100 * rule.travel_fraction:g} % of the {travel:.4g} {c.unit} travel"
+        if room < amp:
+            if room < 0.25 * amp:
+                plans.append(AxisPlan(spec="", amplitude=0.0, duration_s=None, why="",
+                                      skip=f"{rule.control} trims at {trim_value:.4g} {c.unit}, at the end of its "
+                                           f"travel {lo:.4g}..{hi:.4g}: no room for a doublet", **base))
+                continue
+            amp = 0.9 * room
+            why += f", cut to 90 % of the {room:.3g} {c.unit} left to the end of the travel"
+        omega = _mode_omega(mode_table, rule.mode)
+        if omega is None:
+            half = _DEFAULT_HALF_WIDTH_S
+            why += f"; {2 * half:g} s ({rule.mode.replace('_', ' ')} not found)"
+        else:
+            half = min(max(_DOUBLET_PEAK / omega, _HALF_WIDTH_LIMITS_S[0]), _HALF_WIDTH_LIMITS_S[1])
+            why += (f"; half-width 2.33/omega of the {rule.mode.replace('_', ' ')} "
+                    f"({omega:.3g} rad/s){', held to ' + format(half, 'g') + ' s' if half != _DOUBLET_PEAK / omega else ''}")
+        duration = 2.0 * half
+        spec = f"{rule.control}:doublet:{amp:.10g}:{duration:.10g}@{_START_S:g}"
+        plans.append(AxisPlan(spec=spec, amplitude=amp, duration_s=duration, why=why, **base))
+    return tuple(plans)
+
+
+# ---------------------------------------------------------------- diagnosis
+
+
+def euler_linear_response(model: Any, du_model_inputs: np.ndarray, dt_s: float) -> np.ndarray:
+    """The linear perturbation stepped by rectangular Euler, as JSBSim steps its body rates.
+
+    ``dx[k+1] = dx[k] + h (A dx[k] + B du[k])``, ``dx[0] = 0``.
+
+    Parameters
+    ----------
+    model : LinearModel
+    du_model_inputs : ndarray, shape (N, m)
+        Input perturbations, model input units.
+    dt_s : float
+        Step h, s.
+
+    Returns
+    -------
+    ndarray, shape (N, n)
+        ``dx``, SI.
+    """
+    A = np.asarray(model.A, dtype=float)
+    forcing = np.asarray(du_model_inputs, dtype=float) @ np.asarray(model.B, dtype=float).T * dt_s
+    step = np.eye(A.shape[0]) + dt_s * A
+    dx = np.zeros((forcing.shape[0], A.shape[0]))
+    for k in range(forcing.shape[0] - 1):
+        dx[k + 1] = step @ dx[k] + forcing[k]
+    return dx
+
+
+def _kinked_columns(model: Any, axis_input: str) -> list[str]:
+    columns = (getattr(model, "provenance", None) or {}).get("columns")
+    if not isinstance(columns, dict):
+        return []
+    names = list(model.states) + [axis_input]
+    return [n for n in names if isinstance(columns.get(n), dict) and columns[n].get("kink_at_trim")]
+
+
+def _judged(mm: Sequence[Any], states: Sequence[str]) -> dict:
+    return {m.state: m.normalized_rms for m in mm if m.state in states}
+
+
+def _worst(values: dict) -> tuple[str, float]:
+    finite = {k: v for k, v in values.items() if math.isfinite(v)}
+    if not finite:
+        return (next(iter(values), ""), float("nan"))
+    k = max(finite, key=finite.get)
+    return k, finite[k]
+
+
+def _fails(values: dict, bound: float) -> bool:
+    return any(not (v <= bound) for v in values.values())
+
+
+# ---------------------------------------------------------------- validate
+
+
+def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = DURATION_S,
+             dt_s: float = 1.0 / 120.0, axes: Sequence[str] | None = None,
+             diagnose: bool = True) -> Validation:
+    """Fly a small input on every control axis in JSBSim and in the model, and judge.
+
+    Parameters
+    ----------
+    session : jsblin.session.Session
+        The session the trim was made in (it runs JSBSim forward: a shared session is
+        moved, as by :func:`jsblin.response.run_response`).
+    trim_point : jsblin.trim.TrimPoint
+    model : LinearModel
+        Linearized at ``trim_point`` in body axes.
+    duration_s : float
+        Length of every run, s (default 15).
+    dt_s : float
+        Step of the runs, s (JSBSim's 120 Hz by default).
+    axes : sequence of str, optional
+        A subset of :data:`AXES` (default all the aircraft has).
+    diagnose : bool
+        Look for the reasons of a failure (the Euler comparison and the half-amplitude
+        run, one more JSBSim run per failing axis).
+
+    Returns
+    -------
+    Validation
+    """
+    from jsblin.response import mismatch, parse_input_spec, run_mismatch, run_response, to_model_inputs
+
+    if model.axes != "body":
+        raise UsageError(f"validate needs the model in body axes, got {model.axes!r}")
+    if not (duration_s > 2 * _START_S and math.isfinite(duration_s)):
+        raise UsageError(f"the validation runs must last more than {2 * _START_S:g} s, got {duration_s:g} s")
+    plans = plan_inputs(session.controls, trim_point.u, model)
+    if axes is not None:
+        unknown = [a for a in axes if a not in AXES]
+        if unknown:
+            raise UsageError(f"axes must be among {', '.join(AXES)}, got {', '.join(unknown)}")
+        plans = tuple(p for p in plans if p.axis in axes)
+    lam = np.linalg.eigvals(np.asarray(model.A, dtype=float))
+    fastest = float(np.max(np.abs(lam))) if lam.size else 0.0
+    newton = {}
+    for inp, entry in ((model.provenance or {}).get("input_map", {}) or {}).items():
+        j = list(model.inputs).index(inp) if inp in model.inputs else None
+        if j is not None and model.input_units[j] == "N":
+            newton[entry.get("control", inp)] = float(entry.get("per_control_unit", 0.0))
+    unforced = None
+    results = []
+    for plan in plans:
+        if plan.skip:
+            results.append(AxisValidation(plan=plan, mismatch=(), verdict="not flown", reasons=(plan.skip,),
+                                          worst_state="", worst_normalized_rms=float("nan")))
+            continue
+        spec = parse_input_spec(plan.spec, session.controls, newton_per_unit=newton)
+        run = run_response(session, trim_point, model, [spec], duration_s, dt_s, x_unforced=unforced)
+        unforced = run.x_reference
+        mm = run_mismatch(run)
+        judged = _judged(mm, plan.states)
+        worst = _worst(judged)
+        if not _fails(judged, plan.bound):
+            results.append(AxisValidation(plan=plan, mismatch=mm, verdict="pass", reasons=(), worst_state=worst[0],
+                                          worst_normalized_rms=worst[1], run=run))
+            continue
+        reasons: list[str] = []
+        verdict = "fail"
+        over = ", ".join(f"{s} {_pct(v)}" for s, v in judged.items() if not (v <= plan.bound))
+        reasons.append(f"{over} over the {_pct(plan.bound)} bound")
+        axis_input = next((k for k, v in ((model.provenance or {}).get("input_map", {}) or {}).items()
+                           if v.get("control") == plan.axis), plan.axis)
+        kinks = _kinked_columns(model, axis_input)
+        if kinks:
+            verdict = "not linearizable"
+            reasons.append(f"not linearizable at this point: kink exactly at the trim in {', '.join(kinks)}")
+        euler, half = {}, {}
+        if diagnose:
+            du_model = to_model_inputs(model, session.controls, run.du)
+            x_euler = run.x_reference + euler_linear_response(model, du_model, dt_s)
+            euler = _judged(mismatch(run.t_s, run.x_nonlinear, x_euler, run.states, run.state_units,
+                                     run.x_reference), plan.states)
+            step_limited = not _fails(euler, plan.bound)
+            if step_limited:
+                s, v = _worst(euler)
+                reasons.append(f"JSBSim's own {1.0 / dt_s:.4g} Hz step accounts for it: the linear model stepped by "
+                               f"rectangular Euler at {dt_s:.4g} s (as JSBSim integrates the body rates) follows "
+                               f"within {_pct(v)} on {s}; a smaller step resolves it")
+            if fastest * dt_s > 2.0 * plan.bound:
+                reasons.append(f"the fastest mode ({-fastest:.3g} 1/s) is not resolved by the {1.0 / dt_s:.4g} Hz "
+                               f"step (|lambda| h = {fastest * dt_s:.2f})")
+            drift = np.max(np.abs(run.x_reference - run.x_reference[0]), axis=0)
+            for j, m in enumerate(mm):
+                if m.state in plan.states and m.excursion > 0.0 and drift[j] > _DRIFT_SHARE * m.excursion:
+                    reasons.append(f"the unforced flight drifts: {m.state} moves {drift[j]:.3g} {m.unit} in "
+                                   f"{duration_s:g} s with no input, {100 * drift[j] / m.excursion:.0f} % of the "
+                                   f"input's excursion")
+            if not step_limited and not kinks:
+                half_run = run_response(session, trim_point, model, [spec.scaled(0.5)], duration_s, dt_s,
+                                        x_unforced=unforced)
+                half = _judged(run_mismatch(half_run), plan.states)
+                s, v_full = worst
+                v_half = half.get(s, float("nan"))
+                if math.isfinite(v_half) and math.isfinite(v_full) and v_full > 0.0:
+                    ratio = v_half / v_full
+                    if ratio < 0.7:
+                        reasons.append(f"the mismatch shrinks with the amplitude ({s}: {_pct(v_half)} at half the "
+                                       f"input, {_pct(v_full)} at the full one): JSBSim leaves its linear range "
+                                       f"even at this amplitude")
+                    else:
+                        reasons.append(f"the mismatch does not shrink with the amplitude ({s}: {_pct(v_half)} at half "
+                                       f"the input, {_pct(v_full)} at the full one): the model's slopes are not the "
+                                       f"local ones at the trim")
+            if axis_input in model.inputs:
+                col = list(model.inputs).index(axis_input)
+                B, E = np.asarray(model.B), np.asarray(model.B_error)
+                group = _LONGITUDINAL if set(plan.states) <= set(_LONGITUDINAL) else _LATERAL
+                flagged = [(model.states[i], E[i, col] / abs(B[i, col])) for i in range(B.shape[0])
+                           if model.states[i] in group and abs(B[i, col]) > 0.0
+                           and E[i, col] > _ERROR_ESTIMATE_FLAG * abs(B[i, col])]
+                if flagged:
+                    reasons.append("the model's own error estimate passes 1 % in " + ", ".join(
+                        f"B[{s}_dot, {axis_input}] ({100 * r:.1f} %)" for s, r in flagged))
+        results.append(AxisValidation(plan=plan, mismatch=mm, verdict=verdict, reasons=tuple(reasons),
+                                      worst_state=worst[0], worst_normalized_rms=worst[1],
+                                      euler_normalized_rms=euler, half_amplitude_normalized_rms=half, run=run))
+    flown = [r for r in results if r.verdict != "not flown"]
+    if all(r.verdict == "pass" for r in flown):
+        verdict = "pass"
+    elif all(r.verdict in ("pass", "not linearizable") for r in flown):
+        verdict = "not linearizable"
+    else:
+        verdict = "fail"
+    if unforced is not None:
+        drift_all = np.max(np.abs(unforced - unforced[0]), axis=0)
+        drift = {s: float(v) for s, v in zip(model.states, drift_all)}
+    else:
+        drift = {}
+    return Validation(aircraft=str(model.aircraft), condition=dict(model.condition or {}), duration_s=float(duration_s),
+                      dt_s=float(dt_s), states=tuple(model.states), state_units=tuple(model.state_units),
+                      axes=tuple(results), verdict=verdict, drift=drift, fastest_mode_per_s=fastest)
