@@ -31,6 +31,9 @@ def add_parser(sub) -> None:
     p.add_argument("--linearity", action="store_true",
                    help="also linearize with the 3-, 5- and 7-point formulas and report the spread of each "
                         "mode's damping and frequency (TM-78710 p. 9); spreads over 5 %% are flagged")
+    p.add_argument("--validate", action="store_true",
+                   help="also fly small inputs on every axis in JSBSim and in the body-axis model (as `jsblin "
+                        "validate`), print the mismatch table and put it in the document under \"validation\"")
     p.set_defaults(func=_run)
 
 
@@ -79,6 +82,14 @@ def _run(args: argparse.Namespace) -> int:
                                                            known={args.points: analysis.modes}))
     table, fq, warnings, report = analysis.modes, analysis.qualities, analysis.warnings, analysis.linearity
     extra = analysis.to_dict()
+    validation = None
+    if args.validate:
+        from jsblin.validate import validate
+
+        body = model if model.axes == "body" else linearize(session, tp, points=args.points,
+                                                             step_scale=args.step_scale, axes="body")
+        validation = validate(session, tp, body)
+        extra["validation"] = validation.to_dict()
     if args.json:
         import json
 
@@ -112,6 +123,9 @@ def _run(args: argparse.Namespace) -> int:
             print()
             print("linearity (TM-78710 p. 9): the same trim linearized with the 3-, 5- and 7-point formulas")
             print(format_linearity(report), end="")
+        if validation is not None:
+            print()
+            print(validation)
     for w in warnings:
         print(f"warning: {w} (the linear model is not exact there: TM-78710 p. 9)", file=sys.stderr)
     if args.output is not None:
