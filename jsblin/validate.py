@@ -42,7 +42,8 @@ apply are given:
 - JSBSim's own step: the linear model stepped by rectangular Euler at the run's step
   (JSBSim integrates the body rates that way) is compared with JSBSim; when it
   follows and the exact solution does not, the mismatch is JSBSim's integration
-  error, and the fastest mode's ``|lambda| h`` is named when it passes twice the bound.
+  error; the fastest mode is named when ``|lambda| h`` passes 0.1 (a step longer than a
+  tenth of its time constant).
 - The unforced flight drifts in a judged state by more than a tenth of the input's
   excursion.
 - The amplitude test: the input flown again at half the amplitude. A mismatch that
@@ -105,6 +106,9 @@ _HALF_WIDTH_LIMITS_S = (0.3, 2.5)
 _DEFAULT_HALF_WIDTH_S = 1.0
 _DOUBLET_PEAK = 2.331  # omega T at the peak of a doublet's spectrum, |U| ~ sin^2(omega T/2)/omega
 _DRIFT_SHARE = 0.1
+# A step resolves a mode when it is at most a tenth of its time constant: rectangular
+# Euler's error on it is then about |lambda| h / 2 = 5 % of its motion per time constant.
+_RESOLVED_LAMBDA_H = 0.1
 # The rows of B whose error estimates bear on an axis: its own motion's states.
 _LONGITUDINAL = ("u", "w", "q", "theta")
 _LATERAL = ("v", "p", "r", "phi", "psi")
@@ -578,7 +582,7 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                 reasons.append(f"JSBSim's own {1.0 / dt_s:.4g} Hz step accounts for it: the linear model stepped by "
                                f"rectangular Euler at {dt_s:.4g} s (as JSBSim integrates the body rates) follows "
                                f"within {_pct(v)} on {s}; a smaller step resolves it")
-            if fastest * dt_s > 2.0 * plan.bound:
+            if fastest * dt_s > _RESOLVED_LAMBDA_H:
                 reasons.append(f"the fastest mode ({-fastest:.3g} 1/s) is not resolved by the {1.0 / dt_s:.4g} Hz "
                                f"step (|lambda| h = {fastest * dt_s:.2f})")
             drift = np.max(np.abs(run.x_reference - run.x_reference[0]), axis=0)
@@ -599,6 +603,11 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                         reasons.append(f"the mismatch shrinks with the amplitude ({s}: {_pct(v_half)} at half the "
                                        f"input, {_pct(v_full)} at the full one): JSBSim leaves its linear range "
                                        f"even at this amplitude")
+                    elif plan.shape == "step":
+                        reasons.append(f"the mismatch does not shrink with the amplitude ({s}: {_pct(v_half)} at half "
+                                       f"the input, {_pct(v_full)} at the full one): the engine's own dynamics "
+                                       f"(spool-up, propeller speed), which the 9-state model has not, or a thrust "
+                                       f"slope that is not the local one")
                     else:
                         reasons.append(f"the mismatch does not shrink with the amplitude ({s}: {_pct(v_half)} at half "
                                        f"the input, {_pct(v_full)} at the full one): the model's slopes are not the "
