@@ -12,9 +12,9 @@ class of problem shows up.
 The condition comes from the model's own weight and wing area: the calibrated airspeed
 at which the aircraft flies at a lift coefficient C_L (q = W / (S C_L), with the
 sea-level density, since calibrated and equivalent airspeed agree at these speeds). The
-ladder tries C_L = 0.5 at 5000 ft (a cruise lift coefficient), then 0.35 and 0.7 there,
-then 0.5 at 10000, 2000 and 20000 ft, then 1.0 at 1000 ft (slow flight), and takes the
-first that trims level; the table says which (``5000 ft 232 kt (CL 0.5)``). A stall
+ladder tries C_L = 0.5 at 5000 ft (a cruise lift coefficient), then 0.7 and 0.35 there,
+0.5 at 10000 ft, 0.7 at 2000 ft, 0.5 at 20000 ft, then 1.0 at 1000 ft (slow flight), and
+takes the first that trims level (a rung faster than one that ran out of thrust is skipped); the table says which (``5000 ft 232 kt (CL 0.5)``). A stall
 speed is not in a JSBSim file as a number, but the lift coefficients stay below the
 C_L,max of any airplane (about 1.2 to 1.6 clean).
 
@@ -47,7 +47,7 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 # (altitude ft, lift coefficient): the ladder of conditions, first that trims level wins
-_LADDER = ((5000.0, 0.5), (5000.0, 0.35), (5000.0, 0.7), (10000.0, 0.5), (2000.0, 0.5), (20000.0, 0.5),
+_LADDER = ((5000.0, 0.5), (5000.0, 0.7), (5000.0, 0.35), (10000.0, 0.5), (2000.0, 0.7), (20000.0, 0.5),
            (1000.0, 1.0))
 _RHO0_SLUG_FT3 = 0.0023769
 _FPS_PER_KT = 1.6878099
@@ -108,6 +108,7 @@ def _one(name: str, root: str | None) -> dict:
     wing_ft2 = session.get_property("metrics/Sw-sqft")
     tried = []
     tp = None
+    too_fast_kt = math.inf  # a trim short of thrust at this CAS rules out faster ones
     for alt_ft, cl in _LADDER:
         q_psf = weight_lb / (wing_ft2 * cl)
         vc_kt = math.sqrt(2.0 * q_psf / _RHO0_SLUG_FT3) / _FPS_PER_KT
@@ -115,12 +116,18 @@ def _one(name: str, root: str | None) -> dict:
         if vc_kt_to_mach(vc_kt, alt_ft * 0.3048) > 0.9:
             tried.append(f"{label}: above Mach 0.9")
             continue
+        if vc_kt >= too_fast_kt:
+            tried.append(f"{label}: not tried (short of thrust at {too_fast_kt:.0f} kt)")
+            continue
         cond = explicit_condition(config.name, altitude_ft=alt_ft, vc_kt=round(vc_kt), mach=None, gamma_deg=None)
         try:
             session.retarget(cond)
             point = trim(session, strict=True)
         except JsblinError as exc:
-            tried.append(f"{label}: {str(exc).splitlines()[0]}")
+            message = str(exc).splitlines()[0]
+            tried.append(f"{label}: {message}")
+            if "more thrust than the engines give" in message or "at its limit: throttle" in message:
+                too_fast_kt = min(too_fast_kt, vc_kt)
             continue
         if point.converged and point.how == "level":
             tp, row["condition"] = point, label

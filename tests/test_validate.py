@@ -1,0 +1,210 @@
+"""jsblin.validate: small inputs on every axis, linear against JSBSim, with a verdict.
+
+The 737 at TM-78710 Table VI condition VI (c.g. fwd, bare airframe) is the reference
+case: its 0.5 deg elevator doublet follows JSBSim within 0.7 % on q and theta (issue 5,
+README). One validation of it is shared by the module; tests that need a wrong model
+fly one axis only.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from jsblin.response import mismatch, parse_input_spec, run_mismatch, run_response
+from jsblin.validate import AXES, euler_linear_response, plan_inputs, validate
+
+_ELEVATOR_RAD = 0.3  # 737.xml: elevator command +-1 -> +-0.3 rad
+_SURFACE_RAD = 0.35  # aileron and rudder +-1 -> +-0.35 rad
+
+
+def _vi_args(**over) -> argparse.Namespace:
+    ns = dict(aircraft="737", condition="VI", cg=None, altitude_ft=None, mach=None, vc_kts=None, gamma_deg=None,
+              hold="mach", strict=False, root=None, fcs=None)
+    ns.update(over)
+    return argparse.Namespace(**ns)
+
+
+@pytest.fixture(scope="module")
+def vi():
+    """A session of its own (validation flies JSBSim), the trim, the 5-point model and its validation."""
+    from jsblin.cli._common import load_trimmed
+    from jsblin.linearize import linearize
+
+    session, tp = load_trimmed(_vi_args())
+    model = linearize(session, tp)
+    return session, tp, model, validate(session, tp, model)
+
+
+def test_737_vi_elevator_passes_with_run_responses_own_numbers(vi):
+    """Condition VI: the elevator axis passes (q, theta under the 2 % bound; the README's 0.7 %
+    doublet is the same size), and every state's figures equal run_response's own mismatch of
+    the same input, flown first in a fresh session as validate flies it, within 1e-12."""
+    from jsblin.cli._common import load_trimmed
+    from jsblin.linearize import linearize
+
+    *_, v = vi
+    axis = v.axis("elevator")
+    assert axis.verdict == "pass", axis.reasons
+    assert axis.plan.states == ("q", "theta") and axis.plan.bound == 0.02
+    # A JSBSim run leaves state behind (engines, filters, alpha-dot), so the comparison is with
+    # the same input as the first run of a session of its own, as the elevator is in validate.
+    session, tp = load_trimmed(_vi_args())
+    model = linearize(session, tp)
+    spec = [parse_input_spec(axis.plan.spec, session.controls)]
+    own = {m.state: m for m in run_mismatch(run_response(session, tp, model, spec, 15.0))}
+    for m in axis.mismatch:
+        for key in ("rms", "peak", "excursion", "normalized_rms"):
+            assert getattr(m, key) == pytest.approx(getattr(own[m.state], key), rel=1e-12, abs=1e-15), (m.state, key)
+    assert axis.normalized_rms("q") < 0.01 and axis.normalized_rms("theta") < 0.01
+
+
+def test_737_vi_inputs_are_sized_by_travel_and_mode(vi):
+    """The plan (validate's docstring): elevator 1.5 % of its +-0.3 rad travel, aileron and rudder
+    2.5 % of +-0.35 rad, throttle +5 %; the elevator doublet's half-width is 2.331 / omega of the
+    short period, omega from numpy's eigenvalues of A (the complex pair of largest modulus in
+    the longitudinal block); inputs begin at 1 s. Tolerance 1e-9 relative."""
+    session, tp, model, v = vi
+    assert tuple(a.plan.axis for a in v.axes) == AXES
+    deg = math.degrees
+    want = {"elevator": 0.015 * 2 * deg(_ELEVATOR_RAD), "aileron": 0.025 * 2 * deg(_SURFACE_RAD),
+            "rudder": 0.025 * 2 * deg(_SURFACE_RAD), "throttle": 0.05}
+    for name, amp in want.items():
+        assert v.axis(name).plan.amplitude == pytest.approx(amp, rel=1e-9), name
+        assert v.axis(name).plan.start_s == 1.0
+    lam = np.linalg.eigvals(model.A[:4, :4])
+    pair = max((x for x in lam if x.imag > 0), key=abs)
+    assert v.axis("elevator").plan.duration_s == pytest.approx(2 * 2.331 / abs(pair), rel=1e-9)
+
+
+def test_validation_document_and_csv_carry_the_same_numbers(vi):
+    """to_dict() is strict JSON (no NaN) whose per-state figures are the mismatch objects' own,
+    and the CSV has one row per axis and state with the same normalized RMS (to its 6 digits)."""
+    *_, v = vi
+    doc = json.loads(json.dumps(v.to_dict(), allow_nan=False))
+    assert doc["verdict"] == v.verdict and [a["axis"] for a in doc["axes"]] == list(AXES)
+    rows = v.csv().splitlines()
+    assert len(rows) == 1 + len(AXES) * len(v.states)
+    header = rows[0].split(",")
+    by_key = {(r.split(",")[0], r.split(",")[2]): r.split(",") for r in rows[1:]}
+    for a, d in zip(v.axes, doc["axes"]):
+        for m, dm in zip(a.mismatch, d["mismatch"]):
+            assert dm["normalized_rms"] == m.normalized_rms and dm["judged"] == (m.state in a.plan.states)
+            cell = float(by_key[(a.plan.axis, m.state)][header.index("normalized_rms")])
+            assert cell == pytest.approx(m.normalized_rms, rel=1e-5)
+
+
+def test_a_sign_error_in_a_fails_with_a_reason(vi):
+    """A deliberately wrong model: M_q (A[q_dot, q]) with its sign flipped makes the pitch damping
+    an instability, so the elevator doublet cannot follow: the verdict is a fail, the reason names
+    the bound, and the half-amplitude run shows the mismatch does not shrink with the amplitude
+    (a wrong slope, not JSBSim's nonlinearity): its ratio within 10 % of 1."""
+    session, tp, model, _ = vi
+    i = model.states.index("q")
+    A = model.A.copy()
+    A[i, i] = -A[i, i]
+    v = validate(session, tp, replace(model, A=A), axes=("elevator",))
+    axis = v.axis("elevator")
+    assert v.verdict == "fail" and axis.verdict == "fail"
+    assert axis.worst_normalized_rms > 0.02
+    assert any("over the 2.00 % bound" in r for r in axis.reasons)
+    assert any("does not shrink with the amplitude" in r for r in axis.reasons), axis.reasons
+    s = axis.worst_state
+    assert axis.half_amplitude_normalized_rms[s] / axis.worst_normalized_rms == pytest.approx(1.0, rel=0.1)
+
+
+def test_a_kink_at_the_trim_is_named_not_linearizable(vi):
+    """A failing axis whose column the Jacobian records as kinked at the trim (contract item 1:
+    provenance["columns"][name]["kink_at_trim"]) gets the verdict "not linearizable" and says so
+    in those words; the same record on a passing axis changes nothing."""
+    session, tp, model, _ = vi
+    i = model.states.index("q")
+    A = model.A.copy()
+    A[i, i] = -A[i, i]
+    record = {"base_step": 0.1, "step": 0.1, "formula": "central-5", "reason": "", "kink_at_trim": True,
+              "left_slope_max_rel_diff": 0.5}
+    prov = dict(model.provenance, columns={"elevator": record, "q": dict(record, kink_at_trim=False)})
+    bad = validate(session, tp, replace(model, A=A, provenance=prov), axes=("elevator",), diagnose=False)
+    assert bad.verdict == "not linearizable" and bad.axis("elevator").verdict == "not linearizable"
+    assert "not linearizable at this point: kink exactly at the trim in elevator" in bad.axis("elevator").reasons
+    good = validate(session, tp, replace(model, provenance=prov), axes=("elevator",), diagnose=False)
+    assert good.axis("elevator").verdict == "pass" and good.axis("elevator").reasons == ()
+
+
+def test_a_control_without_effect_is_not_flown(vi):
+    """A control whose column of B is zero (an axis the aircraft lacks) is "not flown" with its
+    reason, and does not count against the overall verdict."""
+    session, tp, model, _ = vi
+    j = model.inputs.index("rudder")
+    B = model.B.copy()
+    B[:, j] = 0.0
+    plans = {p.axis: p for p in plan_inputs(session.controls, tp.u, replace(model, B=B))}
+    assert plans["rudder"].skip.startswith("rudder has no effect")
+    v = validate(session, tp, replace(model, B=B), axes=("elevator", "rudder"))
+    assert v.axis("rudder").verdict == "not flown" and v.verdict == "pass"
+
+
+@settings(max_examples=40, deadline=None)
+@given(a=st.floats(-20.0, 5.0).filter(lambda x: abs(x) > 1e-3), b=st.floats(-3.0, 3.0),
+       h=st.sampled_from([1 / 60, 1 / 120, 1 / 240]))
+def test_euler_linear_response_is_the_geometric_sum(a, b, h):
+    """Rectangular Euler on dx' = a dx + b du with a unit step: dx[k] = b ((1 + a h)^k - 1) / a,
+    the closed form of the geometric sum, to 1e-9 relative (plus 1e-12 absolute)."""
+    class _M:
+        A = np.array([[a]])
+        B = np.array([[b]])
+
+    k = np.arange(200)
+    got = euler_linear_response(_M, np.ones((200, 1)), h)[:, 0]
+    want = b * ((1 + a * h) ** k - 1) / a
+    np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12)
+
+
+def test_euler_diagnosis_matches_an_independent_euler_loop(vi):
+    """The Euler comparison of a failing axis equals a plain loop of x += h (A x + B du) about the
+    same unforced run, within 1e-12 (the mismatch is the project's, response.mismatch)."""
+    session, tp, model, _ = vi
+    i = model.states.index("q")
+    A = model.A.copy()
+    A[i, i] = -A[i, i]
+    wrong = replace(model, A=A)
+    v = validate(session, tp, wrong, axes=("elevator",))
+    run = v.axis("elevator").run
+    j = model.inputs.index("elevator")
+    dx = np.zeros((run.t_s.size, len(model.states)))
+    for k in range(run.t_s.size - 1):
+        dx[k + 1] = dx[k] + run.dt_s * (A @ dx[k] + wrong.B[:, j] * run.du[k, session.control_index("elevator")])
+    mm = {m.state: m.normalized_rms for m in mismatch(run.t_s, run.x_nonlinear, run.x_reference + dx, run.states,
+                                                        x_ref=run.x_reference)}
+    for s, value in v.axis("elevator").euler_normalized_rms.items():
+        assert value == pytest.approx(mm[s], rel=1e-12)
+
+
+def test_figure_has_a_panel_per_axis_with_the_runs_perturbations(vi):
+    """plot_validation: per flown axis, nonlinear and linear lines of each judged state, drawn as
+    the move from JSBSim's unforced run (exactly the run's arrays)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from jsblin.plots import plot_validation
+
+    *_, v = vi
+    artists = plot_validation(v)
+    try:
+        for a in v.axes:
+            lines = artists[a.plan.axis]
+            assert len(lines) == 2 * len(a.plan.states)
+            j = a.run.states.index(a.plan.states[0])
+            np.testing.assert_array_equal(lines[0].get_ydata(), a.run.x_nonlinear[:, j] - a.run.x_reference[:, j])
+            np.testing.assert_array_equal(lines[1].get_ydata(), a.run.x_linear[:, j] - a.run.x_reference[:, j])
+    finally:
+        plt.close(artists["title"][0].figure)
