@@ -18,6 +18,11 @@ drift, the integration error of its step), and shaped to the mode the axis excit
 - **Rudder**: a doublet of 2.5 % of the travel, on r and phi.
   Lateral surfaces get the larger share because roll and yaw damping are weaker
   per unit of travel than pitch stiffness, and their responses are smaller.
+  A doublet that would cross the surface's neutral is cut to 90 % of the trim's distance
+  from it (if that keeps a third of the amplitude): JSBSim models often change slope at
+  neutral (22 wheel models have an asymmetric elevator travel, 39 a drag with
+  abs(elevator)), a kink a flight-test engineer keeps the input off. A doublet near the
+  end of the travel is cut to 90 % of the room left, and not flown with less than a third.
 - **Throttle**: a step of 5 % of full throttle (down when the trim has no room above),
   judged on u and theta within 5 %, not 2 %: the 9-state model has no engine state
   (a zero-dt evaluation gives the steady thrust of the throttle), while JSBSim's
@@ -106,6 +111,10 @@ _HALF_WIDTH_LIMITS_S = (0.3, 2.5)
 _DEFAULT_HALF_WIDTH_S = 1.0
 _DOUBLET_PEAK = 2.331  # omega T at the peak of a doublet's spectrum, |U| ~ sin^2(omega T/2)/omega
 _DRIFT_SHARE = 0.1
+_NEUTRAL_SHARE = 0.9
+# A doublet cut (to stay off the neutral or the end of the travel) keeps at least this share
+# of its planned amplitude, or it would sink into JSBSim's noise.
+_MIN_AMPLITUDE_SHARE = 1.0 / 3.0
 # A step resolves a mode when it is at most a tenth of its time constant: rectangular
 # Euler's error on it is then about |lambda| h / 2 = 5 % of its motion per time constant.
 _RESOLVED_LAMBDA_H = 0.1
@@ -418,13 +427,19 @@ def plan_inputs(controls: Sequence[Any], u0: Sequence[float], model: Any,
             continue
         room = min(hi - trim_value, trim_value - lo)
         why = f"{100 * rule.travel_fraction:g} % of the {travel:.4g} {c.unit} travel"
+        # JSBSim models often change slope at a surface's neutral (an asymmetric travel, a
+        # drag with abs(surface)): a doublet that needs not cross it stays short of it.
+        if 0.0 < abs(trim_value) < amp and _NEUTRAL_SHARE * abs(trim_value) >= amp * _MIN_AMPLITUDE_SHARE:
+            amp = _NEUTRAL_SHARE * abs(trim_value)
+            why += (f", cut to 90 % of the trim's {abs(trim_value):.3g} {c.unit} from neutral, where models "
+                    f"often change slope")
         if room < amp:
-            if room < 0.25 * amp:
+            if room < _MIN_AMPLITUDE_SHARE * amp:
                 plans.append(AxisPlan(spec="", amplitude=0.0, duration_s=None, why="",
                                       skip=f"{rule.control} trims at {trim_value:.4g} {c.unit}, at the end of its "
                                            f"travel {lo:.4g}..{hi:.4g}: no room for a doublet", **base))
                 continue
-            amp = 0.9 * room
+            amp = _NEUTRAL_SHARE * room
             why += f", cut to 90 % of the {room:.3g} {c.unit} left to the end of the travel"
         omega = _mode_omega(mode_table, rule.mode)
         if omega is None:
@@ -585,6 +600,10 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
             if fastest * dt_s > _RESOLVED_LAMBDA_H:
                 reasons.append(f"the fastest mode ({-fastest:.3g} 1/s) is not resolved by the {1.0 / dt_s:.4g} Hz "
                                f"step (|lambda| h = {fastest * dt_s:.2f})")
+            u_trim = float(np.asarray(trim_point.u, dtype=float)[session.control_index(plan.axis)])
+            if plan.shape == "doublet" and abs(u_trim) < abs(plan.amplitude):
+                reasons.append(f"the doublet crosses the {plan.axis}'s neutral (trim {u_trim:.3g} {plan.unit}, "
+                               f"+-{abs(plan.amplitude):.3g}), where JSBSim models often change slope")
             drift = np.max(np.abs(run.x_reference - run.x_reference[0]), axis=0)
             for j, m in enumerate(mm):
                 if m.state in plan.states and m.excursion > 0.0 and drift[j] > _DRIFT_SHARE * m.excursion:

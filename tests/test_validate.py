@@ -208,3 +208,42 @@ def test_figure_has_a_panel_per_axis_with_the_runs_perturbations(vi):
             np.testing.assert_array_equal(lines[1].get_ydata(), a.run.x_linear[:, j] - a.run.x_reference[:, j])
     finally:
         plt.close(artists["title"][0].figure)
+
+
+class _NoModes:
+    def get(self, name):
+        return None
+
+
+class _Stub:
+    inputs = ("aileron",)
+    B = np.ones((9, 1))
+    provenance: dict = {}
+
+
+@pytest.mark.parametrize("trim_value, want", [
+    (0.02, 0.9 * 0.02),    # 0.018 keeps more than a third of 0.05: cut short of neutral
+    (-0.03, 0.9 * 0.03),   # either side of neutral
+    (0.01, 0.05),          # 0.009 would be under a third: the doublet crosses neutral as planned
+    (0.0, 0.05),           # trimmed at neutral: nothing to stay off
+    (0.2, 0.05),           # far from neutral: the planned 2.5 % of the travel
+    (0.96, 0.9 * 0.04),    # near the end of the travel: 90 % of the room left
+])
+def test_doublet_amplitude_stays_off_neutral_and_inside_the_travel(trim_value, want):
+    """Plan rules of the validate docstring, on a +-1 aileron (planned 2.5 % of the travel, 0.05):
+    the amplitudes computed by hand above, to 1e-12; a 1 s default half-width when the roll
+    mode is not found."""
+    from jsblin.aircraft import Control
+
+    ail = Control("aileron", ("fcs/aileron-cmd-norm",), "norm", 1.0, -1.0, 1.0)
+    (plan,) = plan_inputs([ail], [trim_value], _Stub, mode_table=_NoModes())
+    assert plan.amplitude == pytest.approx(want, rel=1e-12) and plan.duration_s == 2.0 and not plan.skip
+
+
+def test_doublet_at_the_end_of_the_travel_is_not_flown():
+    """A surface trimmed within a third of the planned amplitude of its stop is not flown, and says why."""
+    from jsblin.aircraft import Control
+
+    ail = Control("aileron", ("fcs/aileron-cmd-norm",), "norm", 1.0, -1.0, 1.0)
+    (plan,) = plan_inputs([ail], [0.99], _Stub, mode_table=_NoModes())
+    assert plan.skip.startswith("aileron trims at 0.99 norm, at the end of its travel")
