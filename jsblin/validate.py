@@ -44,6 +44,13 @@ apply are given:
   written by the kink-aware Jacobian) says the left and right derivatives differ at
   the trim in the axis's control or in a state; the verdict is then
   ``"not linearizable"``.
+- ``not linearizable at this point: hysteresis in ...``: an actuator of the axis (by
+  its name or output) has a ``<hysteresis_width>``: inside it the surface holds what the
+  command did before, which no derivative at the trim describes (the c172x's elevator
+  actuator has 0.05 rad). The verdict is ``"not linearizable"``.
+- JSBSim's flight does not respond (the judged states move less than 1e-6 of what the
+  linear model predicts: the control acts in the zero-dt evaluations, not in flight), or
+  the linear model runs away (JSBSim moves less than 1 % of it).
 - JSBSim's own step: the linear model stepped by rectangular Euler at the run's step
   (JSBSim integrates the body rates that way) is compared with JSBSim; when it
   follows and the exact solution does not, the mismatch is JSBSim's integration
@@ -111,6 +118,10 @@ _HALF_WIDTH_LIMITS_S = (0.3, 2.5)
 _DEFAULT_HALF_WIDTH_S = 1.0
 _DOUBLET_PEAK = 2.331  # omega T at the peak of a doublet's spectrum, |U| ~ sin^2(omega T/2)/omega
 _DRIFT_SHARE = 0.1
+# JSBSim "does not respond" when its excursion is under this share of the linear model's.
+_STILL_SHARE = 0.01
+# ... and does not move at all under this share (rounding, not motion).
+_NOISE_SHARE = 1e-6
 _NEUTRAL_SHARE = 0.9
 # A doublet cut (to stay off the neutral or the end of the travel) keeps at least this share
 # of its planned amplitude, or it would sink into JSBSim's noise.
@@ -493,6 +504,36 @@ def _kinked_columns(model: Any, axis_input: str) -> list[str]:
     return [n for n in names if isinstance(columns.get(n), dict) and columns[n].get("kink_at_trim")]
 
 
+def _hysteresis(session: Any, axis: str) -> list[tuple[str, float]]:
+    """(name, width) of the model's actuators with a hysteresis on ``axis`` (by name or output).
+
+    A hysteresis is not linearizable: inside its width the surface holds whatever the
+    command did before, and the zero-dt evaluations of the Jacobian never see it.
+    """
+    import xml.etree.ElementTree as ET
+    from pathlib import Path
+
+    runtime = getattr(session, "runtime", None)
+    if runtime is None:
+        return []
+    folder = Path(runtime.root) / "aircraft" / runtime.model
+    found = []
+    for xml in sorted(folder.rglob("*.xml")) if folder.is_dir() else ():
+        try:
+            top = ET.parse(xml).getroot()
+        except (ET.ParseError, OSError):
+            continue
+        for act in top.iter("actuator"):
+            try:
+                width = float((act.findtext("hysteresis_width") or "").strip())
+            except ValueError:
+                continue
+            label = f"{act.get('name', '')} {act.findtext('output') or ''}".lower()
+            if width > 0.0 and axis in label:
+                found.append((act.get("name", "") or (act.findtext("output") or "").strip(), width))
+    return found
+
+
 def _judged(mm: Sequence[Any], states: Sequence[str]) -> dict:
     return {m.state: m.normalized_rms for m in mm if m.state in states}
 
@@ -585,6 +626,27 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
         if kinks:
             verdict = "not linearizable"
             reasons.append(f"not linearizable at this point: kink exactly at the trim in {', '.join(kinks)}")
+        still = []
+        for j, m in enumerate(mm):
+            lin = float(np.max(np.abs(run.dx_linear[:, j])))
+            if m.state in plan.states:
+                still.append((m, lin))
+        if still and all(m.excursion < _STILL_SHARE * lin for m, lin in still):
+            m, lin = still[0]
+            growth = float(np.max(lam.real)) if lam.size else 0.0
+            if m.excursion < _NOISE_SHARE * lin:
+                reasons.append(f"JSBSim's flight does not respond to the {plan.axis}: {m.state} moves "
+                               f"{m.excursion:.2g} {m.unit} against the linear model's {lin:.2g} (the control "
+                               f"acts in the zero-dt evaluations, not in flight)")
+            else:
+                reasons.append(f"the linear model runs away: {m.state} moves {lin:.2g} {m.unit} in it, {m.excursion:.2g} "
+                               f"in JSBSim" + (f" (A has a root growing at {growth:.3g} 1/s that JSBSim's flight "
+                                               f"does not show)" if growth * duration_s > 1.0 else ""))
+        hysteresis = _hysteresis(session, plan.axis)
+        if hysteresis:
+            verdict = "not linearizable"
+            reasons.append("not linearizable at this point: hysteresis in " + ", ".join(
+                f"{name} (width {width:g})" for name, width in hysteresis))
         euler, half = {}, {}
         if diagnose:
             du_model = to_model_inputs(model, session.controls, run.du)
@@ -610,7 +672,7 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                     reasons.append(f"the unforced flight drifts: {m.state} moves {drift[j]:.3g} {m.unit} in "
                                    f"{duration_s:g} s with no input, {100 * drift[j] / m.excursion:.0f} % of the "
                                    f"input's excursion")
-            if not step_limited and not kinks:
+            if not step_limited and not kinks and not hysteresis:
                 half_run = run_response(session, trim_point, model, [spec.scaled(0.5)], duration_s, dt_s,
                                         x_unforced=unforced)
                 half = _judged(run_mismatch(half_run), plan.states)
