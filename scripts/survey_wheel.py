@@ -206,7 +206,12 @@ def _cell(axis: dict | None) -> str:
     short = {"pass": "pass", "fail": "FAIL", "not linearizable": "not lin.", "not flown": "not flown"}
     if v is None:
         return short.get(axis["verdict"], axis["verdict"])
-    return f"{axis['worst_state']} {100 * v:.2f} % {short.get(axis['verdict'], axis['verdict'])}"
+    figure = f"{100 * v:.2f} %" if v < 10.0 else "> 1000 %"
+    return f"{axis['worst_state']} {figure} {short.get(axis['verdict'], axis['verdict'])}"
+
+
+def _short(text: str, width: int = 64) -> str:
+    return text if len(text) <= width else text[:width - 3].rstrip() + "..."
 
 
 def _table(rows: list[dict]) -> str:
@@ -214,7 +219,7 @@ def _table(rows: list[dict]) -> str:
     from jsblin._text import format_table
 
     head = ["aircraft", "condition", "trim"] + list(_AXES) + ["verdict", "time"]
-    body = [[r["aircraft"], r.get("condition") or "-", r.get("trim") or "-"]
+    body = [[r["aircraft"], r.get("condition") or "-", _short(r.get("trim") or "-")]
             + [_cell(r.get("axes", {}).get(a)) for a in _AXES]
             + [r.get("verdict", ""), f"{r.get('time_s', float('nan')):.1f} s"] for r in rows]
     return format_table(head, body, "lll" + "l" * len(_AXES) + "lr")
@@ -304,6 +309,8 @@ def main(argv: list[str] | None = None) -> int:
     print(_table(ordered))
     print()
     for r in ordered:
+        if len(r.get("trim") or "") > 64:
+            print(f"{r['aircraft']}: trim: {r['trim']}")
         for reason in r.get("reasons", []):
             print(f"{r['aircraft']}: {reason}")
     flown = [r for r in ordered if r.get("axes")]

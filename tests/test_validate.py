@@ -247,3 +247,25 @@ def test_doublet_at_the_end_of_the_travel_is_not_flown():
     ail = Control("aileron", ("fcs/aileron-cmd-norm",), "norm", 1.0, -1.0, 1.0)
     (plan,) = plan_inputs([ail], [0.99], _Stub, mode_table=_NoModes())
     assert plan.skip.startswith("aileron trims at 0.99 norm, at the end of its travel")
+
+
+def test_hysteresis_is_found_on_the_axis_actuator(tmp_path):
+    """_hysteresis reads the model's files: an elevator actuator with a 0.05 rad hysteresis_width is
+    found for the elevator (by name), not for the rudder; an actuator without one is not listed."""
+    from types import SimpleNamespace
+
+    from jsblin.validate import _hysteresis
+
+    folder = tmp_path / "aircraft" / "toy"
+    (folder / "Systems").mkdir(parents=True)
+    (folder / "toy.xml").write_text(
+        "<fdm_config><flight_control><channel name='Pitch'>"
+        "<actuator name='fcs/elevator-actuator'><input>fcs/elevator-cmd-norm</input>"
+        "<hysteresis_width> 0.05 </hysteresis_width><output>fcs/elevator-pos-rad</output></actuator>"
+        "</channel></flight_control></fdm_config>", encoding="utf-8")
+    (folder / "Systems" / "yaw.xml").write_text(
+        "<system><channel name='Yaw'><actuator name='fcs/rudder-actuator'><input>x</input>"
+        "<lag>10</lag></actuator></channel></system>", encoding="utf-8")
+    session = SimpleNamespace(runtime=SimpleNamespace(root=tmp_path, model="toy"))
+    assert _hysteresis(session, "elevator") == [("fcs/elevator-actuator", 0.05)]
+    assert _hysteresis(session, "rudder") == []
