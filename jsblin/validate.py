@@ -42,7 +42,8 @@ apply are given:
 - ``not linearizable at this point: kink exactly at the trim in ...``: the linear
   model's per-column record (``model.provenance["columns"][name]["kink_at_trim"]``,
   written by the kink-aware Jacobian) says the left and right derivatives differ at
-  the trim in the axis's control or in a state; the verdict is then
+  the trim in the axis's control or in a state of its own motion (u, w, q, theta for
+  the elevator and throttle; v, p, r, phi, psi for aileron and rudder); the verdict is then
   ``"not linearizable"``.
 - ``not linearizable at this point: hysteresis in ...``: an actuator of the axis (by
   its name or output) has a ``<hysteresis_width>``: inside it the surface holds what the
@@ -133,6 +134,7 @@ _RESOLVED_LAMBDA_H = 0.1
 _LONGITUDINAL = ("u", "w", "q", "theta")
 _LATERAL = ("v", "p", "r", "phi", "psi")
 _ERROR_ESTIMATE_FLAG = 0.01
+_TINY_ENTRY = 1e-3
 # B column entries smaller than this share of the largest column's scaled effect count as
 # no effect: a control the model carries (a generic rudder command) that moves nothing.
 _NO_EFFECT_REL = 1e-9
@@ -496,11 +498,12 @@ def euler_linear_response(model: Any, du_model_inputs: np.ndarray, dt_s: float) 
     return dx
 
 
-def _kinked_columns(model: Any, axis_input: str) -> list[str]:
+def _kinked_columns(model: Any, axis_input: str, group: Sequence[str]) -> list[str]:
+    """Columns of the axis's own motion (``group``) and of its control recorded as kinked at the trim."""
     columns = (getattr(model, "provenance", None) or {}).get("columns")
     if not isinstance(columns, dict):
         return []
-    names = list(model.states) + [axis_input]
+    names = [s for s in model.states if s in group] + [axis_input]
     return [n for n in names if isinstance(columns.get(n), dict) and columns[n].get("kink_at_trim")]
 
 
@@ -622,7 +625,8 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
         reasons.append(f"{over} over the {_pct(plan.bound)} bound")
         axis_input = next((k for k, v in ((model.provenance or {}).get("input_map", {}) or {}).items()
                            if v.get("control") == plan.axis), plan.axis)
-        kinks = _kinked_columns(model, axis_input)
+        group = _LONGITUDINAL if set(plan.states) <= set(_LONGITUDINAL) else _LATERAL
+        kinks = _kinked_columns(model, axis_input, group)
         if kinks:
             verdict = "not linearizable"
             reasons.append(f"not linearizable at this point: kink exactly at the trim in {', '.join(kinks)}")
@@ -696,9 +700,12 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
             if axis_input in model.inputs:
                 col = list(model.inputs).index(axis_input)
                 B, E = np.asarray(model.B), np.asarray(model.B_error)
-                group = _LONGITUDINAL if set(plan.states) <= set(_LONGITUDINAL) else _LATERAL
+                units = list(model.state_units)
+                # an entry a thousand times smaller than the largest of its unit in the column
+                # (a cross-coupling at rounding level) has no error worth naming
+                size = {u: max(abs(B[k, col]) for k in range(B.shape[0]) if units[k] == u) for u in set(units)}
                 flagged = [(model.states[i], E[i, col] / abs(B[i, col])) for i in range(B.shape[0])
-                           if model.states[i] in group and abs(B[i, col]) > 0.0
+                           if model.states[i] in group and abs(B[i, col]) > _TINY_ENTRY * size[units[i]]
                            and E[i, col] > _ERROR_ESTIMATE_FLAG * abs(B[i, col])]
                 if flagged:
                     reasons.append("the model's own error estimate passes 1 % in " + ", ".join(

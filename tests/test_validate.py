@@ -123,7 +123,8 @@ def test_a_sign_error_in_a_fails_with_a_reason(vi):
 def test_a_kink_at_the_trim_is_named_not_linearizable(vi):
     """A failing axis whose column the Jacobian records as kinked at the trim (contract item 1:
     provenance["columns"][name]["kink_at_trim"]) gets the verdict "not linearizable" and says so
-    in those words; the same record on a passing axis changes nothing."""
+    in those words; the same record on a passing axis changes nothing, and a kink in a state of
+    the other motion (v, for the elevator) does not make it not linearizable."""
     session, tp, model, _ = vi
     i = model.states.index("q")
     A = model.A.copy()
@@ -136,6 +137,10 @@ def test_a_kink_at_the_trim_is_named_not_linearizable(vi):
     assert "not linearizable at this point: kink exactly at the trim in elevator" in bad.axis("elevator").reasons
     good = validate(session, tp, replace(model, provenance=prov), axes=("elevator",), diagnose=False)
     assert good.axis("elevator").verdict == "pass" and good.axis("elevator").reasons == ()
+    # a kink in a lateral column says nothing about the elevator's failure
+    lateral = dict(model.provenance, columns={"v": record})
+    other = validate(session, tp, replace(model, A=A, provenance=lateral), axes=("elevator",), diagnose=False)
+    assert other.axis("elevator").verdict == "fail"
 
 
 def test_a_control_without_effect_is_not_flown(vi):
