@@ -124,6 +124,7 @@ _STILL_SHARE = 0.01
 # ... and does not move at all under this share (rounding, not motion).
 _NOISE_SHARE = 1e-6
 _NEUTRAL_SHARE = 0.9
+_NEUTRAL_ZERO = 1e-9  # a trim this close to neutral (share of the amplitude) is at it
 # A doublet cut (to stay off the neutral or the end of the travel) keeps at least this share
 # of its planned amplitude, or it would sink into JSBSim's noise.
 _MIN_AMPLITUDE_SHARE = 1.0 / 3.0
@@ -667,7 +668,10 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                 reasons.append(f"the fastest mode ({-fastest:.3g} 1/s) is not resolved by the {1.0 / dt_s:.4g} Hz "
                                f"step (|lambda| h = {fastest * dt_s:.2f})")
             u_trim = float(np.asarray(trim_point.u, dtype=float)[session.control_index(plan.axis)])
-            if plan.shape == "doublet" and abs(u_trim) < abs(plan.amplitude):
+            if plan.shape == "doublet" and abs(u_trim) < _NEUTRAL_ZERO * abs(plan.amplitude):
+                reasons.append(f"the doublet is centred on the {plan.axis}'s neutral (trimmed at 0), where JSBSim "
+                               f"models often change slope")
+            elif plan.shape == "doublet" and abs(u_trim) < abs(plan.amplitude):
                 reasons.append(f"the doublet crosses the {plan.axis}'s neutral (trim {u_trim:.3g} {plan.unit}, "
                                f"+-{abs(plan.amplitude):.3g}), where JSBSim models often change slope")
             drift = np.max(np.abs(run.x_reference - run.x_reference[0]), axis=0)
