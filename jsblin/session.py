@@ -7,14 +7,32 @@ A :class:`Session` loads the socket-free runtime copy of an aircraft (see
 
 How ``f(x, u)`` is evaluated (measured on jsbsim 1.3.3): position, then attitude,
 then body velocities and rates are written into ``ic/`` properties and ``run_ic()``
-runs every model once with dt = 0; the body accelerations are then read from
-``accelerations/*`` and the Euler-angle rates from ``velocities/*dot-rad_sec``. This
-reproduces the accelerations of a trimmed state to 1e-13 and does not depend on the
-previous evaluation. Writing ``velocities/u-fps`` or ``attitude/*`` instead is silently
-ignored by JSBSim, and a misspelt property is silently created, so every property
-jsblin writes is checked to exist first. Trim status is held on during evaluations so
-kinematic components (flaps, gear, speedbrake) sit at their commanded positions and
-turbines at the steady thrust of their throttle.
+runs every model twice with dt = 0 (``FGFDMExec::RunIC``: ``Initialize`` runs them
+once, then ``Run`` again); the body accelerations are then read from
+``accelerations/*`` and the Euler-angle rates from ``velocities/*dot-rad_sec``. Writing
+``velocities/u-fps`` or ``attitude/*`` instead is silently ignored by JSBSim, and a
+misspelt property is silently created, so every property jsblin writes is checked to
+exist first. Trim status is held on during evaluations so kinematic components (flaps,
+gear, speedbrake) sit at their commanded positions and turbines at the steady thrust of
+their throttle.
+
+**Converged evaluations.** Some quantities a pass reads come from the pass before
+(alpha-dot and the pilot-station accelerations from the previous accelerations,
+``aero/cl-squared`` from the previous lift, whatever the FCS reads from later models):
+see :mod:`jsblin.carryover`. When the model's files show that no path from the state to
+the accelerations crosses more than one such lag, the two passes of one ``run_ic()`` are
+exact whatever was evaluated before (the 737). Otherwise the passes are repeated until
+xdot stops moving: ``f`` is then the fixed point, the implicit model E xdot = A x + B u
+with alpha-dot included. :meth:`Session.pass_stats` says how many passes evaluations took.
+
+**The round Earth.** JSBSim flies a rotating WGS84 Earth. Its Euler-angle rates
+(``velocities/thetadot-rad_sec``...) are those of the body rates relative to the Earth,
+so on a level flight path, where the local horizon turns under the aircraft at the
+transport rate (V_north / (R_meridian + h) about the east axis, V_east / (R_normal + h)
+about north), they are not zero although the attitude relative to the horizon does not
+change. :meth:`Session.xdot` subtracts the horizon's turn, so ``f`` gives the rates of
+the attitude JSBSim reports (``attitude/theta-rad``...), and a steady flight has
+``f = 0``; :meth:`Session.horizon_rates_rad_s` gives the body rates of that steady flight.
 
 This is jsblin's one door to JSBSim: no other module of the package imports jsbsim,
 names a JSBSim property (besides the aircraft descriptions of :mod:`jsblin.aircraft`) or
@@ -36,6 +54,7 @@ from typing import Iterator
 import numpy as np
 
 from jsblin.aircraft import AircraftConfig, Control, RuntimeModel, build_runtime
+from jsblin.carryover import PassPlan, plan_passes
 from jsblin.conditions import FlightCondition
 from jsblin.errors import ModelLoadError, PropertyError, UsageError
 from jsblin.linear import BODY_STATES
@@ -48,7 +67,8 @@ from jsblin.units import (
 
 )
 
-__all__ = ["Session", "MassProperties", "ReferenceGeometry", "JsbsimTrimSeed", "default_jsbsim_root"]
+__all__ = ["Session", "MassProperties", "ReferenceGeometry", "JsbsimTrimSeed", "default_jsbsim_root",
+           "DEFAULT_DT_S"]
 
 _IC_STATE = ("ic/u-fps", "ic/w-fps", "ic/q-rad_sec", "ic/theta-rad", "ic/v-fps",
              "ic/p-rad_sec", "ic/r-rad_sec", "ic/phi-rad", "ic/psi-true-rad")
@@ -62,6 +82,16 @@ _STATE = ("velocities/u-fps", "velocities/w-fps", "velocities/q-rad_sec", "attit
           "attitude/psi-rad")
 _GROUND_CLEARANCE_FT = 5000.0
 _STEADY_SOLVES_MAX = 8
+# Zero-dt passes repeated for a model whose files read quantities of the previous pass:
+# stop when xdot moves less than this (relative to 1 + |xdot|) and, at the contraction
+# rate seen, would move less than that in all the passes to come.
+_PASS_TOL = 1e-12
+_PASSES_MAX = 60
+DEFAULT_DT_S = 1.0 / 120.0
+# WGS84 as JSBSim has it (FGInertial: semi-major and semi-minor axes, ft).
+_WGS84_A_M = 20925646.32546 * M_PER_FT
+_WGS84_B_M = 20855486.5951 * M_PER_FT
+_WGS84_E2 = 1.0 - (_WGS84_B_M / _WGS84_A_M) ** 2
 # ft -> m for velocities and their derivatives, 1 for angles and rates.
 _SI = np.array([M_PER_FT, M_PER_FT, 1.0, 1.0, M_PER_FT, 1.0, 1.0, 1.0, 1.0])
 
@@ -176,6 +206,11 @@ def _quiet_fds():
         captured.close()
 
 
+@contextmanager
+def _nothing() -> Iterator[None]:
+    yield
+
+
 def _last_error_line(text: str) -> str:
     lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
     bad = [ln for ln in lines if any(w in ln.lower() for w in ("error", "could not", "unable", "not found", "fail"))]
@@ -200,6 +235,11 @@ class Session:
         ``"on"`` or ``"off"`` (bare airframe).
     extra_functions : tuple
         Extra aerodynamic functions for the runtime copy (see :func:`build_runtime`).
+    dt_s : float
+        Integration step of :meth:`simulate`, s (default 1/120, JSBSim's usual rate).
+        It is set before the model is loaded because JSBSim's FCS components (filters,
+        actuators, kinematic elements) compute their coefficients from the step they
+        see at loading and keep them: ``set_dt`` afterwards does not change them.
 
     Attributes
     ----------
@@ -207,14 +247,20 @@ class Session:
         ``("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")``.
     controls : tuple of Control
     runtime : RuntimeModel
+    dt_s : float
+    pass_plan : PassPlan
+        How many zero-dt passes ``f(x, u)`` needs, from the model's files.
     """
 
     states = BODY_STATES
 
     def __init__(self, config: AircraftConfig, root: Path, condition: FlightCondition, fcs: str,
-                 extra_functions: tuple[tuple[str, str], ...] = ()):
+                 extra_functions: tuple[tuple[str, str], ...] = (), dt_s: float = DEFAULT_DT_S):
         import jsbsim
 
+        if not (isinstance(dt_s, (int, float)) and math.isfinite(dt_s) and 0.0 < dt_s <= 0.1):
+            raise UsageError(f"--dt must be between 0 and 0.1 s, got {dt_s}")
+        self.dt_s = float(dt_s)
         self.config = config
         self.condition = condition
         self.fcs = fcs
@@ -223,6 +269,7 @@ class Session:
         with _quiet_fds() as read:
             fdm = jsbsim.FGFDMExec(str(self.runtime.root))
             fdm.set_debug_level(0)
+            fdm.set_dt(self.dt_s)
             try:
                 ok = fdm.load_model(self.runtime.model)
             except Exception as exc:  # jsbsim raises BaseError subclasses
@@ -248,6 +295,11 @@ class Session:
         self._thrust_nodes = [[self._node(p) for p in c.thrust_properties] for c in self.controls]
         self.throttle_index = next((i for i, c in enumerate(self.controls) if c.thrust_properties), None)
         self._lat_rad, self._lon_rad = 0.0, 0.0
+        xml = self.runtime.root / "aircraft" / self.runtime.model / f"{self.runtime.model}.xml"
+        self.pass_plan: PassPlan = plan_passes(xml, self.runtime.root)
+        self._pass_counts = [0, 0, 0, 0]  # evaluations, passes, most passes, unconverged (since a reset)
+        self._vn_node, self._ve_node = self._node("velocities/v-north-fps"), self._node("velocities/v-east-fps")
+        self._radii_key = None
         self._place(condition)
 
     def _place(self, condition: FlightCondition) -> None:
@@ -432,36 +484,147 @@ class Session:
     def xdot(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """``f(x, u)``: the state derivative at state ``x`` (SI) and controls ``u``, SI.
 
-        Nothing is integrated: the aircraft is placed at ``x`` and every model runs once
-        with dt = 0.
+        Nothing is integrated: the aircraft is placed at ``x`` and the models run with
+        dt = 0 until the derivatives are those of ``x`` alone (see :meth:`_settle`). The
+        Euler-angle rates are relative to the local horizon, which turns under a moving
+        aircraft (see :meth:`horizon_rates_rad_s`).
         """
         self.set_controls(u)
         self._write_state(x)
         self._settle()
-        return self.read_xdot()
+        xd = self.read_xdot()
+        self._remove_horizon_turn(x, xd)
+        return xd
+
+    def _transport_rate(self, v_north: float, v_east: float) -> tuple[float, float, float]:
+        """The local NED frame's turn rate (north, east, down components), rad/s, for a
+        ground velocity (m/s) over JSBSim's WGS84 ellipsoid at the session's position:
+        (V_east / (R_n + h), -V_north / (R_m + h), -V_east tan(lat) / (R_n + h)), R_m and
+        R_n the meridian and prime-vertical radii of curvature."""
+        key = (self.alt_m, self._lat_rad)
+        if self._radii_key != key:
+            s_lat = math.sin(self._lat_rad)
+            k = 1.0 - _WGS84_E2 * s_lat * s_lat
+            self._inv_rn = 1.0 / (_WGS84_A_M / math.sqrt(k) + self.alt_m)
+            self._inv_rm = 1.0 / (_WGS84_A_M * (1.0 - _WGS84_E2) / k**1.5 + self.alt_m)
+            self._tan_lat = math.tan(self._lat_rad)
+            self._radii_key = key
+        return v_east * self._inv_rn, -v_north * self._inv_rm, -v_east * self._tan_lat * self._inv_rn
+
+    def horizon_rates_rad_s(self, x: np.ndarray) -> np.ndarray:
+        """Body rates (p, q, r) at which the local horizon turns for state ``x``, rad/s.
+
+        The transport rate of the local NED frame (see :meth:`_transport_rate`) in body
+        axes. A body that turns at these rates relative to the Earth (as JSBSim's p, q, r
+        are) keeps its attitude to the horizon: level flight north at the equator at
+        232.3 m/s and 6096 m (the 737 at TM-78710 condition VI) needs q = -3.66e-5 rad/s.
+        """
+        u, w, _, theta, v, _, _, phi, psi = x.tolist() if isinstance(x, np.ndarray) else x
+        st, ct, sf, cf, sp, cp = (math.sin(theta), math.cos(theta), math.sin(phi), math.cos(phi),
+                                  math.sin(psi), math.cos(psi))
+        # Body to NED (the transpose of T_l2b for the 3-2-1 Euler angles).
+        r11, r12, r13 = ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp
+        r21, r22, r23 = ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp
+        r31, r32, r33 = -st, sf * ct, cf * ct
+        rn, re, rd = self._transport_rate(r11 * u + r12 * v + r13 * w, r21 * u + r22 * v + r23 * w)
+        return np.array([r11 * rn + r21 * re + r31 * rd, r12 * rn + r22 * re + r32 * rd,
+                         r13 * rn + r23 * re + r33 * rd])
+
+    def _remove_horizon_turn(self, x: np.ndarray, xd: np.ndarray) -> None:
+        """Turn JSBSim's Euler-angle rates (of the body rates relative to the Earth) into
+        the rates of the attitude to the local horizon, in place.
+
+        The Euler kinematics are linear in the body rates, so the horizon's share is
+        subtracted; for a turn (rho_n, rho_e, rho_d) of the reference frame it is
+        theta_dot = rho_e cos(psi) - rho_n sin(psi), phi_dot = (rho_n cos(psi) +
+        rho_e sin(psi)) / cos(theta), psi_dot = rho_d + phi_dot sin(theta). The ground
+        velocity is JSBSim's own (``velocities/v-north-fps``, ``v-east-fps``).
+        """
+        rn, re, rd = self._transport_rate(self._vn_node.get_double_value() * M_PER_FT,
+                                          self._ve_node.get_double_value() * M_PER_FT)
+        theta, psi = float(x[3]), float(x[8])
+        sp, cp = math.sin(psi), math.cos(psi)
+        roll = (rn * cp + re * sp) / math.cos(theta)
+        xd[3] -= re * cp - rn * sp
+        xd[7] -= roll
+        xd[8] -= rd + roll * math.sin(theta)
 
     def _settle(self) -> None:
-        """``run_ic()``; with propellers, at the steady RPM of these controls and airspeed.
+        """Run the models at dt = 0 until the derivatives belong to the state written.
 
-        A propeller's RPM is a state of its own that a zero-dt evaluation leaves where the
-        last one put it, so thrust would depend on the evaluation before. FGPropulsion's
-        steady-state solve (what FGTrim uses) converges it, then the models run again.
+        ``run_ic()`` runs them twice. When :attr:`pass_plan` says that is exact (no path
+        from the state to the accelerations crosses more than one quantity of the previous
+        pass), nothing more is done. Otherwise single passes (``run()`` with integration
+        suspended, which moves nothing) are repeated until xdot moves less than 1e-12
+        relative and, at the contraction rate seen between passes, would move less than
+        that in all the passes to come; a model whose passes do not contract (a loop gain
+        of 1 or more) stops at 60 passes and counts as unconverged in :meth:`pass_stats`.
+
+        With propellers, FGPropulsion's steady-state solve (what FGTrim uses) first puts
+        the RPM, a state of its own that a zero-dt evaluation would leave where the last
+        one put it, at the steady value of these controls and airspeed; it is repeated
+        until the accelerations stop moving (about 3 solves, leaving ~1e-13).
         """
-        self._fdm.run_ic()
-        if not self._propeller_engines:
-            return
-        # One solve leaves the engine short of steady by ~1e-5 rad/s^2 in q_dot (its RPM
-        # is converged, other engine states are not); repeating until the accelerations
-        # stop moving takes about 3 solves and leaves ~1e-13.
-        prop = self._fdm.get_propulsion()
+        fdm = self._fdm
+        fdm.run_ic()
+        passes = 2
+        if self._propeller_engines:
+            prop = fdm.get_propulsion()
+            before = self.read_xdot()
+            for _ in range(_STEADY_SOLVES_MAX):
+                prop.get_steady_state()
+                fdm.run_ic()
+                passes += 2
+                now = self.read_xdot()
+                if np.all(np.abs(now - before) <= 1e-12 * (1.0 + np.abs(now))):
+                    break
+                before = now
+        if not self.pass_plan.single_run_ic:
+            passes += self._iterate_passes()
+        counts = self._pass_counts
+        counts[0] += 1
+        counts[1] += passes
+        counts[2] = max(counts[2], passes)
+
+    def _iterate_passes(self) -> int:
+        """Repeat zero-dt passes until xdot is the fixed point; the passes it took."""
+        fdm = self._fdm
         before = self.read_xdot()
-        for _ in range(_STEADY_SOLVES_MAX):
-            prop.get_steady_state()
-            self._fdm.run_ic()
-            now = self.read_xdot()
-            if np.all(np.abs(now - before) <= 1e-12 * (1.0 + np.abs(now))):
-                return
-            before = now
+        last_move = math.inf
+        fdm.suspend_integration()
+        try:
+            for n in range(1, _PASSES_MAX + 1):
+                fdm.run()
+                now = self.read_xdot()
+                move = float(np.max(np.abs(now - before) / (1.0 + np.abs(now))))
+                rate = move / last_move  # 0 on the first pass (last_move is inf)
+                # Contracting at ``rate``, the passes to come still move xdot by
+                # move * rate / (1 - rate) in all.
+                if move == 0.0 or (move <= _PASS_TOL and rate < 1.0 and move * rate / (1.0 - rate) <= _PASS_TOL):
+                    return n
+                before, last_move = now, move
+        finally:
+            fdm.resume_integration()
+        self._pass_counts[3] += 1
+        return _PASSES_MAX
+
+    def pass_stats(self, reset: bool = True) -> dict:
+        """How many zero-dt model passes the evaluations since the last reset took.
+
+        Returns
+        -------
+        dict
+            ``max`` and ``mean`` passes per evaluation (``run_ic()`` counts 2),
+            ``evaluations``, ``unconverged`` (evaluations whose passes did not settle)
+            and ``method`` (why: one ``run_ic`` is exact, or the fixed point of the
+            passes, from :attr:`pass_plan`).
+        """
+        n, total, most, unconverged = self._pass_counts
+        stats = {"max": most, "mean": total / n if n else 0.0, "evaluations": n, "unconverged": unconverged,
+                 "method": self.pass_plan.reason}
+        if reset:
+            self._pass_counts = [0, 0, 0, 0]
+        return stats
 
     def evaluate(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """``f(x, u)`` followed by the total thrust (N): a vector of 10.
@@ -641,8 +804,15 @@ class Session:
 
     # -- the nonlinear simulation -------------------------------------------------------
 
-    def simulate(self, x0: np.ndarray, u: np.ndarray, dt_s: float = 1.0 / 120.0) -> np.ndarray:
+    def simulate(self, x0: np.ndarray, u: np.ndarray, dt_s: float | None = None, *,
+                 constant_mass: bool = True) -> np.ndarray:
         """Run JSBSim forward from ``x0`` with the control history ``u``.
+
+        The flight starts steady when ``x0, u[0]`` is a trim of :func:`jsblin.trim.trim`:
+        the state is settled by the same converged zero-dt passes as ``f(x, u)``, the
+        engines leave JSBSim's zero-dt trim phase at their steady state (FGTurboProp
+        would otherwise put N1 back to idle on the first step: the DHC6 loses 45 % of
+        its thrust), and the fuel is frozen (the linear model is for a constant mass).
 
         Parameters
         ----------
@@ -650,8 +820,11 @@ class Session:
             Initial state, SI.
         u : ndarray, shape (N, m)
             Controls at each sample, control units; ``u[k]`` acts during step k.
-        dt_s : float
-            Integration step, s (JSBSim's usual 120 Hz by default).
+        dt_s : float, optional
+            Integration step, s: the session's :attr:`dt_s`, the only step its FCS was
+            loaded for (given, it must equal it).
+        constant_mass : bool
+            Freeze the fuel while flying (:meth:`constant_mass`), then restore it.
 
         Returns
         -------
@@ -659,27 +832,43 @@ class Session:
             The states at each sample, SI; row 0 is the state JSBSim starts from.
         """
         u = np.atleast_2d(np.asarray(u, dtype=float))
-        if not (math.isfinite(dt_s) and 0.0 < dt_s <= 0.1):
-            raise UsageError(f"--dt must be between 0 and 0.1 s, got {dt_s}")
+        if dt_s is not None and not math.isclose(float(dt_s), self.dt_s, rel_tol=1e-12, abs_tol=0.0):
+            raise UsageError(f"this session was loaded for a step of {self.dt_s:g} s, not {dt_s:g} s: JSBSim's "
+                             f"FCS filters keep the step of loading, so load a Session with dt_s={dt_s:g}")
         n = u.shape[0]
-        self._fdm.set_dt(dt_s)
+        fdm = self._fdm
+        # FGLinearization and FGTrim can leave the step at 0.
+        fdm.set_dt(self.dt_s)
         self.set_controls(u[0])
         self._write_state(x0)
-        self._fdm.set_trim_status(True)
+        fdm.set_trim_status(True)
         self._settle()
+        if not self.pass_plan.single_run_ic:
+            # At the fixed point now: once more through run_ic, so that the integrators'
+            # derivative history (FGPropagate::InitializeDerivatives) is the fixed point's.
+            fdm.run_ic()
+        if self.n_engines:
+            # Leaves the engines' zero-dt trim phase at their steady state (FGTurboProp
+            # resets N1 to idle on leaving it inside a time step, FGTurbine sets its
+            # spools to the throttle's steady values); nothing else moves.
+            fdm.get_propulsion().get_steady_state()
         # From here the engines and kinematic parts follow their own dynamics.
-        self._fdm.set_trim_status(False)
+        fdm.set_trim_status(False)
         out = np.empty((n, 9))
         out[0] = self.read_state()
-        # FGFDMExec::Run() first integrates with the derivatives of the previous frame,
-        # then runs the models. So the forces that carry x[k] to x[k+1] are computed at
-        # the end of the run() that returns x[k]: u[k] is set before that run, which
-        # holds it over [t_k, t_k+1] (the first step uses run_ic's evaluation at u[0]).
-        for k in range(1, n):
-            self.set_controls(u[k])
-            self._fdm.run()
-            out[k] = self.read_state()
-        self._fdm.set_trim_status(True)
+        try:
+            with self.constant_mass() if constant_mass else _nothing():
+                # FGFDMExec::Run() first integrates with the derivatives of the previous
+                # frame, then runs the models. So the forces that carry x[k] to x[k+1] are
+                # computed at the end of the run() that returns x[k]: u[k] is set before that
+                # run, which holds it over [t_k, t_k+1] (the first step uses the settled
+                # evaluation at u[0]).
+                for k in range(1, n):
+                    self.set_controls(u[k])
+                    fdm.run()
+                    out[k] = self.read_state()
+        finally:
+            fdm.set_trim_status(True)
         return out
 
     def control_index(self, name: str) -> int:

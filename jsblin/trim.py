@@ -180,7 +180,10 @@ class _Problem:
         ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
         # Wings level: sin(gamma) = cos(beta) sin(theta - alpha).
         theta = alpha + math.asin(max(-1.0, min(1.0, math.sin(gamma) / cb)))
-        return np.array([self.vt * ca * cb, self.vt * sa * cb, 0.0, theta, self.vt * sb, 0.0, 0.0, 0.0, 0.0])
+        x = np.array([self.vt * ca * cb, self.vt * sa * cb, 0.0, theta, self.vt * sb, 0.0, 0.0, 0.0, 0.0])
+        # Steady on JSBSim's round Earth: the body turns with the local horizon.
+        x[[5, 2, 6]] = self.s.horizon_rates_rad_s(x)
+        return x
 
     def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
         alpha, third, ele, beta, ail, rud = z
@@ -375,8 +378,10 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
     ok = bool(np.all(np.abs(r) <= _TOL))
     thr_pinned_hi = (problem.i_thr is not None and pinned[1]
                      and z[1] >= problem.s.controls[problem.i_thr].max)
-    if not ok and thr_pinned_hi and _thrust_is_dead(problem, z):
-        # Not a thrust limit: an engine that does not run would trim a glide.
+    thr_pinned_any = problem.i_thr is not None and bool(pinned[1]) and not problem.free_gamma
+    if not ok and thr_pinned_any and _thrust_is_dead(problem, z):
+        # Not a thrust limit: an engine that does not run would trim a glide (Newton
+        # may leave the useless throttle at either end).
         axis, value = _worst(r)
         raise TrimError(f"no trim at {cond.description or 'this condition'}: the engines give the same thrust "
                         f"({session.thrust_n():.0f} N) at every throttle (not running?); {axis} residual "
