@@ -298,6 +298,31 @@ def _inputs(g: _Graph, node: _Node) -> list[tuple[str, int, str]]:
     return out
 
 
+def _loop_reads(edges: dict) -> list[str]:
+    """``"reader reads property"`` for the property reads that lie on a loop (every loop
+    crosses a lag: within a pass, models only read what ran before them)."""
+    succ: dict = {}
+    for name, ins in edges.items():
+        for src, _, _ in ins:
+            succ.setdefault(src, set()).add(name)
+
+    def reaches(a: str, b: str) -> bool:
+        seen, stack = {a}, [a]
+        while stack:
+            n = stack.pop()
+            if n == b:
+                return True
+            for m in succ.get(n, ()):
+                if m not in seen:
+                    seen.add(m)
+                    stack.append(m)
+        return False
+
+    out = {f"{name.split(':')[-1]} reads {prop}" for name, ins in edges.items() for src, _, prop in ins
+           if "/" in prop and not prop.startswith("axis:") and reaches(name, src)}
+    return sorted(out)[:8]
+
+
 def plan_passes(xml_path: Path, root: Path) -> PassPlan:
     """Read a model's files and say whether one ``run_ic()`` evaluates ``f(x, u)`` exactly.
 
@@ -336,8 +361,9 @@ def plan_passes(xml_path: Path, root: Path) -> PassPlan:
                     if lag and depth[src] + lag == depth[name] and depth[name] >= 1
                     and not prop.startswith(("axis:", "ACC_", "external"))})[:8]
     if loop:
+        reads = _loop_reads(edges)
         return PassPlan(False, None, tuple(reads), "fixed point: a quantity of the previous pass closes a loop "
-                        f"({'; '.join(reads[:3]) or 'see reads'})")
+                        f"({'; '.join(reads[:3])})")
     if lags <= 1:
         why = f"one lag at most ({'; '.join(reads[:3])})" if reads else "nothing read from the previous pass"
         return PassPlan(True, lags, tuple(reads), f"one run_ic (2 passes) is exact: {why}")

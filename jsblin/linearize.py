@@ -88,6 +88,8 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     def f(z: np.ndarray) -> np.ndarray:
         return session.evaluate(z[:n], z[n:])
 
+    session.pass_stats(reset=True)  # count this linearization's zero-dt passes alone
+
     est = jacobian_with_error(f, z0, steps, points)
     J, E = est.value.copy(), est.error.copy()
     reach = (points - 1) // 2
@@ -127,6 +129,7 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
         input_map["thrust"] = {"control": session.controls[k].name, "per_control_unit": float(dT)}
         input_steps = {("thrust" if name == session.controls[k].name else name): v for name, v in input_steps.items()}
         input_steps["thrust"] = float(su[k] * abs(dT))
+    passes = session.pass_stats(reset=True)
     step_doc = dict(sx.as_dict())
     step_doc.update(input_steps)
     trim_doc = trim_point.to_dict()
@@ -161,6 +164,7 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
             "input_map": input_map,
             "controls_u0": dict(zip([c.name for c in session.controls], u0.tolist())),
             "evaluations": est.evaluations + 3 * len(one_sided),
+            "passes": {k: passes[k] for k in ("max", "mean", "method", "unconverged")},
             "error_estimate": f"|D{points} - D{ {3: 5, 5: 3, 7: 5}[points] }| from the same stencil",
             "runtime_model": {"root": str(session.runtime.root), "patch": session.runtime.patch},
         },

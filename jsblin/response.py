@@ -21,10 +21,10 @@ matrix ``[[A, [B I], 0], [0, 0, I], [0, 0, 0]] h``, whose first block row is
 an aircraft (nothing depends on the heading psi).
 
 :func:`run_response` adds the linear perturbation to a reference trajectory: by default
-JSBSim's own run from the trim point without input, because on JSBSim's round, rotating
-Earth a level trim with q = 0 is not steady (the horizon turns at V/R under the aircraft,
-3.6e-5 rad/s in theta at the 737's condition VI), which a flat-Earth 9-state model cannot
-follow; ``reference="trim"`` gives Eq. 16 as written.
+JSBSim's own run from the trim point without input; ``reference="trim"`` gives Eq. 16 as
+written. The two agree now that the trim is steady on JSBSim's round, rotating Earth
+(the body turns with the horizon, q = -V/(R + h); see :mod:`jsblin.trim`): a level trim
+with q = 0 drifted 3.6e-5 rad/s in theta at the 737's condition VI.
 
 Inputs
 ------
@@ -940,7 +940,7 @@ def _constant_mass(session: Any) -> ContextManager[None]:
 
 
 def run_response(session: Any, trim_point: Any, model: Any, specs: Sequence[InputSpec],
-                 duration_s: float, dt_s: float = 1.0 / 120.0, method: str = "exact",
+                 duration_s: float, dt_s: float | None = None, method: str = "exact",
                  input_rate_kind: str = "zero", reference: str = "unforced",
                  x_unforced: np.ndarray | None = None) -> ResponseRun:
     """Fly the inputs from the trim point in JSBSim and in the linear model.
@@ -957,8 +957,10 @@ def run_response(session: Any, trim_point: Any, model: Any, specs: Sequence[Inpu
         Inputs added to the trim controls.
     duration_s : float
         Length of the run, s.
-    dt_s : float
-        Step of both simulations, s (JSBSim's 120 Hz by default).
+    dt_s : float, optional
+        Step of both simulations, s: the session's ``dt_s`` (the step its FCS was loaded
+        for; JSBSim's 1/120 s by default), which a given value must equal. See
+        :mod:`jsblin.timestep` for the step a model's fastest mode needs.
     method : {"exact", "pade"}
         Discretization of the linear solution, see :func:`coeff`.
     input_rate_kind : {"zero", "backward", "forward"}
@@ -966,11 +968,12 @@ def run_response(session: Any, trim_point: Any, model: Any, specs: Sequence[Inpu
         JSBSim is given.
     reference : {"unforced", "trim"}
         The trajectory the linear perturbation is added to. ``unforced``: JSBSim's own
-        run from the trim point with no input, so that what JSBSim does unprovoked
-        (on its round, rotating Earth a trim with q = 0 is not steady: flying straight,
-        the local horizon turns at V/R and theta climbs by about 3.6e-5 rad/s at
-        condition VI) is not counted against the linear model. ``trim``: the trim state
-        itself, TM-78710 Eq. 16 as written.
+        run from the trim point with no input, so that whatever JSBSim does unprovoked is
+        not counted against the linear model. ``trim``: the trim state itself, TM-78710
+        Eq. 16 as written. The trim is steady in JSBSim (it turns with the horizon of the
+        round Earth; the engines start at their steady state; the fuel is frozen): at
+        condition VI the 737's unforced run stays within 3e-6 m/s in u and 2e-8 rad in
+        theta over 100 s, so the two references agree.
     x_unforced : ndarray, shape (N, n), optional
         A previous unforced run of the same length and step to reuse.
 
@@ -980,6 +983,8 @@ def run_response(session: Any, trim_point: Any, model: Any, specs: Sequence[Inpu
     """
     if reference not in REFERENCES:
         raise UsageError(f"reference must be one of {', '.join(REFERENCES)}, got {reference!r}")
+    if dt_s is None:
+        dt_s = float(getattr(session, "dt_s", 1.0 / 120.0))
     if not (duration_s > 0.0 and dt_s > 0.0):
         raise UsageError(f"duration and step must be > 0 s, got {duration_s:g} s and {dt_s:g} s")
     n_steps = int(round(duration_s / dt_s))

@@ -511,6 +511,11 @@ class Session:
             self._radii_key = key
         return v_east * self._inv_rn, -v_north * self._inv_rm, -v_east * self._tan_lat * self._inv_rn
 
+    @property
+    def latitude_rad(self) -> float:
+        """Geodetic latitude the session flies at, rad (the equator)."""
+        return self._lat_rad
+
     def horizon_rates_rad_s(self, x: np.ndarray) -> np.ndarray:
         """Body rates (p, q, r) at which the local horizon turns for state ``x``, rad/s.
 

@@ -10,6 +10,15 @@ and solves the six body-axis balances itself by Newton's method on ``f(x, u)``:
   airspeed) and theta follows from alpha, beta and the flight-path angle;
 - residuals: u_dot, w_dot, q_dot, v_dot, p_dot, r_dot.
 
+The trim is steady on JSBSim's round, rotating Earth, not on a flat one: the body turns
+with the local horizon at the transport rate (:meth:`jsblin.session.Session.horizon_rates_rad_s`),
+so a level trim has q = -V / (R_meridian + h) flying north at the equator (-3.66e-5 rad/s
+for the 737 at TM-78710 condition VI, where a flat-Earth trim has q = 0), and Coriolis and
+the Earth's rate are in the accelerations the residuals are taken from. Flown unforced
+in JSBSim, the 737 at condition VI then stays within 3e-6 m/s in u and 2e-8 rad in
+theta over 100 s (the flat-Earth trim drifted 0.16 m/s and 6e-4 rad); the notes say
+the rates used.
+
 Where the condition cannot be flown level because the throttle would have to pass its
 maximum (the 737 at TM-78710 Table VI condition V), jsblin says so with the axial
 acceleration left at full throttle and, unless ``strict``, trims the steady descent at
@@ -352,6 +361,7 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
         residual, its value, and the control that ran out.
     """
     cond = session.condition
+    session.pass_stats(reset=True)  # count this trim's zero-dt passes alone
     vt = session.true_airspeed_m_s(mach=cond.mach, vc_kt=cond.vc_kt if cond.mach is None else None)
     gamma = math.radians(cond.gamma_deg)
     problem = _Problem(session, vt, gamma)
@@ -420,6 +430,11 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
     thrusts = tuple(session.engine_thrusts_n())
     residuals = dict(zip(RESIDUAL_NAMES, xdot[_RESIDUAL_ROWS].tolist()))
     props = session.recreate_properties(x, u)
+    notes.append(_round_earth_note(session, x))
+    passes = session.pass_stats(reset=True)
+    notes.append(f"f(x, u): {passes['mean']:.1f} zero-dt passes per evaluation on average, at most "
+                 f"{passes['max']} ({passes['method']})"
+                 + (f"; {passes['unconverged']} evaluations did not settle" if passes["unconverged"] else ""))
     if cond.table_mach is not None and cond.table_vc_kt is not None:
         notes.append(f"table: Mach {cond.table_mach:.3f}, {cond.table_vc_kt:.0f} kt; achieved: Mach {air['mach']:.3f}, "
                      f"{air['vc_kt']:.1f} kt (held {'Mach' if cond.hold == 'mach' else 'airspeed'})")
@@ -432,6 +447,15 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
         iterations=iters, jsbsim_trim=jsb, mass=session.mass_properties(), properties=props, fcs=session.fcs,
         runtime_model={"root": str(session.runtime.root), "patch": session.runtime.patch}, notes=tuple(notes),
     )
+
+
+def _round_earth_note(session: Session, x: np.ndarray) -> str:
+    """What the round Earth does to the trim: the body rates that follow the horizon."""
+    p, q, r = x[5], x[2], x[6]
+    return (f"round Earth: steady flight turns with the local horizon (WGS84, at lat "
+            f"{math.degrees(session.latitude_rad):.1f} deg), so the trim has body rates "
+            f"p {p:+.3g}, q {q:+.3g}, r {r:+.3g} rad/s (a flat-Earth trim has 0) and f's Euler-angle rates "
+            f"are relative to the horizon")
 
 
 def format_trim(tp: TrimPoint) -> str:

@@ -68,12 +68,29 @@ def test_zero_increment_roots_equal_lateral_eigenvalues(patched):
 
     Tolerance 1e-6 1/s: the lateral block neglects the lateral-longitudinal coupling of the
     9-state model (entries below 2e-4 with velocities scaled by V at this symmetric trim),
-    which moves the roots by about 1e-7 1/s.
+    which moves the roots by about 1e-7 1/s. It has no heading either: on JSBSim's WGS84
+    ellipsoid a heading change turns the local horizon about the body x axis at
+    V (1/R_m - 1/R_n) per radian (the two radii of curvature at the equator, 2.4e-7 1/s here,
+    checked against that formula to 2 %), a heading-roll loop that moves the spiral root by
+    1.0e-6 1/s; the 9-state eigenvalues are taken with that one entry out.
     """
+    from jsblin.modes import analyze_modes
+
     prob = patched["problem"]
     eq = prob.equation(("Cnb", "Clb"))
     assert np.allclose(eq.base_values, [patched["derivs"].values["Cnb"], patched["derivs"].values["Clb"]])
-    ref = np.sort_complex(np.array(prob.lateral_eigenvalues))
+    model, tp = patched["model"], patched["trim"]
+    i_phi, i_psi = BODY_STATES.index("phi"), BODY_STATES.index("psi")
+    a, f = 6378137.0, 1.0 / 298.257223563
+    e2 = f * (2.0 - f)
+    h = patched["session"].alt_m
+    heading_roll = math.hypot(tp.x[0], tp.x[1]) * (1.0 / (a * (1.0 - e2) + h) - 1.0 / (a + h))
+    assert model.A[i_phi, i_psi] == pytest.approx(heading_roll, rel=0.02)
+    A = np.array(model.A, dtype=float)
+    A[i_phi, i_psi] = 0.0
+    table = analyze_modes(A, BODY_STATES, trim_speed_m_s=prob.derivatives.geometry.vt_m_s)
+    ref = np.sort_complex(np.array([complex(z) for m in table.modes
+                                    if m.name in ("dutch_roll", "roll", "spiral", "roll_spiral") for z in m.eigenvalues]))
     assert ref.size == 4
     assert prob.coupling < 2e-4
     got = np.sort_complex(eq.roots(eq.base_values))

@@ -134,8 +134,11 @@ def parse_float_list(text: str, what: str, count: int | None = None) -> list[flo
 
 
 
-def session_from_args(args: argparse.Namespace, extra_functions: tuple = ()):
+def session_from_args(args: argparse.Namespace, extra_functions: tuple = (), dt_s: float | None = None):
     """Resolve AIRCRAFT and CONDITION-FLAGS into a loaded :class:`~jsblin.session.Session`.
+
+    ``dt_s`` is the step of its nonlinear flights (default JSBSim's 1/120 s): it is fixed
+    at loading, because JSBSim's FCS components keep the step they were loaded with.
 
     Raises UsageError for contradicting or missing flags (``--condition`` with
     ``--altitude-ft``, no speed, ``--cg`` without ``--condition``...).
@@ -164,12 +167,14 @@ def session_from_args(args: argparse.Namespace, extra_functions: tuple = ()):
         condition = explicit_condition(config.name, altitude_ft=args.altitude_ft, mach=args.mach,
                                        vc_kt=args.vc_kts, gamma_deg=args.gamma_deg)
     fcs = args.fcs or config.default_fcs
-    return Session(config, root, condition, fcs, extra_functions)
+    if dt_s is None:
+        return Session(config, root, condition, fcs, extra_functions)
+    return Session(config, root, condition, fcs, extra_functions, dt_s=dt_s)
 
 
-def load_trimmed(args: argparse.Namespace, extra_functions: tuple = ()):
+def load_trimmed(args: argparse.Namespace, extra_functions: tuple = (), dt_s: float | None = None):
     """``(session, trim_point)`` for AIRCRAFT and CONDITION-FLAGS (see :func:`session_from_args`)."""
     from jsblin.trim import trim
 
-    session = session_from_args(args, extra_functions)
+    session = session_from_args(args, extra_functions, dt_s)
     return session, trim(session, strict=args.strict)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -39,8 +40,10 @@ def add_parser(subparsers: Any) -> None:
                    help="CONTROL:SHAPE:AMPLITUDE[:DURATION][@START], e.g. elevator:doublet:0.5deg:2s "
                         "(repeatable; grammar below)")
     p.add_argument("--duration", type=float, default=20.0, metavar="S", help="length of the run, s (default 20)")
-    p.add_argument("--dt", type=float, default=1.0 / 120.0, metavar="S",
-                   help="step of both simulations, s (default 1/120, JSBSim's rate)")
+    p.add_argument("--dt", type=float, default=None, metavar="S",
+                   help="step of both simulations, s (default: JSBSim's 1/120, halved until |lambda|max dt <= 0.1 "
+                        "for the linear model's fastest mode; a given step that breaks the rule is kept, with a "
+                        "warning)")
     p.add_argument("--states", metavar="LIST",
                    help="comma-separated states to plot and tabulate (default all: " + ",".join(_STATES) + ")")
     p.add_argument("--method", choices=("exact", "pade"), default="exact",
@@ -63,12 +66,25 @@ def add_parser(subparsers: Any) -> None:
 
 
 def _load_model(args: argparse.Namespace) -> tuple[Any, Any, Any]:
-    """Trim the aircraft and linearize it in body axes: (session, trim_point, model)."""
+    """Trim the aircraft and linearize it in body axes, in a session loaded for the step of
+    the flight: (session, trim_point, model).
+
+    The step is fixed when JSBSim loads the model (its FCS keeps the step of loading), and
+    the default step depends on the linear model's fastest mode (:mod:`jsblin.timestep`):
+    when it must be finer than JSBSim's 1/120 s, the aircraft is loaded again at that step,
+    trimmed and linearized again (the zero-dt trim and model do not depend on the step).
+    """
     from jsblin.cli._common import load_trimmed
     from jsblin.linearize import linearize
+    from jsblin.session import DEFAULT_DT_S
+    from jsblin.timestep import choose_time_step
 
-    session, trim_point = load_trimmed(args)
+    session, trim_point = load_trimmed(args, dt_s=args.dt if args.dt is not None else DEFAULT_DT_S)
     model = linearize(session, trim_point, points=args.points, axes="body")
+    step = choose_time_step(model.A, args.dt)
+    if step.dt_s != session.dt_s:
+        session, trim_point = load_trimmed(args, dt_s=step.dt_s)
+        model = linearize(session, trim_point, points=args.points, axes="body")
     return session, trim_point, model
 
 
@@ -84,7 +100,7 @@ def _save_figure(fig: Any, out_dir: Path, stem: str) -> list[Path]:
 def _run(args: argparse.Namespace) -> int:
     from jsblin.response import check_timing
 
-    check_timing(args.duration, args.dt)
+    check_timing(args.duration, args.dt if args.dt is not None else 1.0 / 120.0)
     states = _STATES
     if args.states:
         states = tuple(s.strip() for s in args.states.split(",") if s.strip())
@@ -106,16 +122,25 @@ def _run(args: argparse.Namespace) -> int:
     from jsblin.response import (format_envelope, format_mismatch, parse_input_spec, run_mismatch, run_responses,
                                  thrust_per_control_unit, validity_envelope)
 
+    from jsblin.timestep import choose_time_step
+
     session, trim_point, model = _load_model(args)
+    step = choose_time_step(model.A, args.dt)
+    flown = getattr(session, "dt_s", step.dt_s)
+    if flown != step.dt_s:  # the session was loaded for another step: check the one it flies
+        step = choose_time_step(model.A, flown)
+    if not step.ok:
+        print(f"jsblin response: warning: {step.message}", file=sys.stderr)
+    check_timing(args.duration, step.dt_s)
     newton = thrust_per_control_unit(model)
     specs = [parse_input_spec(text, session.controls, newton_per_unit=newton) for text in args.inputs]
-    runs = run_responses(session, trim_point, model, specs, args.duration, args.dt, scales=scales,
+    runs = run_responses(session, trim_point, model, specs, args.duration, step.dt_s, scales=scales,
                          method=args.method, input_rate_kind=args.input_rate, reference=args.reference)
     about = "JSBSim's run without input" if args.reference == "unforced" else "the trim state"
     for factor, run in runs.items():
         label = f", amplitude x{factor:g}" if scales else ""
         print(f"mismatch of the linear model ({run.method}) against JSBSim over {args.duration:g} s{label}, "
-              f"about {about}:")
+              f"about {about}; {step.message}:")
         print(format_mismatch(run, run_mismatch(run), states))
         print()
     env = validity_envelope(runs, threshold=args.threshold, states=states) if scales else None
