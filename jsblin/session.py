@@ -287,6 +287,10 @@ class Session:
         self.n_engines = fdm.get_propulsion().get_num_engines()
         self._propeller_engines = [i for i in range(self.n_engines)
                                    if self._pm.hasNode(f"propulsion/engine[{i}]/propeller-rpm")]
+        # FGTurboProp (it alone ties ielu_intervent) gives no power in its zero-dt phase.
+        self._turboprop_engines = [i for i in range(self.n_engines)
+                                   if self._pm.hasNode(f"propulsion/engine[{i}]/ielu_intervent")]
+        self._torque_rates = np.zeros(3)  # p, q, r accelerations of the missing torque, rad/s^2
         self._ic_nodes = [self._node(p) for p in _IC_STATE]
         self._pos_nodes = [self._node(p) for p in ("ic/lat-geod-rad", "ic/long-gc-rad", "ic/h-sl-ft")]
         self._xdot_nodes = [self._node(p) for p in _XDOT]
@@ -493,6 +497,8 @@ class Session:
         self._write_state(x)
         self._settle()
         xd = self.read_xdot()
+        if self._turboprop_engines:
+            xd[[5, 2, 6]] += self._torque_rates
         self._remove_horizon_turn(x, xd)
         return xd
 
@@ -568,7 +574,9 @@ class Session:
         With propellers, FGPropulsion's steady-state solve (what FGTrim uses) first puts
         the RPM, a state of its own that a zero-dt evaluation would leave where the last
         one put it, at the steady value of these controls and airspeed; it is repeated
-        until the accelerations stop moving (about 3 solves, leaving ~1e-13).
+        until the accelerations stop moving (about 3 solves, leaving ~1e-13). Turboprops
+        give no power at dt = 0, so their propellers' torque is added (see
+        :meth:`_turboprop_torque_rates`).
         """
         fdm = self._fdm
         fdm.run_ic()
@@ -586,10 +594,36 @@ class Session:
                 before = now
         if not self.pass_plan.single_run_ic:
             passes += self._iterate_passes()
+        if self._turboprop_engines:
+            self._torque_rates = self._turboprop_torque_rates()
         counts = self._pass_counts
         counts[0] += 1
         counts[1] += passes
         counts[2] = max(counts[2], passes)
+
+    def _turboprop_torque_rates(self) -> np.ndarray:
+        """Body angular accelerations (p, q, r), rad/s^2, of the propeller torque that a
+        zero-dt pass leaves out for turboprops.
+
+        In its zero-dt phase FGTurboProp gives no power (``HP = 0``), so FGPropeller's
+        torque reaction ``-sense * power / omega`` is zero in every evaluation while the
+        thrust (from the RPM) is right; in flight the torque is there (the DHC6: -1880
+        lbf ft of roll per engine at 5000 ft, 100 kt, both turning the same way). A steady-
+        state solve runs the engines as in flight; the change of the propulsion moments it
+        makes, through the inertia tensor, is added to f. Only the moments change (the
+        thrust and the RPM are already steady), and they enter the angular accelerations
+        linearly.
+        """
+        names = ("moments/l-prop-lbsft", "moments/m-prop-lbsft", "moments/n-prop-lbsft")
+        zero_dt = np.array([self.get_property(n) for n in names])
+        self._fdm.get_propulsion().get_steady_state()
+        flying = np.array([self.get_property(n) for n in names])
+        g = self.get_property
+        # FGMassBalance: ixz is the tensor element J13, ixy and iyz the negatives of theirs.
+        ixy, ixz, iyz = -g("inertia/ixy-slugs_ft2"), g("inertia/ixz-slugs_ft2"), -g("inertia/iyz-slugs_ft2")
+        J = np.array([[g("inertia/ixx-slugs_ft2"), ixy, ixz], [ixy, g("inertia/iyy-slugs_ft2"), iyz],
+                      [ixz, iyz, g("inertia/izz-slugs_ft2")]])
+        return np.linalg.solve(J, flying - zero_dt)
 
     def _iterate_passes(self) -> int:
         """Repeat zero-dt passes until xdot is the fixed point; the passes it took."""

@@ -59,24 +59,42 @@ def test_turboprop_keeps_its_power_on_the_first_frame(test_root):
     """FGTurboProp resets N1 to idle (the engine file's idlen1, 60 %) on the first time step
     after a zero-dt evaluation; checked on a plain run from the same settled state. simulate
     leaves the zero-dt phase at the steady state first: after 10 s N1 is the trim's within 1e-9
-    relative and each engine's thrust within 1e-6 (1.5e-9 measured; the reset would cost tens
-    of percent), and u stays within 1e-4 m/s."""
+    relative and each engine's thrust within 1e-5 (2e-6 measured; the reset would cost tens
+    of percent)."""
     from jsblin.trim import trim
 
     s = _session(test_root, "jsblin-turboprop", altitude_ft=5000.0, vc_kt=100.0)
     tp = trim(s)
     n1 = s.get_property("propulsion/engine[0]/n1")
     assert n1 > 70.0
-    out = s.simulate(tp.x, np.tile(tp.u, (1201, 1)))
+    s.simulate(tp.x, np.tile(tp.u, (1201, 1)))
     assert s.get_property("propulsion/engine[0]/n1") == pytest.approx(n1, rel=1e-9)
-    np.testing.assert_allclose(s.engine_thrusts_n(), tp.thrust_n, rtol=1e-6)
-    assert np.max(np.abs(out[:, 0] - tp.x[0])) < 1e-4
-    # The cause: the same zero-dt settle, then a plain JSBSim step.
+    np.testing.assert_allclose(s.engine_thrusts_n(), tp.thrust_n, rtol=1e-5)
+    # The cause: a plain JSBSim start from the same state, a zero-dt run_ic then a step.
     s.xdot(tp.x, tp.u)
+    s.fdm.run_ic()
     s.fdm.set_trim_status(False)
     s.fdm.run()
     s.fdm.set_trim_status(True)
     assert s.get_property("propulsion/engine[0]/n1") < 0.5 * (60.0 + n1)
+
+
+def test_turboprop_torque_is_in_the_trim(test_root):
+    """At dt = 0 FGTurboProp gives no power, so JSBSim's zero-dt accelerations leave out the
+    propellers' torque reaction (both turn the same way): raw p_dot at the trim is above
+    0.01 rad/s^2 while f's is within the trim tolerance (1e-7), the aileron holding the
+    torque. Flown 10 s unforced, phi stays within 1e-3 rad and u within 1e-3 m/s (1.3e-4 and
+    8e-5 measured; without the torque in f the trim rolls 0.13 rad and u moves 0.13 m/s)."""
+    from jsblin.trim import trim
+
+    s = _session(test_root, "jsblin-turboprop", altitude_ft=5000.0, vc_kt=100.0)
+    tp = trim(s)
+    s.xdot(tp.x, tp.u)
+    assert abs(s.read_xdot()[5]) > 0.01 and abs(tp.xdot[5]) < 1e-7
+    assert abs(tp.u[[c.name for c in s.controls].index("aileron")]) > 1e-3
+    out = s.simulate(tp.x, np.tile(tp.u, (1201, 1)))
+    assert np.max(np.abs(out[:, 7] - tp.x[7])) < 1e-3
+    assert np.max(np.abs(out[:, 0] - tp.x[0])) < 1e-3
 
 
 def test_alphadot_aircraft_unforced_flight_is_steady(test_root):

@@ -7,10 +7,10 @@
   holds a "trim" phase at dt = 0 and, on the first time step after it, puts N1 back to
   idle (FGTurboProp::Calculate), so a flight started from a zero-dt trim loses power in
   its first frame unless the engines leave that phase at their steady state first.
-  Fixed-pitch propellers of its own (Engines/jsblin-prop.xml), counter-rotating: in
-  that zero-dt phase FGTurboProp gives no power, so the propeller's torque reaction
-  (FGPropeller: -sense * power / omega) is missing from f(x, u) and present in flight;
-  counter-rotation cancels it in roll and yaw.
+  And in that zero-dt phase FGTurboProp gives no power, so the propellers' torque
+  reaction (FGPropeller: -sense * power / omega) is missing from a zero-dt evaluation and
+  present in flight: both propellers (fixed pitch, of its own: Engines/jsblin-prop.xml)
+  turn the same way, as the DHC6's, so the torque rolls the aircraft.
   Otherwise a plain linear airframe (no alpha-dot, no FCS feedback): 11000 lb, 400 ft^2.
 -->
 <fdm_config name="jsblin-turboprop" version="2.0" release="ALPHA">
@@ -78,7 +78,7 @@
       <thruster file="jsblin-prop">
         <location unit="IN"> <x> 300 </x> <y> 110 </y> <z> 0 </z> </location>
         <orient unit="DEG"> <roll> 0 </roll> <pitch> 0 </pitch> <yaw> 0 </yaw> </orient>
-        <sense> -1 </sense>
+        <sense> 1 </sense>
       </thruster>
     </engine>
     <tank type="FUEL">
