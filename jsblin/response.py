@@ -1038,17 +1038,20 @@ def run_response(session: Any, trim_point: Any, model: Any, specs: Sequence[Inpu
 
 
 def run_responses(session: Any, trim_point: Any, model: Any, specs: Sequence[InputSpec], duration_s: float,
-                  dt_s: float = 1.0 / 120.0, *, scales: Sequence[float] | None = None, method: str = "exact",
+                  dt_s: float | None = None, *, scales: Sequence[float] | None = None, method: str = "exact",
                   input_rate_kind: str = "zero", reference: str = "unforced") -> dict[float, ResponseRun]:
     """:func:`run_response` at each amplitude factor in ``scales`` (default just 1).
 
     JSBSim's unforced run does not depend on the amplitude: it is flown once and reused.
+    ``dt_s`` defaults to the session's step (the one its FCS was loaded for).
 
     Returns
     -------
     dict of float to ResponseRun
         By factor, in the order of ``scales``; feed it to :func:`validity_envelope`.
     """
+    if dt_s is None:
+        dt_s = float(getattr(session, "dt_s", 1.0 / 120.0))
     check_timing(duration_s, dt_s)
     unforced = None
     runs = {}

@@ -42,6 +42,7 @@ properties that recreate a point, fuel freezing) is a method here, in SI.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 import os
@@ -204,11 +205,6 @@ def _quiet_fds():
         for fd in saved:
             os.close(fd)
         captured.close()
-
-
-@contextmanager
-def _nothing() -> Iterator[None]:
-    yield
 
 
 def _last_error_line(text: str) -> str:
@@ -896,7 +892,7 @@ class Session:
         out = np.empty((n, 9))
         out[0] = self.read_state()
         try:
-            with self.constant_mass() if constant_mass else _nothing():
+            with self.constant_mass() if constant_mass else contextlib.nullcontext():
                 # FGFDMExec::Run() first integrates with the derivatives of the previous
                 # frame, then runs the models. So the forces that carry x[k] to x[k+1] are
                 # computed at the end of the run() that returns x[k]: u[k] is set before that

@@ -22,6 +22,9 @@ PROPERTY_NAMES_ALLOWED = {
     # the aircraft descriptions: the generic model's standard controls, and the runtime
     # copy's XML patches, are written in JSBSim's own names
     "aircraft.py",
+    # which properties a model's files read from the previous zero-dt pass: the analysis
+    # of the model's XML is in JSBSim's own names (it never imports jsbsim)
+    "carryover.py",
 }
 # The prefixes of JSBSim's property tree that jsblin's code has used.
 _PROPERTY = re.compile(r"(ic|aero|fcs|velocities|accelerations|propulsion|inertia|metrics|forces|moments"

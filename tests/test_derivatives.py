@@ -88,7 +88,7 @@ def test_zero_increment_roots_equal_lateral_eigenvalues(patched):
     assert model.A[i_phi, i_psi] == pytest.approx(heading_roll, rel=0.02)
     A = np.array(model.A, dtype=float)
     A[i_phi, i_psi] = 0.0
-    table = analyze_modes(A, BODY_STATES, trim_speed_m_s=prob.derivatives.geometry.vt_m_s)
+    table = analyze_modes(A, BODY_STATES, trim_speed_m_s=prob.derivatives.geometry.airspeed_m_s)
     ref = np.sort_complex(np.array([complex(z) for m in table.modes
                                     if m.name in ("dutch_roll", "roll", "spiral", "roll_spiral") for z in m.eigenvalues]))
     assert ref.size == 4

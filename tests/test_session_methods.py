@@ -68,14 +68,17 @@ def test_jsbsim_trim_seed_is_fgtrims_own_answer(plain_fdm):
 def test_recreate_properties_recreate_any_point_in_plain_jsbsim(fresh_trimmed, plain_fdm):
     """Session.recreate_properties at a point well off the trim (every state and the three surfaces
     moved; condition I with flaps 40 and gear down, and condition VI clean), set on a plain
-    FGFDMExec followed by run_ic(), gives Session.xdot's nine derivatives to 1e-10 SI."""
+    FGFDMExec followed by run_ic(), gives the nine derivatives JSBSim gives in the session
+    (Session.read_xdot after Session.xdot, whose Euler-angle rates are relative to the turning
+    horizon) to 1e-10 SI."""
     for cid in ("I", "VI"):
         s, tp = fresh_trimmed("737", condition=cid)
         x = tp.x + np.array([2.0, -1.0, 0.01, 0.02, 1.5, 0.02, -0.01, 0.05, 0.3])
         u = tp.u.copy()
         for name, du in (("elevator", 0.5), ("aileron", -0.8), ("rudder", 1.0)):
             u[s.control_index(name)] += du
-        xd = s.xdot(x, u)
+        s.xdot(x, u)
+        xd = s.read_xdot()
         fdm = plain_fdm(s.runtime)
         for name, value in s.recreate_properties(x, u).items():
             fdm[name] = value
@@ -87,7 +90,8 @@ def test_recreate_properties_recreate_any_point_in_plain_jsbsim(fresh_trimmed, p
 def test_constant_mass_keeps_the_fuel_and_restores_the_setting(fresh_trimmed):
     """Inside Session.constant_mass a 2 s flight at Table VI condition VI leaves the weight exactly
     as it was and the fuel-freeze setting is restored after; the control, the same flight outside
-    it, burns fuel (about 2 lb/s measured, so more than 0.5 kg in 2 s)."""
+    it and with simulate's own freeze off (constant_mass=False), burns fuel (about 2 lb/s measured,
+    so more than 0.5 kg in 2 s)."""
     s, tp = fresh_trimmed("737", condition="VI")
     u = np.tile(tp.u, (241, 1))
     before_kg = s.mass_properties().weight_kg
@@ -95,7 +99,7 @@ def test_constant_mass_keeps_the_fuel_and_restores_the_setting(fresh_trimmed):
         s.simulate(tp.x, u)
     assert s.mass_properties().weight_kg == before_kg
     assert s.get_property("propulsion/fuel_freeze") == 0.0
-    s.simulate(tp.x, u)
+    s.simulate(tp.x, u, constant_mass=False)
     assert before_kg - s.mass_properties().weight_kg > 0.5
 
 
