@@ -318,9 +318,13 @@ def _loop_reads(edges: dict) -> list[str]:
                     stack.append(m)
         return False
 
-    out = {f"{name.split(':')[-1]} reads {prop}" for name, ins in edges.items() for src, _, prop in ins
+    # A read of a quantity carried over (a lag, or one JSBSim computes from the previous
+    # pass: alpha-dot, the load factors, cl-squared) names the loop best: those first.
+    carried = ("AUX<-", "CLSQ", "LOADFACTOR", "ACC_", "FORCES")
+    out = {(0 if lag or src.startswith(carried) else 1, f"{name.split(':')[-1]} reads {prop}")
+           for name, ins in edges.items() for src, lag, prop in ins
            if "/" in prop and not prop.startswith("axis:") and reaches(name, src)}
-    return sorted(out)[:8]
+    return [text for _, text in sorted(out)][:8]
 
 
 def plan_passes(xml_path: Path, root: Path) -> PassPlan:
