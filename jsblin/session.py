@@ -527,8 +527,11 @@ class Session:
         232.3 m/s and 6096 m (the 737 at TM-78710 condition VI) needs q = -3.66e-5 rad/s.
         """
         u, w, _, theta, v, _, _, phi, psi = x.tolist() if isinstance(x, np.ndarray) else x
-        st, ct, sf, cf, sp, cp = (math.sin(theta), math.cos(theta), math.sin(phi), math.cos(phi),
-                                  math.sin(psi), math.cos(psi))
+        st, ct = math.sin(theta), math.cos(theta)
+        if phi == 0.0 and psi == 0.0:  # wings level, heading north: every trim
+            rn, re, rd = self._transport_rate(ct * u + st * w, v)
+            return np.array([ct * rn - st * rd, re, st * rn + ct * rd])
+        sf, cf, sp, cp = math.sin(phi), math.cos(phi), math.sin(psi), math.cos(psi)
         # Body to NED (the transpose of T_l2b for the 3-2-1 Euler angles).
         r11, r12, r13 = ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp
         r21, r22, r23 = ct * sp, sf * st * sp + cf * cp, cf * st * sp - sf * cp
@@ -547,9 +550,13 @@ class Session:
         rho_e sin(psi)) / cos(theta), psi_dot = rho_d + phi_dot sin(theta). The ground
         velocity is JSBSim's own (``velocities/v-north-fps``, ``v-east-fps``).
         """
-        rn, re, rd = self._transport_rate(self._vn_node.get_double_value() * M_PER_FT,
-                                          self._ve_node.get_double_value() * M_PER_FT)
-        theta, psi = float(x[3]), float(x[8])
+        if self._radii_key != (self.alt_m, self._lat_rad):
+            self._transport_rate(0.0, 0.0)  # refreshes the radii
+        # Scalars straight from JSBSim's nodes: this runs in every evaluation.
+        v_n = self._vn_node.get_double_value() * M_PER_FT
+        v_e = self._ve_node.get_double_value() * M_PER_FT
+        rn, re, rd = v_e * self._inv_rn, -v_n * self._inv_rm, -v_e * self._tan_lat * self._inv_rn
+        theta, psi = self._state_nodes[3].get_double_value(), self._state_nodes[8].get_double_value()
         sp, cp = math.sin(psi), math.cos(psi)
         roll = (rn * cp + re * sp) / math.cos(theta)
         xd[3] -= re * cp - rn * sp
