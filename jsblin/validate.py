@@ -558,7 +558,7 @@ def _fails(values: dict, bound: float) -> bool:
 
 
 def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = DURATION_S,
-             dt_s: float = 1.0 / 120.0, axes: Sequence[str] | None = None,
+             dt_s: float | None = None, axes: Sequence[str] | None = None,
              diagnose: bool = True) -> Validation:
     """Fly a small input on every control axis in JSBSim and in the model, and judge.
 
@@ -572,8 +572,9 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
         Linearized at ``trim_point`` in body axes.
     duration_s : float
         Length of every run, s (default 15).
-    dt_s : float
-        Step of the runs, s (JSBSim's 120 Hz by default).
+    dt_s : float, optional
+        Step of the runs, s: the session's ``dt_s`` by default (the step its FCS was loaded
+        for, JSBSim's 1/120 s unless the Session was built with another).
     axes : sequence of str, optional
         A subset of :data:`AXES` (default all the aircraft has).
     diagnose : bool
@@ -584,6 +585,8 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
     -------
     Validation
     """
+    if dt_s is None:
+        dt_s = float(getattr(session, "dt_s", 1.0 / 120.0))  # the step the session's FCS was loaded for
     from jsblin.response import mismatch, parse_input_spec, run_mismatch, run_response, to_model_inputs
 
     if model.axes != "body":
