@@ -26,12 +26,80 @@ leading truncation errors are ``h^2 f'''/6``, ``-h^4 f^(5)/30`` and ``h^6 f^(7)/
 :func:`jacobian_with_error` also returns an error estimate for every entry (the
 linearity indicator of TM-78710 p. 9); :func:`flag_large_errors` picks the entries
 whose estimate exceeds a fraction of their size.
+
+Steps that respect kinks (:func:`adaptive_jacobian`)
+----------------------------------------------------
+
+JSBSim models are piecewise smooth: tables interpolate linearly (a slope change at every
+breakpoint), drag goes with ``abs(elevator)`` or ``abs(beta)``, travel is asymmetric
+about 0, commands are clipped. A kink at ``c`` inside a stencil spoils a central
+formula by O(jump in slope), not O(h^p), and the same-stencil spread ``|D5 - D3|``
+barely sees it: both formulas are antisymmetric in the points, so the even part of the
+kink cancels in both. With the slope jump ``J`` at ``c = t h`` (0 < t < 1) the 5-point
+error is ``J (6 - 7t) / 12`` while ``|D5 - D3| = J t / 12``: 2 % for a 36 % error at
+t = 0.2 (the A320 case of issue 12).
+
+The centre value ``f0 = f(x0)`` costs one evaluation for all columns and gives the
+one-sided three-point slopes (the formula the travel ends of controls already needed)::
+
+    F(h) = (-3 f0 + 4 f(+h) - f(+2h)) / (2h)       (forward)
+    B(h) = ( 3 f0 - 4 f(-h) + f(-2h)) / (2h)       (backward)
+
+``F - B = -(f(2h) - 4 f(h) + 6 f0 - 4 f(-h) + f(-2h)) / (2h)``, the fourth difference:
+``O(h^3 f'''')`` for a smooth ``f``, but ``J`` for a kink at the centre and
+``J |1 - 3t/2|`` (0 < t < 1) or ``J (1 - t/2)`` (1 < t < 2) for one at ``t h``. ``F`` is
+the one-sided slopes at two step sizes extrapolated (``F = 2 s(h) - s(2h)``, with
+``s(h) = (f(h) - f0) / h``), and ``D5 - D3 = (D3(h) - D3(2h)) / 3`` compares the central
+slopes at two step sizes: both spreads are two-step spreads, one odd and one even in
+the points. Per entry::
+
+    S = |Dp - Dq|          same-stencil spread (q: 3 for p = 5, 5 for p = 3 and 7)
+    K = |F(h) - B(h)|      spread of the two sides
+
+For one kink anywhere in the stencil of a piecewise-linear ``f`` the error of the
+5-point value is at most ``2 max(S, K)`` (worst at t = 2/3, where K = 0 and the error
+is 2 S), so ``max(S, K)`` is at least half the error; for a smooth ``f``, K ~ h^3 is
+far below S ~ h^2. The procedure:
+
+1. At Appendix B's step ``h`` a column is *smooth* when every entry has
+   ``S <= SPREAD_REL_TOL`` (0.5 %) and ``K <= SIDES_REL_TOL`` (0.1 %) of its size, or
+   below the floors of :func:`flag_large_errors` and a rounding floor
+   ``1000 eps F_i / h`` (``F_i`` the largest ``|f_i|`` evaluated). A smooth column keeps
+   the base result: its value is bit for bit :func:`jacobian_with_error`'s and it costs
+   no evaluation beyond ``f0``.
+2. Otherwise the step is halved, ``h_k = h / 2^k`` (two evaluations per level, ``±h_k``:
+   ``±2 h_k`` are the previous level's ``±h_{k-1}``) and the test is repeated on the
+   stencil ``±h_k, ±2 h_k``. The first smooth level gives the value (5-point formula;
+   3-point when 3 points were asked): the stencil has left the kink, and the formulas
+   at ``h_k`` and ``2 h_k`` agree on both sides.
+3. A kink *at* the trim never leaves the stencil: K does not shrink, while each side's
+   slope converges. When ``F`` agrees with itself over three successive step sizes
+   (within 0.5 % of its size), and so does ``B``, the column is a *kink at the trim*:
+   left slope ``B``, right slope ``F``; the value is their mean (the limit of the
+   central formulas as h -> 0, the slope of the even-symmetric part: 0 for a V-shaped
+   drag) and the error ``|F - B| / 2``, the distance to either side. A kink closer to
+   the trim than about 0.1 % of the step is found this way: no useful perturbation
+   tells it from one at the trim.
+4. After ``max_halvings`` levels (default :data:`MAX_HALVINGS`, h/64) with neither, the
+   last level's value is kept with the error ``max(S, K, |D(h_K) - D(h_{K-1})|)`` and a
+   reason (a jump, noise, or kinks closer together than the smallest step).
+
+A column whose stencil would cross a bound (a control at the end of its travel, where
+JSBSim clips the command) uses ``F(h)`` or ``B(h)`` into the travel
+(:func:`one_sided_derivative`); its same-stencil estimate is ``|F(h) - s(h)|`` as
+before, and one more point, ``f(±h/2)``, gives the two-step spread
+``|F(h) - F(h/2)|``; the step is halved while that spread exceeds 0.5 %.
+
+Error reported: ``max(S, K)`` at the accepted level for central columns (with the terms
+of 3 and 4 for a kink at the trim or an unresolved column) and
+``max(|F - s|, |F(h) - F(h/2)|)`` for one-sided ones. Every column gets a
+:class:`ColumnRecord` (step, formula, reason, kink at the trim, both slopes).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable, Sequence
 
 import numpy as np
@@ -46,6 +114,12 @@ __all__ = [
     "JacobianEstimate",
     "ErrorFlag",
     "flag_large_errors",
+    "adaptive_jacobian",
+    "ColumnRecord",
+    "one_sided_derivative",
+    "SPREAD_REL_TOL",
+    "SIDES_REL_TOL",
+    "MAX_HALVINGS",
 ]
 
 POINTS = (3, 5, 7)
@@ -116,21 +190,27 @@ def _evaluate(f, x0: np.ndarray, h: np.ndarray, offsets: np.ndarray, batched: bo
     pts = np.repeat(x0[None, :], n * n_off, axis=0).reshape(n, n_off, n)
     idx = np.arange(n)
     pts[idx, :, idx] = x0[:, None] + offsets[None, :] * h[:, None]
-    pts = pts.reshape(n * n_off, n)
+    out = _evaluate_points(f, pts.reshape(n * n_off, n), batched)
+    return out.reshape(n, n_off, out.shape[1])
+
+
+def _evaluate_points(f, pts: np.ndarray, batched: bool) -> np.ndarray:
+    """``f`` at each row of ``pts`` (n_points, n_in): shape (n_points, n_out)."""
+    n_pts = pts.shape[0]
     if batched:
         out = np.asarray(f(pts), dtype=float)
-        if out.ndim == 1 and out.shape[0] == n * n_off:
+        if out.ndim == 1 and out.shape[0] == n_pts:
             out = out[:, None]
-        if out.ndim != 2 or out.shape[0] != n * n_off:
+        if out.ndim != 2 or out.shape[0] != n_pts:
             raise UsageError(
-                f"batched f must return shape ({n * n_off}, n_out) for {n * n_off} points; got {out.shape}")
+                f"batched f must return shape ({n_pts}, n_out) for {n_pts} points; got {out.shape}")
     else:
         rows = [np.asarray(f(p), dtype=float).reshape(-1) for p in pts]
         sizes = {r.size for r in rows}
         if len(sizes) != 1:
             raise UsageError(f"f must return vectors of one length; got lengths {sorted(sizes)}")
         out = np.vstack(rows)
-    return out.reshape(n, n_off, out.shape[1])
+    return out
 
 
 def _combine(values: np.ndarray, offsets: np.ndarray, h: np.ndarray, points: int) -> np.ndarray:
@@ -198,10 +278,14 @@ class JacobianEstimate:
     points : int
         The formula of ``value``: 3, 5 or 7.
     steps : ndarray, shape (n_in,)
-        The steps used, in units of the inputs.
+        The steps used, in units of the inputs (the base steps for
+        :func:`adaptive_jacobian`, whose ``columns`` give the step each column took).
     evaluations : int
         Number of points at which ``f`` was evaluated (``n_in * 4`` for 3 and 5
         points, ``n_in * 6`` for 7).
+    columns : tuple of ColumnRecord
+        One per column from :func:`adaptive_jacobian`; empty from
+        :func:`jacobian_with_error`.
     """
 
     value: np.ndarray
@@ -209,6 +293,7 @@ class JacobianEstimate:
     points: int
     steps: np.ndarray
     evaluations: int
+    columns: tuple = ()
 
 
 def jacobian_with_error(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float] | np.ndarray,
@@ -342,3 +427,317 @@ def flag_large_errors(estimate: JacobianEstimate, names_out: Sequence[str], name
     bad = ~(error <= limit)  # a NaN estimate (f returned NaN) is flagged too
     return [ErrorFlag(str(names_out[i]), str(names_in[j]), float(value[i, j]), float(error[i, j]))
             for i, j in zip(*np.nonzero(bad))]
+
+
+# ----------------------------------------------------------- kink-aware steps
+
+SPREAD_REL_TOL = 5e-3
+"""Largest same-stencil or two-step spread of a smooth column, as a fraction of the entry."""
+
+SIDES_REL_TOL = 1e-3
+"""Largest spread of the forward and backward slopes of a smooth column, as a fraction of
+the entry (a smooth function gives O(h^3); a kink gives the jump in slope)."""
+
+MAX_HALVINGS = 6
+"""Halvings of the base step tried before a column is reported unresolved (h / 64)."""
+
+_ROW_FLOOR = 1e-6
+_ABS_FLOOR = 1e-10
+# Rounding floor of a slope at step h: _NOISE_ULPS * eps * (largest |f_i| seen) / h.
+_NOISE_ULPS = 1e3
+# A stencil reaching past a bound by less than this still counts as inside it (control
+# units; the slack the travel-end test always had).
+_BOUND_SLACK = 1e-12
+
+
+def one_sided_derivative(f0: np.ndarray, f1: np.ndarray, f2: np.ndarray, h: float,
+                         direction: int) -> tuple[np.ndarray, np.ndarray]:
+    """Three-point one-sided derivative from ``f(x0)``, ``f(x0 + d h)``, ``f(x0 + 2 d h)``.
+
+    ``f'(x0) = d (-3 f0 + 4 f1 - f2) / (2h)`` with ``d = direction`` (+1 forward, -1
+    backward); exact for quadratics, leading error ``-h^2 f'''/3``. Its estimate is the
+    spread against the two-point slope ``d (f1 - f0) / h`` (an O(h f'') overestimate).
+
+    Parameters
+    ----------
+    f0, f1, f2 : ndarray, shape (n_out,)
+        ``f`` at the centre and one and two steps into the side ``direction``.
+    h : float
+        The step (> 0), units of the input.
+    direction : {1, -1}
+
+    Returns
+    -------
+    derivative, error : ndarray, shape (n_out,)
+        Units of ``f`` per unit of the input.
+    """
+    d3 = direction * (-3 * f0 + 4 * f1 - f2) / (2 * h)
+    d2 = direction * (f1 - f0) / h
+    return d3, np.abs(d3 - d2)
+
+
+def one_sided_direction(x0: float, h: float, reach: float, lower: float, upper: float) -> int:
+    """+1 (forward) when ``x0 - reach h`` passes ``lower``, -1 (backward) when ``x0 + reach h``
+    passes ``upper``, else 0 (a central stencil fits). ``lower`` is tested first."""
+    if x0 - reach * h < lower - _BOUND_SLACK:
+        return +1
+    if x0 + reach * h > upper + _BOUND_SLACK:
+        return -1
+    return 0
+
+
+@dataclass(frozen=True, eq=False)
+class ColumnRecord:
+    """How one column of :func:`adaptive_jacobian` was differentiated.
+
+    Attributes
+    ----------
+    base_step : float
+        The step asked for (Appendix B's), units of the input.
+    step : float
+        The step of the accepted formula, same units (``base_step / 2**halvings``).
+    formula : str
+        ``"central-3"``, ``"central-5"``, ``"central-7"``, ``"forward-3"``,
+        ``"backward-3"`` or ``"mean-of-one-sided-3"`` (a kink at the trim).
+    reason : str
+        Why the step or formula differs from the base one; empty when the base step was
+        kept.
+    kink_at_trim : bool
+        The left and right derivatives at ``x0`` differ: not linearizable there.
+    left_slope, right_slope : ndarray, shape (n_out,), or None
+        At a kink at the trim: the backward and forward derivatives. Else None.
+    halvings : int
+        How many times the base step was halved.
+    evaluations : int
+        Evaluations of ``f`` spent on this column (the shared centre not counted).
+    slope_floor : ndarray, shape (n_out,), or None
+        At a kink at the trim: per row, the size below which a slope is rounding or
+        negligible (the floors of the tests), for :meth:`left_right_max_rel_diff`.
+    """
+
+    base_step: float
+    step: float
+    formula: str
+    reason: str
+    kink_at_trim: bool
+    left_slope: np.ndarray | None
+    right_slope: np.ndarray | None
+    halvings: int
+    evaluations: int
+    slope_floor: np.ndarray | None = None
+
+    def left_right_max_rel_diff(self, rows: slice | Sequence[int] = slice(None),
+                                floor: np.ndarray | float = 0.0) -> float | None:
+        """``max |right - left| / max(|left|, |right|)`` over ``rows`` whose larger side passes
+        ``floor`` (None unless a kink at the trim; 0.0 when no row passes)."""
+        if self.left_slope is None or self.right_slope is None:
+            return None
+        left, right = np.asarray(self.left_slope)[rows], np.asarray(self.right_slope)[rows]
+        size = np.maximum(np.abs(left), np.abs(right))
+        keep = size > (np.asarray(floor)[rows] if np.ndim(floor) else floor)
+        return float(np.max(np.abs(right - left)[keep] / size[keep])) if np.any(keep) else 0.0
+
+
+def _bounds(values, n: int, default: float, what: str) -> np.ndarray:
+    if values is None:
+        return np.full(n, default)
+    arr = np.asarray(values, dtype=float)
+    if arr.shape != (n,) or np.any(np.isnan(arr)):
+        raise UsageError(f"{what} must have one number (or +-inf) per element of x0 ({n}); got {values!r}")
+    return arr
+
+
+def _central(v: Callable[[int], np.ndarray], h: float, points: int) -> np.ndarray:
+    """The ``points``-point formula on ``v(c) = f(x0 + c h)``, summed in JACMAT's order as
+    :func:`jacmat` does (so a column kept at the base step is bit for bit its result)."""
+    own, _ = stencil(points)
+    _, s, div = _JACMAT_CONSTANTS[points]
+    acc = np.zeros_like(v(1))
+    for s_k, c in zip(s, own):
+        acc += s_k * v(int(c))
+    return acc / (div * h)
+
+
+def _rel(spread: np.ndarray, size: np.ndarray, floor: np.ndarray) -> float:
+    """Largest ``spread / max(size, floor)`` in % (for the reasons)."""
+    return float(100.0 * np.max(spread / np.maximum(np.abs(size), floor)))
+
+
+def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float] | np.ndarray,
+                      steps: Sequence[float] | np.ndarray | float, points: int = 5, *,
+                      lower: Sequence[float] | np.ndarray | None = None,
+                      upper: Sequence[float] | np.ndarray | None = None,
+                      batched: bool = False, max_halvings: int = MAX_HALVINGS) -> JacobianEstimate:
+    """Jacobian by JACMAT's formula with steps that respect kinks (see the module docstring).
+
+    Parameters
+    ----------
+    f, x0, steps, points, batched
+        As for :func:`jacmat`; ``steps`` are the base steps (Appendix B's).
+    lower, upper : array_like, shape (n_in,), optional
+        Bounds of each input (``-inf``/``inf`` for none): a column whose stencil would
+        pass one takes the one-sided formula into the range.
+    max_halvings : int
+        Halvings of a column's step tried before it is reported unresolved (>= 2).
+
+    Returns
+    -------
+    JacobianEstimate
+        ``value`` and ``error`` (n_out, n_in), the base ``steps``, the evaluations spent
+        (the centre included) and one :class:`ColumnRecord` per column.
+    """
+    _check_points(points)
+    x, h = _check_inputs(x0, steps)
+    if int(max_halvings) != max_halvings or max_halvings < 2:
+        raise UsageError(f"max_halvings must be an integer >= 2; got {max_halvings!r}")
+    n = x.size
+    lo = _bounds(lower, n, -math.inf, "lower")
+    hi = _bounds(upper, n, math.inf, "upper")
+    reach = max(2, (points - 1) // 2)
+    direction = [one_sided_direction(x[j], h[j], reach, lo[j], hi[j]) for j in range(n)]
+    cache: dict[tuple[int, float], np.ndarray] = {}
+    spent = np.zeros(n, dtype=int)
+
+    def run(requests: list[tuple[int, float]]) -> None:
+        # (j, c): f at x0 + c h_j e_j, c in base steps; j = -1 is the centre.
+        pts = np.repeat(x[None, :], len(requests), axis=0)
+        for row, (j, c) in enumerate(requests):
+            if j >= 0:
+                pts[row, j] = x[j] + c * h[j]
+        for (j, c), out in zip(requests, _evaluate_points(f, pts, batched)):
+            cache[(j, c)] = out
+            if j >= 0:
+                spent[j] += 1
+
+    first = [(-1, 0.0)]
+    for j in range(n):
+        if direction[j]:
+            first += [(j, direction[j] * c) for c in (1.0, 2.0, 0.5)]
+        else:
+            first += [(j, float(c)) for c in stencil(max(points, _REFERENCE_POINTS[points]))[0]]
+    run(first)
+    f0 = cache[(-1, 0.0)]
+    n_out = f0.size
+    big = np.max(np.abs(np.vstack(list(cache.values()))), axis=0)
+
+    value = np.zeros((n_out, n))
+    error = np.zeros((n_out, n))
+    # Level-0 values give the row scales of the floors.
+    base = np.zeros((n_out, n))
+    for j in range(n):
+        if direction[j]:
+            base[:, j] = one_sided_derivative(f0, cache[(j, direction[j] * 1.0)], cache[(j, direction[j] * 2.0)],
+                                              h[j], direction[j])[0]
+        else:
+            base[:, j] = _central(lambda c, j=j: cache[(j, float(c))], h[j], points)
+    row_max = np.max(np.abs(base), axis=1)
+
+    def floor(hk: float) -> np.ndarray:
+        return np.maximum(np.maximum(_ROW_FLOOR * row_max, _ABS_FLOOR), _NOISE_ULPS * np.finfo(float).eps * big / hk)
+
+    records: list[ColumnRecord | None] = [None] * n
+    state: dict[int, dict] = {j: {"sides": [], "values": [], "first": None} for j in range(n)}
+
+    def central_level(j: int, k: int) -> bool:
+        """Analyse column j at level k; True when it is finished."""
+        scale = 2.0 ** -k
+        hk = h[j] * scale
+
+        def v(c: int) -> np.ndarray:
+            return cache[(j, c * scale)]
+
+        q = points if k == 0 else (3 if points == 3 else 5)
+        d = _central(v, hk, q)
+        s_spread = np.abs(d - _central(v, hk, _REFERENCE_POINTS[q]))
+        fw = one_sided_derivative(f0, v(1), v(2), hk, +1)[0]
+        bw = one_sided_derivative(f0, v(-1), v(-2), hk, -1)[0]
+        k_spread = np.abs(fw - bw)
+        fl = floor(hk)
+        st = state[j]
+        st["sides"].append((fw, bw))
+        st["values"].append(d)
+        if st["first"] is None:
+            st["first"] = (_rel(k_spread, d, fl), _rel(s_spread, d, fl))
+        smooth = (np.all(s_spread <= np.maximum(SPREAD_REL_TOL * np.abs(d), fl))
+                  and np.all(k_spread <= np.maximum(SIDES_REL_TOL * np.abs(d), fl)))
+        if smooth:
+            value[:, j], error[:, j] = d, np.maximum(s_spread, k_spread)
+            reason = "" if k == 0 else (
+                f"not smooth inside the base stencil (forward and backward slopes {st['first'][0]:.3g} % apart, "
+                f"same-stencil spread {st['first'][1]:.3g} %): step h/{2 ** k}, where the stencil is smooth")
+            records[j] = ColumnRecord(float(h[j]), float(hk), f"central-{q}", reason, False, None, None, k,
+                                      int(spent[j]))
+            return True
+        if k >= 2:
+            sides = st["sides"][-3:]
+            converged = True
+            for which in (0, 1):
+                now = sides[2][which]
+                tol = np.maximum(SPREAD_REL_TOL * np.abs(now), fl)
+                converged &= bool(np.all(np.abs(now - sides[1][which]) <= tol)
+                                  and np.all(np.abs(sides[1][which] - sides[0][which]) <= tol))
+            if converged:
+                value[:, j] = 0.5 * (fw + bw)
+                error[:, j] = np.maximum(0.5 * k_spread, np.maximum(np.abs(fw - sides[1][0]),
+                                                                    np.abs(bw - sides[1][1])))
+                rec = ColumnRecord(float(h[j]), float(hk), "mean-of-one-sided-3", "", True, bw.copy(), fw.copy(),
+                                   k, int(spent[j]), fl.copy())
+                diff = rec.left_right_max_rel_diff(floor=fl)
+                records[j] = replace(rec, reason=f"kink at the trim: left and right slopes differ by up to "
+                                                 f"{100.0 * diff:.3g} % (steps down to h/{2 ** k}); "
+                                                 f"the value is their mean")
+                return True
+        if k >= max_halvings:
+            prev = st["values"][-2]
+            value[:, j] = d
+            error[:, j] = np.maximum(np.maximum(s_spread, k_spread), np.abs(d - prev))
+            records[j] = ColumnRecord(
+                float(h[j]), float(hk), f"central-{q}",
+                f"not smooth down to h/{2 ** k} (forward and backward slopes {_rel(k_spread, d, fl):.3g} % apart "
+                f"there): value at the smallest step", False, None, None, k, int(spent[j]))
+            return True
+        return False
+
+    def one_sided_level(j: int, k: int) -> bool:
+        dj = direction[j]
+        scale = 2.0 ** -k
+        hk = h[j] * scale
+
+        def v(c: float) -> np.ndarray:
+            return cache[(j, dj * c * scale)]
+
+        d3, e1 = one_sided_derivative(f0, v(1.0), v(2.0), hk, dj)
+        half = one_sided_derivative(f0, v(0.5), v(1.0), 0.5 * hk, dj)[0]
+        two_step = np.abs(d3 - half)
+        fl = floor(0.5 * hk)
+        done = bool(np.all(two_step <= np.maximum(SPREAD_REL_TOL * np.abs(d3), fl)))
+        if done or k >= max_halvings:
+            value[:, j], error[:, j] = d3, np.maximum(e1, two_step)
+            side = "lower" if dj > 0 else "upper"
+            if k == 0 and done:
+                reason = ""
+            elif done:
+                reason = (f"at the {side} end of its travel, and not smooth within the one-sided stencil: "
+                          f"step h/{2 ** k}, where two step sizes agree")
+            else:
+                reason = (f"at the {side} end of its travel, and not smooth within the one-sided stencil "
+                          f"down to h/{2 ** k}: value at the smallest step")
+            records[j] = ColumnRecord(float(h[j]), float(hk), "forward-3" if dj > 0 else "backward-3", reason,
+                                      False, None, None, k, int(spent[j]))
+            return True
+        return False
+
+    active = [j for j in range(n) if not (one_sided_level(j, 0) if direction[j] else central_level(j, 0))]
+    k = 0
+    while active:
+        k += 1
+        requests = []
+        for j in active:
+            if direction[j]:
+                requests.append((j, direction[j] * 2.0 ** -(k + 1)))
+            else:
+                requests += [(j, -(2.0 ** -k)), (j, 2.0 ** -k)]
+        run(requests)
+        active = [j for j in active if not (one_sided_level(j, k) if direction[j] else central_level(j, k))]
+    return JacobianEstimate(value=value, error=error, points=points, steps=h.copy(), evaluations=len(cache),
+                            columns=tuple(records))

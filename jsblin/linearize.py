@@ -21,33 +21,59 @@ from typing import Any
 
 import numpy as np
 
-from jsblin.jacobian import flag_large_errors, jacobian_with_error
+from jsblin.jacobian import (
+    ColumnRecord,
+    adaptive_jacobian,
+    flag_large_errors,
+    jacobian_with_error,
+    one_sided_derivative,
+    one_sided_direction,
+)
 from jsblin.linear import BODY_STATE_UNITS, BODY_STATES, LinearModel
 from jsblin.perturbation import appendix_b_state_steps, check_step_scale, control_steps
 
-__all__ = ["linearize", "error_flags", "ModelAnalysis", "analyze_model"]
+__all__ = ["linearize", "error_flags", "ModelAnalysis", "analyze_model", "STEP_MODES"]
+
+
+STEP_MODES = ("adaptive", "appendix-b")
+"""``--steps``: ``adaptive`` (Appendix B's sizes as base steps, smaller or one-sided where the
+model is not smooth inside a column's stencil) or ``appendix-b`` (the seed's steps exactly)."""
 
 
 def _one_sided(f, z0: np.ndarray, j: int, h: float, direction: int) -> tuple[np.ndarray, np.ndarray]:
-    """Three-point one-sided derivative of ``f`` along ``z_j`` and its error estimate.
-
-    ``f'(0) = (-3 f0 + 4 f1 - f2) / (2 h)`` (exact for quadratics); the error estimate is
-    its difference from the two-point slope ``(f1 - f0) / h``, as the central columns'
-    estimate is the spread between two orders.
-    """
+    """Three-point one-sided derivative of ``f`` along ``z_j`` and its error estimate
+    (:func:`jsblin.jacobian.one_sided_derivative` on three fresh evaluations, the centre
+    included, as the ``appendix-b`` steps always took them)."""
     zs = []
     for k in range(3):
         z = z0.copy()
         z[j] += direction * k * h
         zs.append(f(z))
-    f0, f1, f2 = zs
-    d3 = direction * (-3 * f0 + 4 * f1 - f2) / (2 * h)
-    d2 = direction * (f1 - f0) / h
-    return d3, np.abs(d3 - d2)
+    return one_sided_derivative(zs[0], zs[1], zs[2], h, direction)
+
+
+def _appendix_b_jacobian(f, z0, steps, points, lower, upper):
+    """Appendix B's steps exactly: JACMAT on every column, then the one-sided formula for the
+    controls at an end of their travel. Returns (J, E, evaluations, records)."""
+    est = jacobian_with_error(f, z0, steps, points)
+    J, E = est.value.copy(), est.error.copy()
+    reach = (points - 1) // 2
+    records = []
+    evaluations = est.evaluations
+    for j in range(z0.size):
+        direction = one_sided_direction(z0[j], steps[j], reach, lower[j], upper[j])
+        formula = f"central-{points}"
+        if direction:
+            J[:, j], E[:, j] = _one_sided(f, z0, j, steps[j], direction)
+            evaluations += 3
+            formula = "forward-3" if direction > 0 else "backward-3"
+        records.append(ColumnRecord(float(steps[j]), float(steps[j]), formula, "", False, None, None, 0,
+                                    est.evaluations // z0.size + (3 if direction else 0)))
+    return J, E, evaluations, tuple(records)
 
 
 def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
-              axes: str = "body") -> LinearModel:
+              axes: str = "body", steps: str = "adaptive") -> LinearModel:
     """The linear model of the session's aircraft about ``trim_point``.
 
     Parameters
@@ -61,6 +87,12 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
         Multiplies every Appendix B step (``--step-scale``); in (0, 100).
     axes : {"body", "stability", "wind"}
         Axes of the returned model (TM-78710's similarity transform).
+    steps : {"adaptive", "appendix-b"}
+        ``adaptive`` (default): Appendix B's sizes are the base steps, and a column whose
+        stencil is not smooth (a table breakpoint, an ``abs()``, an asymmetric travel, a
+        clip) takes a smaller or one-sided step (:func:`jsblin.jacobian.adaptive_jacobian`);
+        ``appendix-b``: the seed's steps exactly. Either way
+        ``provenance["columns"]`` records each column's step, formula and reason.
 
     Returns
     -------
@@ -71,40 +103,41 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     Raises
     ------
     UsageError
-        ``points`` not 3, 5 or 7, or ``step_scale`` outside (0, 100) (named in ``parameter``).
+        ``points`` not 3, 5 or 7, ``step_scale`` outside (0, 100) or ``steps`` not a mode of
+        :data:`STEP_MODES` (named in ``parameter``).
     """
     from jsblin import __version__
+    from jsblin.errors import UsageError
     from jsblin.linear import to_axes
 
     check_step_scale(step_scale)
+    if steps not in STEP_MODES:
+        raise UsageError(f"steps must be one of {', '.join(STEP_MODES)}; got {steps!r}", parameter="steps")
     x0 = np.asarray(trim_point.x, dtype=float)
     u0 = np.asarray(trim_point.u, dtype=float)
     n, m = x0.size, u0.size
     sx = appendix_b_state_steps(*x0, scale=step_scale)
     su = control_steps([(c.min, c.max) for c in session.controls], scale=step_scale)
     z0 = np.concatenate([x0, u0])
-    steps = np.concatenate([sx.as_array(), su])
+    step_sizes = np.concatenate([sx.as_array(), su])
+    lower = np.concatenate([np.full(n, -math.inf), [c.min for c in session.controls]])
+    upper = np.concatenate([np.full(n, math.inf), [c.max for c in session.controls]])
 
     def f(z: np.ndarray) -> np.ndarray:
         return session.evaluate(z[:n], z[n:])
 
     session.pass_stats(reset=True)  # count this linearization's zero-dt passes alone
 
-    est = jacobian_with_error(f, z0, steps, points)
-    J, E = est.value.copy(), est.error.copy()
-    reach = (points - 1) // 2
-    one_sided = {}
-    for k, c in enumerate(session.controls):
-        j = n + k
-        h = steps[j]
-        if u0[k] - reach * h < c.min - 1e-12:
-            direction = +1
-        elif u0[k] + reach * h > c.max + 1e-12:
-            direction = -1
-        else:
-            continue
-        J[:, j], E[:, j] = _one_sided(f, z0, j, h, direction)
-        one_sided[c.name] = "forward" if direction > 0 else "backward"
+    if steps == "appendix-b":
+        J, E, evaluations, records = _appendix_b_jacobian(f, z0, step_sizes, points, lower, upper)
+        estimate_doc = f"|D{points} - D{ {3: 5, 5: 3, 7: 5}[points] }| from the same stencil"
+    else:
+        est = adaptive_jacobian(f, z0, step_sizes, points, lower=lower, upper=upper)
+        J, E, evaluations, records = est.value.copy(), est.error.copy(), est.evaluations, est.columns
+        estimate_doc = ("max(|Dp - Dq|, |forward - backward 3-point slopes|) at the accepted step "
+                        "(jsblin.jacobian.adaptive_jacobian)")
+    one_sided = {c.name: ("forward" if records[n + k].formula == "forward-3" else "backward")
+                 for k, c in enumerate(session.controls) if records[n + k].formula in ("forward-3", "backward-3")}
     A, A_err = J[:n, :n], E[:n, :n]
     B, B_err = J[:n, n:], E[:n, n:]
     inputs = [c.name for c in session.controls]
@@ -113,6 +146,7 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     input_map = {c.name: {"control": c.name, "per_control_unit": 1.0} for c in session.controls}
     input_steps = dict(zip(inputs, su.tolist()))
     k = session.throttle_index
+    dT_scale = None
     if k is not None:
         dT = J[n, n + k]  # N per unit throttle
         dT_err = E[n, n + k]
@@ -129,6 +163,7 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
         input_map["thrust"] = {"control": session.controls[k].name, "per_control_unit": float(dT)}
         input_steps = {("thrust" if name == session.controls[k].name else name): v for name, v in input_steps.items()}
         input_steps["thrust"] = float(su[k] * abs(dT))
+        dT_scale = float(dT)
     passes = session.pass_stats(reset=True)
     step_doc = dict(sx.as_dict())
     step_doc.update(input_steps)
@@ -163,13 +198,36 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
             "one_sided_controls": one_sided,
             "input_map": input_map,
             "controls_u0": dict(zip([c.name for c in session.controls], u0.tolist())),
-            "evaluations": est.evaluations + 3 * len(one_sided),
+            "evaluations": int(evaluations),
             "passes": {k: passes[k] for k in ("max", "mean", "method", "unconverged")},
-            "error_estimate": f"|D{points} - D{ {3: 5, 5: 3, 7: 5}[points] }| from the same stencil",
+            "error_estimate": estimate_doc,
+            "step_mode": steps,
+            "columns": _column_records(records, BODY_STATES + tuple(inputs), n, session.throttle_index, dT_scale),
             "runtime_model": {"root": str(session.runtime.root), "patch": session.runtime.patch},
         },
     )
     return model if axes == "body" else to_axes(model, axes)
+
+
+def _column_records(records, names: tuple[str, ...], n: int, throttle: int | None,
+                    dT: float | None) -> dict[str, dict]:
+    """``provenance["columns"]``: one JSON-ready record per column, keyed by state then input
+    name, in the model's units (the throttle's column as ``thrust``: steps in N, slopes per N).
+    Slopes are the 9 state-derivative rows (the thrust row only serves dT/d(throttle))."""
+    out = {}
+    for j, (name, rec) in enumerate(zip(names, records)):
+        per = 1.0
+        if throttle is not None and dT is not None and j == n + throttle:
+            per = dT
+        left = None if rec.left_slope is None else (np.asarray(rec.left_slope)[:n] / per).tolist()
+        right = None if rec.right_slope is None else (np.asarray(rec.right_slope)[:n] / per).tolist()
+        out[name] = {"base_step": float(rec.base_step * abs(per)), "step": float(rec.step * abs(per)),
+                     "formula": rec.formula, "reason": rec.reason, "kink_at_trim": bool(rec.kink_at_trim),
+                     "left_slope_max_rel_diff": rec.left_right_max_rel_diff(slice(0, n), floor=(
+                         0.0 if rec.slope_floor is None else rec.slope_floor)),
+                     "left_slopes": left, "right_slopes": right, "halvings": int(rec.halvings),
+                     "evaluations": int(rec.evaluations)}
+    return out
 
 
 def error_flags(model: LinearModel, rel_tol: float = 0.01) -> list[str]:
@@ -177,12 +235,23 @@ def error_flags(model: LinearModel, rel_tol: float = 0.01) -> list[str]:
     from jsblin.jacobian import JacobianEstimate
 
     rows = [f"{s}_dot" for s in model.states]
+    # The column records name the body-axis Jacobian's columns: they apply as they are only
+    # to a body-axis model (another axis set mixes the columns).
+    columns = model.provenance.get("columns") or {} if model.axes == "body" else {}
     out = []
     for name, value, error, cols in (("A", model.A, model.A_error, model.states),
                                      ("B", model.B, model.B_error, model.inputs)):
         est = JacobianEstimate(value=value, error=error, points=model.points, steps=np.zeros(value.shape[1]),
                                evaluations=0)
-        out += [flag.text(name) for flag in flag_large_errors(est, rows, cols, rel_tol=rel_tol)]
+        for flag in flag_large_errors(est, rows, cols, rel_tol=rel_tol):
+            rec = columns.get(flag.col) or {}
+            if rec.get("kink_at_trim") and rec.get("left_slopes") is not None:
+                i = rows.index(flag.row)
+                out.append(f"{name}[{flag.row}, {flag.col}]: kink at the trim: left slope "
+                           f"{rec['left_slopes'][i]:.6g}, right slope {rec['right_slopes'][i]:.6g}; "
+                           f"the model takes their mean, {flag.value:.6g}")
+            else:
+                out.append(flag.text(name))
     return out
 
 
