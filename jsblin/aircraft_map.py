@@ -166,7 +166,7 @@ def _check_map_options(params, limits, lines, tolerance, verify, points,
 def aircraft_stability_map(session, trim_point=None, *, params: Sequence[str] = ("Cnb", "Clb"),
                            limits: Sequence[float] | None = None, lines: Sequence[str] = LINE_KINDS,
                            tolerance: float | None = None, verify: int = 5, points: int = 5,
-                           strict: bool = False) -> AircraftStabilityMap:
+                           strict: bool = False, steps: str = "adaptive") -> AircraftStabilityMap:
     """The stability map of a trimmed JSBSim aircraft in two of its lateral derivatives.
 
     Trim (unless ``trim_point`` is given), linearize (body axes), measure the lateral
@@ -198,6 +198,8 @@ def aircraft_stability_map(session, trim_point=None, *, params: Sequence[str] = 
         Lagrange formula of the linearizations and the derivative measurement.
     strict : bool
         Passed to every :func:`jsblin.trim.trim`.
+    steps : {"adaptive", "appendix-b"}
+        Steps of the linearizations (:func:`jsblin.linearize.linearize`).
 
     Raises
     ------
@@ -214,7 +216,7 @@ def aircraft_stability_map(session, trim_point=None, *, params: Sequence[str] = 
 
     params, limits, lines = _check_map_options(params, limits, lines, tolerance, verify, points)
     tp = trim(session, strict=strict) if trim_point is None else trim_point
-    model = linearize(session, tp, points=points)
+    model = linearize(session, tp, points=points, steps=steps)
     derivatives = measure_lateral_derivatives(session, tp, points=points)
     problem = lateral_problem(model, derivatives)
     eq = problem.equation(params)
@@ -226,7 +228,7 @@ def aircraft_stability_map(session, trim_point=None, *, params: Sequence[str] = 
     verification = None
     if verify:
         verification = verify_boundary_points(session, problem, smap, verify, trim_kwargs={"strict": strict},
-                                              points=points)
+                                              points=points, steps=steps)
     modes = analyze_modes(problem.A, problem.states, trim_speed_m_s=derivatives.geometry.airspeed_m_s)
     return AircraftStabilityMap(
         aircraft=session.config.name, fcs=session.fcs, runtime_root=str(session.runtime.root),

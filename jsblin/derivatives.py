@@ -463,12 +463,13 @@ class BoundaryVerification:
         }
 
 
-def _relinearized_roots(session, trim_kwargs: Mapping, points: int) -> tuple[np.ndarray, str]:
+def _relinearized_roots(session, trim_kwargs: Mapping, points: int,
+                        steps: str = "adaptive") -> tuple[np.ndarray, str]:
     from jsblin.linearize import linearize
     from jsblin.trim import trim
 
     tp = trim(session, **dict(trim_kwargs))
-    model = linearize(session, tp, points=points)
+    model = linearize(session, tp, points=points, steps=steps)
     lat = [BODY_STATES.index(s) for s in LATERAL_BODY_STATES]
     return np.linalg.eigvals(np.asarray(model.A)[np.ix_(lat, lat)]), tp.how
 
@@ -481,7 +482,7 @@ def _worst(values) -> float:
 def verify_points(session, problem: LateralProblem, params: Sequence[str], sample: BoundarySample,
                   crossings: Sequence[str] | None = None, *, scales: Sequence[float] = (1.0, 1.0),
                   zone: float = 1.0 / 300.0, trim_kwargs: Mapping | None = None, points: int = 5,
-                  max_solves: int = 10) -> BoundaryVerification:
+                  max_solves: int = 10, steps: str = "adaptive") -> BoundaryVerification:
     """Check sampled boundary points in the patched, re-trimmed and re-linearized aircraft.
 
     For each point of ``sample``:
@@ -525,6 +526,8 @@ def verify_points(session, problem: LateralProblem, params: Sequence[str], sampl
         Lagrange formula of the re-linearizations.
     max_solves : int
         Re-linearizations per point, at least 1 (1: no crossing solve).
+    steps : {"adaptive", "appendix-b"}
+        Steps of the re-linearizations (:func:`jsblin.linearize.linearize`).
     """
     from jsblin.errors import JsblinError
 
@@ -579,7 +582,7 @@ def verify_points(session, problem: LateralProblem, params: Sequence[str], sampl
                 set_increments(session, {p: float(x[k] - base[k]) for k, p in enumerate(params)})
                 solves += 1
                 try:
-                    lam, how = _relinearized_roots(session, trim_kwargs, points)
+                    lam, how = _relinearized_roots(session, trim_kwargs, points, steps)
                 except JsblinError as exc:
                     failure.append(str(exc))
                     return math.nan
@@ -629,7 +632,7 @@ def verify_points(session, problem: LateralProblem, params: Sequence[str], sampl
 
 def verify_boundary_points(session, problem: LateralProblem, stability_map, count: int = 5, *,
                            trim_kwargs: Mapping | None = None, points: int = 5,
-                           max_solves: int = 10) -> BoundaryVerification:
+                           max_solves: int = 10, steps: str = "adaptive") -> BoundaryVerification:
     """Check ``count`` points of a traced map's boundary against the patched nonlinear model.
 
     The points are spread by arc length over the boundary segments (not the limit
@@ -646,7 +649,7 @@ def verify_boundary_points(session, problem: LateralProblem, stability_map, coun
     stability_map : jsblin.stability.region.StabilityMap
     count : int
         Points to check (default 5).
-    trim_kwargs, points, max_solves
+    trim_kwargs, points, max_solves, steps
         As for :func:`verify_points`.
     """
     segs = [s for s in stability_map.boundary if s.crossing != "limit" and len(s.points) > 1]
@@ -658,4 +661,5 @@ def verify_boundary_points(session, problem: LateralProblem, stability_map, coun
     sample = sample_boundary([s.points for s in segs], count, scales=widths)
     crossings = [segs[k].mode or segs[k].crossing for k in sample.polyline]
     return verify_points(session, problem, stability_map.names, sample, crossings, scales=widths,
-                         zone=stability_map.zone, trim_kwargs=trim_kwargs, points=points, max_solves=max_solves)
+                         zone=stability_map.zone, trim_kwargs=trim_kwargs, points=points, max_solves=max_solves,
+                         steps=steps)

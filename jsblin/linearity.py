@@ -148,7 +148,7 @@ def linearity_report(tables_by_points: Mapping[int, Any], *, threshold: float = 
 
 
 def linearity_at(session: Any, trim_point: Any, *, step_scale: float = 1.0, axes: str = "body",
-                 known: Mapping[int, Any] | None = None) -> LinearityReport:
+                 known: Mapping[int, Any] | None = None, steps: str = "adaptive") -> LinearityReport:
     """Linearize one trim point with the 3-, 5- and 7-point formulas and compare their modes.
 
     Parameters
@@ -161,6 +161,8 @@ def linearity_at(session: Any, trim_point: Any, *, step_scale: float = 1.0, axes
         Axes of the models whose modes are named.
     known : mapping of int to ModeTable, optional
         Mode tables already computed at this point, by formula; those are not linearized again.
+    steps : {"adaptive", "appendix-b"}
+        Steps of the linearizations (:func:`jsblin.linearize.linearize`).
 
     Returns
     -------
@@ -171,7 +173,8 @@ def linearity_at(session: Any, trim_point: Any, *, step_scale: float = 1.0, axes
 
     known = known or {}
     return linearity_report({p: known[p] if p in known else
-                             modes(linearize(session, trim_point, points=p, step_scale=step_scale, axes=axes))
+                             modes(linearize(session, trim_point, points=p, step_scale=step_scale, axes=axes,
+                                                   steps=steps))
                              for p in _POINTS})
 
 
@@ -182,7 +185,9 @@ def linearity_of_model(doc: Mapping[str, Any], root: str | None = None) -> Linea
     ----------
     doc : mapping
         A ``linear_model.json`` document (it needs ``aircraft``, ``condition`` and
-        ``provenance``; ``provenance.fcs`` and ``provenance.step_scale`` are used).
+        ``provenance``; ``provenance.fcs``, ``provenance.step_scale`` and
+        ``provenance.step_mode`` are used: a document without ``step_mode``, from before
+        ``--steps`` existed, was made with Appendix B's steps).
     root : str, optional
         The JSBSim root the model came from (default: the wheel's).
 
@@ -200,7 +205,8 @@ def linearity_of_model(doc: Mapping[str, Any], root: str | None = None) -> Linea
             raise UsageError(f"the model document has no '{key}' (a linear_model.json from trim-and-linearize has)")
     config, jroot = resolve_config(doc["aircraft"], root)
     session = Session(config, jroot, condition_from_dict(config, doc["condition"]), doc["provenance"].get("fcs", "on"))
-    return linearity_at(session, trim(session), step_scale=float(doc["provenance"].get("step_scale", 1.0)))
+    return linearity_at(session, trim(session), step_scale=float(doc["provenance"].get("step_scale", 1.0)),
+                        steps=doc["provenance"].get("step_mode", "appendix-b"))
 
 
 def _spread(values: dict[int, float], ref_points: int) -> float:

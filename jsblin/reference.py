@@ -350,6 +350,7 @@ def compare_modes(tables_by_condition: Mapping[tuple[str, float], Any], referenc
 
 def reference_mode_tables(aircraft: str, *, points: int = 5, fcs: str | None = None,
                           progress: Callable[[int, int, str, float], None] | None = None,
+                          steps: str = "adaptive",
                           ) -> tuple[dict[tuple[str, float], Any], tuple[str, ...]]:
     """Trim, linearize and name the modes of every named condition at :data:`REFERENCE_CGS_MAC`.
 
@@ -363,6 +364,8 @@ def reference_mode_tables(aircraft: str, *, points: int = 5, fcs: str | None = N
         Default: the aircraft's own (off for the 737: the tables are bare-airframe data).
     progress : callable, optional
         Called as ``progress(done_before, total, condition, cg_mac)`` before each point.
+    steps : {"adaptive", "appendix-b"}
+        Steps of the linearizations (:func:`jsblin.linearize.linearize`).
 
     Returns
     -------
@@ -391,7 +394,7 @@ def reference_mode_tables(aircraft: str, *, points: int = 5, fcs: str | None = N
             condition = named_condition(config, cid, cg=f"{cg}")
             try:
                 session = Session(config, root, condition, fcs)
-                model = linearize(session, trim(session), points=points)
+                model = linearize(session, trim(session), points=points, steps=steps)
             except JsblinError as exc:
                 failures.append(f"{cid} c.g. {cg:.2f}: {exc}")
                 tables[(cid, cg)] = None

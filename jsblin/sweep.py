@@ -121,6 +121,8 @@ class SweepPoint:
         ``"body"``, ``"stability"`` or ``"wind"``.
     step_scale : float
         Multiplies every Appendix B perturbation.
+    steps : str
+        ``"adaptive"`` or ``"appendix-b"`` (:func:`jsblin.linearize.linearize`).
     strict : bool
         Fail instead of trimming a descent at the thrust limit.
     """
@@ -141,6 +143,7 @@ class SweepPoint:
     axes: str = "body"
     step_scale: float = 1.0
     strict: bool = False
+    steps: str = "adaptive"
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (stored with every result, compared on resume)."""
@@ -268,6 +271,7 @@ def build_points(aircraft: str, *, conditions: str | Sequence[str] | None = None
                  vcs_kt: Sequence[float] | None = None, gamma_deg: float | None = None,
                  hold: str = "mach", points: Sequence[int] = (5,), axes: str = "body",
                  step_scale: float = 1.0, fcs: str | None = None, root: str | os.PathLike | None = None,
+                 steps: str = "adaptive",
                  strict: bool = False) -> tuple[SweepPoint, ...]:
     """The points of a sweep, in order (condition or altitude, then c.g., weight, speed, formula).
 
@@ -284,7 +288,8 @@ def build_points(aircraft: str, *, conditions: str | Sequence[str] | None = None
     by the weight ratio (as jsblin does for Table VI's condition IX).
 
     Every point's flight condition is built here, so a bad value fails before any work
-    starts, with a one-line :class:`~jsblin.errors.UsageError`.
+    starts, with a one-line :class:`~jsblin.errors.UsageError`. ``steps`` is the
+    linearization's ``--steps`` (``adaptive`` or ``appendix-b``), the same for every point.
 
     Raises
     ------
@@ -329,6 +334,10 @@ def build_points(aircraft: str, *, conditions: str | Sequence[str] | None = None
     from jsblin.perturbation import check_step_scale
 
     check_step_scale(step_scale)
+    from jsblin.linearize import STEP_MODES
+
+    if steps not in STEP_MODES:
+        raise UsageError(f"steps must be one of {', '.join(STEP_MODES)}, got {steps!r}", parameter="steps")
     fcs = fcs or config.default_fcs
     if fcs not in ("on", "off"):
         raise UsageError(f"--fcs must be on or off, got {fcs!r}")
@@ -378,7 +387,8 @@ def build_points(aircraft: str, *, conditions: str | Sequence[str] | None = None
                             out.append(SweepPoint(
                                 name=name, aircraft=aircraft, root=root_text, fcs=fcs, condition_id=cid, cg=cg,
                                 weight_kg=w, altitude_ft=alt, mach=mach, vc_kt=vc, gamma_deg=gamma_deg,
-                                hold=hold, points=p, axes=axes, step_scale=step_scale, strict=strict))
+                                hold=hold, points=p, axes=axes, step_scale=step_scale, strict=strict,
+                                steps=steps))
     names: set[str] = set()
     for pt in out:
         if pt.name in names:
@@ -620,7 +630,7 @@ def _compute_point(point: SweepPoint, run_id: str) -> tuple[SweepResult, str, st
         condition = point_condition(point, config)
         session = _session(point, config, jroot, condition)
         tp = trim(session, strict=point.strict)
-        model = linearize(session, tp, points=point.points, step_scale=point.step_scale)
+        model = linearize(session, tp, points=point.points, step_scale=point.step_scale, steps=point.steps)
         # Modes from the body-axis model: the roots do not depend on the axes, and the
         # mode namer knows the body-axis state names.
         extra = analyze_model(model, condition).to_dict()

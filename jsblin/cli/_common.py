@@ -10,8 +10,8 @@ from typing import Callable
 from jsblin._text import format_table
 from jsblin.errors import JsblinError, UsageError
 
-__all__ = ["FLAGS", "ArgumentParser", "run_command", "flag_message", "add_condition_flags", "add_output_dir", "parse_float_list",
-           "session_from_args", "load_trimmed", "format_table"]
+__all__ = ["FLAGS", "ArgumentParser", "run_command", "flag_message", "add_condition_flags", "add_output_dir",
+           "add_step_flags", "parse_float_list", "session_from_args", "load_trimmed", "format_table"]
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -42,6 +42,7 @@ FLAGS = {
     "verify": "--verify",
     "step": "--step",
     "value_range": "--range",
+    "steps": "--steps",
 }
 """The flag of each library parameter that a :class:`UsageError` may name."""
 
@@ -118,6 +119,18 @@ def _add_flags(parser: argparse.ArgumentParser, fcs_default: str | None) -> None
 def add_output_dir(parser: argparse.ArgumentParser) -> None:
     """Register ``-o DIR``."""
     parser.add_argument("-o", "--output", metavar="DIR", help="directory to write results into (created)")
+
+
+def add_step_flags(parser: argparse.ArgumentParser) -> None:
+    """Register ``--steps adaptive|appendix-b`` (``args.steps``) on a command that linearizes;
+    pass it on as ``linearize(..., steps=args.steps)``."""
+    from jsblin.linearize import STEP_MODES
+
+    parser.add_argument("--steps", choices=STEP_MODES, default=STEP_MODES[0],
+                        help="perturbation steps of the linearization: adaptive (default: Appendix B's sizes, "
+                             "smaller or one-sided in a column where the model has a kink inside the stencil, "
+                             "a table breakpoint, an abs(), an asymmetric travel, a clip) or appendix-b "
+                             "(TM-78710 Appendix B's steps exactly)")
 
 
 def parse_float_list(text: str, what: str, count: int | None = None) -> list[float]:

@@ -6,7 +6,7 @@ import argparse
 import os
 import sys
 
-from jsblin.cli._common import add_output_dir
+from jsblin.cli._common import add_output_dir, add_step_flags
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
@@ -18,6 +18,7 @@ def add_parser(sub) -> None:
     p.add_argument("aircraft", metavar="AIRCRAFT")
     p.add_argument("--reference", required=True, metavar="NAME", help="boeing (Table VII) or langley (Table VIII)")
     p.add_argument("--points", type=int, choices=(3, 5, 7), default=5, help="Lagrange formula (default 5)")
+    add_step_flags(p)
     p.add_argument("--fcs", choices=("on", "off"), default=None,
                    help="default: the aircraft's own (off for the 737: the tables are bare-airframe data)")
     p.add_argument("--csv", action="store_true", help="print the comparison as CSV")
@@ -32,7 +33,8 @@ def _run(args: argparse.Namespace) -> int:
         print(f"\r[{done + 1}/{total}] condition {cid} c.g. {cg:.2f}", end="", file=sys.stderr, flush=True)
 
     reference = load_reference(args.reference)
-    tables, failures = reference_mode_tables(args.aircraft, points=args.points, fcs=args.fcs, progress=progress)
+    tables, failures = reference_mode_tables(args.aircraft, points=args.points, fcs=args.fcs, progress=progress,
+                                             steps=args.steps)
     print("\r" + " " * 40 + "\r", end="", file=sys.stderr, flush=True)
     comparison = compare_modes(tables, reference)
     print(comparison_csv(comparison) if args.csv else format_comparison(comparison), end="")

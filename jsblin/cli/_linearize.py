@@ -6,7 +6,7 @@ import argparse
 import os
 import sys
 
-from jsblin.cli._common import add_condition_flags, add_output_dir, format_table
+from jsblin.cli._common import add_condition_flags, add_output_dir, add_step_flags, format_table
 
 _FORMATS = ("json", "npz", "mat")
 
@@ -24,6 +24,7 @@ def add_parser(sub) -> None:
                    help="axes of the model (default body)")
     p.add_argument("--step-scale", type=float, default=1.0, metavar="K",
                    help="multiply every Appendix B perturbation by K (default 1)")
+    add_step_flags(p)
     add_output_dir(p)
     p.add_argument("--format", default="json", metavar="LIST",
                    help="with -o: comma-separated formats among json,npz,mat (default json)")
@@ -68,7 +69,8 @@ def _run(args: argparse.Namespace) -> int:
     if args.output is not None and os.path.exists(args.output) and not os.path.isdir(args.output):
         raise UsageError(f"-o {args.output}: exists and is not a directory")
     session, tp = load_trimmed(args)
-    model = linearize(session, tp, points=args.points, step_scale=args.step_scale, axes=args.axes)
+    model = linearize(session, tp, points=args.points, step_scale=args.step_scale, axes=args.axes,
+                      steps=args.steps)
     from jsblin.linearize import analyze_model
     from jsblin.modes import format_mode_table
 
@@ -79,7 +81,7 @@ def _run(args: argparse.Namespace) -> int:
         from jsblin.linearity import linearity_at
 
         analysis = replace(analysis, linearity=linearity_at(session, tp, step_scale=args.step_scale, axes=args.axes,
-                                                           known={args.points: analysis.modes}))
+                                                           known={args.points: analysis.modes}, steps=args.steps))
     table, fq, warnings, report = analysis.modes, analysis.qualities, analysis.warnings, analysis.linearity
     extra = analysis.to_dict()
     validation = None
@@ -99,7 +101,8 @@ def _run(args: argparse.Namespace) -> int:
         print()
         rows = [f"{s}_dot" for s in model.states]
         print(f"linear model: {model.axes} axes, {model.points}-point Lagrange formula (TM-78710 Eq. "
-              f"{ {3: 8, 5: 9, 7: 10}[model.points] }), Appendix B steps x {args.step_scale:g}")
+              f"{ {3: 8, 5: 9, 7: 10}[model.points] }), Appendix B steps x {args.step_scale:g}"
+              + (" (adaptive where the model is not smooth)" if args.steps == "adaptive" else ""))
         print("states: " + ", ".join(f"{s} [{u}]" for s, u in zip(model.states, model.state_units)))
         print("inputs: " + ", ".join(f"{s} [{u}]" for s, u in zip(model.inputs, model.input_units)))
         units = dict(zip(model.states + model.inputs, model.state_units + model.input_units))

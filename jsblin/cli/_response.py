@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from jsblin.cli._common import add_condition_flags, add_output_dir, parse_float_list
+from jsblin.cli._common import add_condition_flags, add_output_dir, add_step_flags, parse_float_list
 from jsblin.errors import UnknownNameError, UsageError
 
 __all__ = ["add_parser"]
@@ -56,6 +56,7 @@ def add_parser(subparsers: Any) -> None:
                         "(default; JSBSim's round Earth makes a level trim drift) or the trim state (Eq. 16)")
     p.add_argument("--points", type=int, choices=(3, 5, 7), default=5,
                    help="Lagrange formula of the linearization (default 5)")
+    add_step_flags(p)
     p.add_argument("--amplitudes", metavar="LIST",
                    help="comma-separated factors on every --input amplitude, e.g. 0.5,1,2,5: repeat the run "
                         "at each and report where the normalized RMS mismatch passes --threshold")
@@ -80,11 +81,11 @@ def _load_model(args: argparse.Namespace) -> tuple[Any, Any, Any]:
     from jsblin.timestep import choose_time_step
 
     session, trim_point = load_trimmed(args, dt_s=args.dt if args.dt is not None else DEFAULT_DT_S)
-    model = linearize(session, trim_point, points=args.points, axes="body")
+    model = linearize(session, trim_point, points=args.points, axes="body", steps=args.steps)
     step = choose_time_step(model.A, args.dt)
     if step.dt_s != session.dt_s:
         session, trim_point = load_trimmed(args, dt_s=step.dt_s)
-        model = linearize(session, trim_point, points=args.points, axes="body")
+        model = linearize(session, trim_point, points=args.points, axes="body", steps=args.steps)
     return session, trim_point, model
 
 

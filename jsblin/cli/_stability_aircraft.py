@@ -33,7 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     :func:`jsblin.cli._common.add_condition_flags` registers them for the other commands,
     plus ``--verify N`` and ``--points``.
     """
-    from jsblin.cli._common import add_condition_flags
+    from jsblin.cli._common import add_condition_flags, add_step_flags
 
     add_condition_flags(parser, positional=False)
     g = parser.add_argument_group("stability map of a JSBSim aircraft")
@@ -42,6 +42,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "and report the largest real part of its lateral roots there (default 5; 0: skip)")
     g.add_argument("--points", type=int, choices=(3, 5, 7), default=5,
                    help="Lagrange formula of the linearizations and the derivative measurement (default 5)")
+    add_step_flags(g)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -68,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     result = aircraft_stability_map(session, params=params, limits=limits,
                                     lines=parse_lines(_DEFAULT_LINES if args.lines is None else args.lines),
                                     tolerance=getattr(args, "tolerance", None), verify=args.verify,
-                                    points=args.points, strict=args.strict)
+                                    points=args.points, strict=args.strict, steps=args.steps)
     print(_summary(result))
     if out is not None:
         from jsblin.plots._stability_aircraft import save_aircraft_map_figures
