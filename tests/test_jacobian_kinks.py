@@ -1,0 +1,174 @@
+"""Kink-aware steps (jsblin.jacobian.adaptive_jacobian) on functions whose derivatives are
+known in closed form: piecewise-linear functions with one kink (a table breakpoint, an
+abs(), an asymmetric travel) plus a smooth part, and smooth functions.
+
+The expected values are the exact one-sided derivatives at the centre, written here; the
+criterion of issue 12 is checked as stated there: no entry differs from the local
+derivative by more than 2 % of its size unless its error estimate says at least half as
+much.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from jsblin.jacobian import (
+    MAX_HALVINGS,
+    adaptive_jacobian,
+    jacobian_with_error,
+    one_sided_derivative,
+)
+
+EPS = np.finfo(float).eps
+
+
+def _kinked(a: float, jump: float, c: float, b: float, w: float):
+    """f(x) = a x + jump max(x - c, 0) + b sin(w x), and its left and right slopes at 0."""
+    def f(x):
+        return np.array([a * x[0] + jump * max(x[0] - c, 0.0) + b * math.sin(w * x[0])])
+
+    smooth = a + b * w
+    left = smooth + (jump if c < 0 else 0.0)
+    right = smooth + (jump if c <= 0 else 0.0)
+    return f, left, right
+
+
+def _criterion_holds(value: float, error: float, locals_: list[float], floor: float = 1e-12) -> bool:
+    """Issue 12: |value - local| <= 2 % of |local| (+ rounding) or the estimate is at least half
+    of it; at a kink at the trim either side counts as the local derivative."""
+    miss = min(abs(value - s) for s in locals_)
+    size = min(abs(s) for s in locals_)
+    return miss <= 0.02 * size + floor or error >= 0.5 * miss
+
+
+@settings(max_examples=400, deadline=None)
+@given(h=st.floats(1e-3, 1.0), where=st.floats(-3.0, 3.0), closeness=st.sampled_from([1.0, 1e-1, 1e-3, 1e-6]),
+       a=st.floats(-2.0, 2.0), jump=st.floats(-2.0, 2.0), b=st.floats(-1.0, 1.0), wh=st.floats(0.0, 0.2),
+       points=st.sampled_from([3, 5, 7]))
+def test_criterion_holds_with_a_kink_anywhere_in_or_near_the_stencil(h, where, closeness, a, jump, b, wh, points):
+    """A kink at c = where * closeness * h (inside the stencil, at its edge, just outside,
+    or within 1e-6 h of the centre): the adaptive value is within 2 % of the exact slope on
+    the centre's side (either side when c = 0), or its error estimate is at least half of
+    the miss. Tolerance: 2 % plus 1e-12 absolute (rounding of slopes of size <= 4)."""
+    c = where * closeness * h
+    f, left, right = _kinked(a, jump, c, b, wh / h)
+    assume(max(abs(left), abs(right)) > 1e-3)
+    est = adaptive_jacobian(f, [0.0], [h], points)
+    value, error = float(est.value[0, 0]), float(est.error[0, 0])
+    sides = [left] if c > 0 else [right] if c < 0 else [left, right]
+    assert _criterion_holds(value, error, sides), (value, error, sides, est.columns[0])
+
+
+def test_same_stencil_estimate_misses_the_straddled_kink_the_adaptive_steps_do_not():
+    """The A320 case in closed form: slope 0.5 left of a kink at c = -0.2 h and 1.5 right of it
+    (the centre is on the right). By hand: the 5-point value is 1.5 - 1 * (6 - 7 * 0.2) / 12
+    = 1.11667 (26 % off) while |D5 - D3| = 0.2 / 12 = 0.01667; the adaptive value is the
+    local 1.5 to 1e-12, with a halved step recorded and an estimate below 1e-12."""
+    h = 0.1
+    f, left, right = _kinked(0.5, 1.0, -0.2 * h, 0.0, 0.0)
+    old = jacobian_with_error(f, [0.0], [h], 5)
+    assert old.value[0, 0] == pytest.approx(1.5 - (6 - 7 * 0.2) / 12, abs=1e-12)
+    assert old.error[0, 0] == pytest.approx(0.2 / 12, abs=1e-12)
+    new = adaptive_jacobian(f, [0.0], [h], 5)
+    rec = new.columns[0]
+    assert new.value[0, 0] == pytest.approx(right, abs=1e-12)
+    assert new.error[0, 0] < 1e-12
+    assert rec.halvings >= 1 and rec.step == h / 2 ** rec.halvings and rec.reason
+    assert not rec.kink_at_trim and rec.formula == "central-5"
+
+
+@pytest.mark.parametrize("c_over_h", [0.0, 1e-9, -1e-7])
+def test_kink_at_the_trim_reports_both_slopes_and_their_mean(c_over_h):
+    """A kink at (or within 1e-7 h of) the centre: kink_at_trim, left and right slopes the
+    exact 0.5 and 1.5 within 1e-6 (the distance of the kink times the jump, over the step),
+    the value their mean 1.0 and the error half their difference, 0.5 (same tolerance)."""
+    h = 0.05
+    f, left, right = _kinked(0.5, 1.0, c_over_h * h, 0.0, 0.0)
+    est = adaptive_jacobian(f, [0.0], [h], 5)
+    rec = est.columns[0]
+    assert rec.kink_at_trim and rec.formula == "mean-of-one-sided-3"
+    assert rec.left_slope[0] == pytest.approx(0.5, abs=1e-6)
+    assert rec.right_slope[0] == pytest.approx(1.5, abs=1e-6)
+    assert est.value[0, 0] == pytest.approx(1.0, abs=1e-6)
+    assert est.error[0, 0] == pytest.approx(0.5, abs=1e-6)
+    assert rec.left_right_max_rel_diff() == pytest.approx(1.0 / 1.5, abs=1e-5)
+
+
+@settings(max_examples=200, deadline=None)
+@given(x0=st.lists(st.floats(-1.0, 1.0), min_size=1, max_size=3), scale=st.floats(0.5, 5.0),
+       hh=st.floats(1e-4, 1e-2), points=st.sampled_from([3, 5, 7]))
+def test_smooth_functions_keep_todays_result_without_refinement(x0, scale, hh, points):
+    """Smooth f (sines and exponentials with O(1) derivatives, steps 1e-4..1e-2): every
+    column keeps the base step, the value is bit for bit jacobian_with_error's, the only
+    extra evaluation is the centre, and the estimate differs from today's by at most the
+    side spread, itself O(h^3) (here below 1e-5 of the entry)."""
+    x = np.array(x0)
+    n = x.size
+    W = np.linspace(0.3, 1.1, 2 * n).reshape(2, n)
+
+    def f(z):
+        return np.array([scale * (2.0 * z.sum() + np.sin(W[0] @ z)), np.exp(0.5 * (W[1] @ z)) + 3.0 * z[0]])
+
+    steps = np.full(n, hh)
+    new = adaptive_jacobian(f, x, steps, points)
+    old = jacobian_with_error(f, x, steps, points)
+    np.testing.assert_array_equal(new.value, old.value)
+    assert all(r.halvings == 0 and r.reason == "" and not r.kink_at_trim for r in new.columns)
+    assert new.evaluations == old.evaluations + 1
+    assert np.all(np.abs(new.error - old.error) <= 1e-5 * np.abs(old.value) + 1e-12)
+
+
+def test_a_column_at_the_end_of_its_range_is_one_sided_and_never_leaves_it():
+    """x0 at its lower bound 0: f is evaluated only at x >= 0; the column takes the forward
+    3-point formula at the base step (one_sided_derivative of f0, f(h), f(2h), the
+    formula the travel ends always had), and on f = x^2 + x (exact for quadratics) it is
+    1 within 1e-12; a second column with no bound stays central."""
+    seen = []
+
+    def f(z):
+        seen.append(z.copy())
+        return np.array([z[0] ** 2 + z[0] + 2.0 * z[1]])
+
+    h = np.array([0.01, 0.01])
+    est = adaptive_jacobian(f, [0.0, 0.3], h, 5, lower=[0.0, -np.inf], upper=[1.0, np.inf])
+    assert min(p[0] for p in seen) >= 0.0
+    rec = est.columns[0]
+    assert rec.formula == "forward-3" and rec.step == 0.01 and rec.reason == ""
+    f0, f1, f2 = f(np.array([0.0, 0.3])), f(np.array([0.01, 0.3])), f(np.array([0.02, 0.3]))
+    assert est.value[0, 0] == one_sided_derivative(f0, f1, f2, 0.01, +1)[0][0]
+    assert est.value[0, 0] == pytest.approx(1.0, abs=1e-12)
+    assert est.columns[1].formula == "central-5" and est.value[0, 1] == pytest.approx(2.0, abs=1e-12)
+
+
+def test_a_kink_inside_a_one_sided_stencil_halves_its_step():
+    """At the upper bound 1, f has slope 2 on [1 - 0.3 h, 1] and 0 below: the backward formula
+    at h straddles the kink, and halving until two step sizes agree gives the local slope 2
+    within 1e-12 (exact arithmetic on a piecewise-linear f, rounding aside)."""
+    h = 0.01
+    def f(z):
+        return np.array([2.0 * max(z[0] - (1.0 - 0.3 * h), 0.0)])
+
+    est = adaptive_jacobian(f, [1.0], [h], 5, lower=[0.0], upper=[1.0])
+    rec = est.columns[0]
+    assert rec.formula == "backward-3" and rec.halvings >= 1
+    assert est.value[0, 0] == pytest.approx(2.0, abs=1e-12)
+
+
+def test_unresolved_column_says_so_and_keeps_a_large_estimate():
+    """A jump (not a kink) at 1e-6 h from the centre never leaves the stencil and its sides
+    never converge: after MAX_HALVINGS halvings the reason says so and the estimate is at
+    least half the miss (the slope on the centre's side is 1)."""
+    h = 0.1
+
+    def f(z):
+        return np.array([z[0] + (1.0 if z[0] > 1e-6 * h else 0.0)])
+
+    est = adaptive_jacobian(f, [0.0], [h], 5)
+    rec = est.columns[0]
+    assert rec.halvings == MAX_HALVINGS and "not smooth down to" in rec.reason and not rec.kink_at_trim
+    assert est.error[0, 0] >= 0.5 * abs(est.value[0, 0] - 1.0)
