@@ -547,20 +547,40 @@ def _bounds(values, n: int, default: float, what: str) -> np.ndarray:
     return arr
 
 
-def _central(v: Callable[[int], np.ndarray], h: float, points: int) -> np.ndarray:
-    """The ``points``-point formula on ``v(c) = f(x0 + c h)``, summed in JACMAT's order as
-    :func:`jacmat` does (so a column kept at the base step is bit for bit its result)."""
-    own, _ = stencil(points)
-    _, s, div = _JACMAT_CONSTANTS[points]
-    acc = np.zeros_like(v(1))
-    for s_k, c in zip(s, own):
-        acc += s_k * v(int(c))
+# (offsets, weights S, DIV) of each central formula, as plain tuples (stencil() rebuilt per call
+# would cost more than the arithmetic).
+_CENTRAL = {p: (tuple(int(c) for c in np.cumsum(r)), s, div) for p, (r, s, div) in _JACMAT_CONSTANTS.items()}
+
+
+def _central(v: dict, h, points: int) -> np.ndarray:
+    """The ``points``-point formula on ``v[c] = f(x0 + c h)`` (arrays, one column per input),
+    summed in JACMAT's order as :func:`jacmat` does, so a column kept at its base step is
+    bit for bit :func:`jacmat`'s."""
+    offsets, s, div = _CENTRAL[points]
+    acc = np.zeros_like(v[1])
+    for s_k, c in zip(s, offsets):
+        acc += s_k * v[c]
     return acc / (div * h)
 
 
 def _rel(spread: np.ndarray, size: np.ndarray, floor: np.ndarray) -> float:
-    """Largest ``spread / max(size, floor)`` in % (for the reasons)."""
+    """Largest ``spread / max(|size|, floor)`` in % (for the reasons)."""
     return float(100.0 * np.max(spread / np.maximum(np.abs(size), floor)))
+
+
+def _central_level(v: dict, f0: np.ndarray, hk: np.ndarray, q: int, fl: np.ndarray):
+    """Value, same-stencil spread, forward and backward slopes, side spread and smoothness of
+    the columns whose evaluations ``v[c]`` (n_out, n_cols) are at ``c = -2, -1, 1, 2`` (and
+    ``+-3`` for 7 points) steps ``hk`` (n_cols,); ``fl`` the floors (n_out, n_cols)."""
+    d = _central(v, hk, q)
+    spread = np.abs(d - _central(v, hk, _REFERENCE_POINTS[q]))
+    c0 = f0[:, None]
+    fw = one_sided_derivative(c0, v[1], v[2], hk, +1)[0]
+    bw = one_sided_derivative(c0, v[-1], v[-2], hk, -1)[0]
+    sides = np.abs(fw - bw)
+    smooth = (np.all(spread <= np.maximum(SPREAD_REL_TOL * np.abs(d), fl), axis=0)
+              & np.all(sides <= np.maximum(SIDES_REL_TOL * np.abs(d), fl), axis=0))
+    return d, spread, fw, bw, sides, smooth
 
 
 def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float] | np.ndarray,
@@ -609,94 +629,58 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
             if j >= 0:
                 spent[j] += 1
 
+    central = [j for j in range(n) if not direction[j]]
+    sided = [j for j in range(n) if direction[j]]
+    base_offsets = _CENTRAL[max(points, _REFERENCE_POINTS[points])][0]
     first = [(-1, 0.0)]
     for j in range(n):
         if direction[j]:
             first += [(j, direction[j] * c) for c in (1.0, 2.0, 0.5)]
         else:
-            first += [(j, float(c)) for c in stencil(max(points, _REFERENCE_POINTS[points]))[0]]
+            first += [(j, float(c)) for c in base_offsets]
     run(first)
     f0 = cache[(-1, 0.0)]
     n_out = f0.size
     big = np.max(np.abs(np.vstack(list(cache.values()))), axis=0)
+    eps = np.finfo(float).eps
 
     value = np.zeros((n_out, n))
     error = np.zeros((n_out, n))
-    # Level-0 values give the row scales of the floors.
+    records: list[ColumnRecord | None] = [None] * n
+
+    def columns(cols: list[int], scale: float) -> dict:
+        return {c: np.column_stack([cache[(j, c * scale)] for j in cols]) for c in base_offsets}
+
+    # Level 0 of every central column at once (the row scales of the floors need them all).
+    hc = h[central]
+    v0 = columns(central, 1.0) if central else {}
     base = np.zeros((n_out, n))
-    for j in range(n):
-        if direction[j]:
-            base[:, j] = one_sided_derivative(f0, cache[(j, direction[j] * 1.0)], cache[(j, direction[j] * 2.0)],
-                                              h[j], direction[j])[0]
-        else:
-            base[:, j] = _central(lambda c, j=j: cache[(j, float(c))], h[j], points)
+    for j in sided:
+        base[:, j] = one_sided_derivative(f0, cache[(j, direction[j] * 1.0)], cache[(j, direction[j] * 2.0)],
+                                          h[j], direction[j])[0]
+    if central:
+        base[:, central] = _central(v0, hc, points)
     row_max = np.max(np.abs(base), axis=1)
 
-    def floor(hk: float) -> np.ndarray:
-        return np.maximum(np.maximum(_ROW_FLOOR * row_max, _ABS_FLOOR), _NOISE_ULPS * np.finfo(float).eps * big / hk)
+    def floor(hk: np.ndarray) -> np.ndarray:
+        return np.maximum(np.maximum(_ROW_FLOOR * row_max, _ABS_FLOOR)[:, None],
+                          _NOISE_ULPS * eps * big[:, None] / np.atleast_1d(hk)[None, :])
 
-    records: list[ColumnRecord | None] = [None] * n
-    state: dict[int, dict] = {j: {"sides": [], "values": [], "first": None} for j in range(n)}
-
-    def central_level(j: int, k: int) -> bool:
-        """Analyse column j at level k; True when it is finished."""
-        scale = 2.0 ** -k
-        hk = h[j] * scale
-
-        def v(c: int) -> np.ndarray:
-            return cache[(j, c * scale)]
-
-        q = points if k == 0 else (3 if points == 3 else 5)
-        d = _central(v, hk, q)
-        s_spread = np.abs(d - _central(v, hk, _REFERENCE_POINTS[q]))
-        fw = one_sided_derivative(f0, v(1), v(2), hk, +1)[0]
-        bw = one_sided_derivative(f0, v(-1), v(-2), hk, -1)[0]
-        k_spread = np.abs(fw - bw)
-        fl = floor(hk)
-        st = state[j]
-        st["sides"].append((fw, bw))
-        st["values"].append(d)
-        if st["first"] is None:
-            st["first"] = (_rel(k_spread, d, fl), _rel(s_spread, d, fl))
-        smooth = (np.all(s_spread <= np.maximum(SPREAD_REL_TOL * np.abs(d), fl))
-                  and np.all(k_spread <= np.maximum(SIDES_REL_TOL * np.abs(d), fl)))
-        if smooth:
-            value[:, j], error[:, j] = d, np.maximum(s_spread, k_spread)
-            reason = "" if k == 0 else (
-                f"not smooth inside the base stencil (forward and backward slopes {st['first'][0]:.3g} % apart, "
-                f"same-stencil spread {st['first'][1]:.3g} %): step h/{2 ** k}, where the stencil is smooth")
-            records[j] = ColumnRecord(float(h[j]), float(hk), f"central-{q}", reason, False, None, None, k,
-                                      int(spent[j]))
-            return True
-        if k >= 2:
-            sides = st["sides"][-3:]
-            converged = True
-            for which in (0, 1):
-                now = sides[2][which]
-                tol = np.maximum(SPREAD_REL_TOL * np.abs(now), fl)
-                converged &= bool(np.all(np.abs(now - sides[1][which]) <= tol)
-                                  and np.all(np.abs(sides[1][which] - sides[0][which]) <= tol))
-            if converged:
-                value[:, j] = 0.5 * (fw + bw)
-                error[:, j] = np.maximum(0.5 * k_spread, np.maximum(np.abs(fw - sides[1][0]),
-                                                                    np.abs(bw - sides[1][1])))
-                rec = ColumnRecord(float(h[j]), float(hk), "mean-of-one-sided-3", "", True, bw.copy(), fw.copy(),
-                                   k, int(spent[j]), fl.copy())
-                diff = rec.left_right_max_rel_diff(floor=fl)
-                records[j] = replace(rec, reason=f"kink at the trim: left and right slopes differ by up to "
-                                                 f"{100.0 * diff:.3g} % (steps down to h/{2 ** k}); "
-                                                 f"the value is their mean")
-                return True
-        if k >= max_halvings:
-            prev = st["values"][-2]
-            value[:, j] = d
-            error[:, j] = np.maximum(np.maximum(s_spread, k_spread), np.abs(d - prev))
-            records[j] = ColumnRecord(
-                float(h[j]), float(hk), f"central-{q}",
-                f"not smooth down to h/{2 ** k} (forward and backward slopes {_rel(k_spread, d, fl):.3g} % apart "
-                f"there): value at the smallest step", False, None, None, k, int(spent[j]))
-            return True
-        return False
+    history: dict[int, dict] = {}
+    active: list[int] = []
+    if central:
+        fl0 = floor(hc)
+        d, spread, fw, bw, sides, smooth = _central_level(v0, f0, hc, points, fl0)
+        for col, j in enumerate(central):
+            if smooth[col]:
+                value[:, j], error[:, j] = d[:, col], np.maximum(spread[:, col], sides[:, col])
+                records[j] = ColumnRecord(float(h[j]), float(h[j]), f"central-{points}", "", False, None, None, 0,
+                                          int(spent[j]))
+            else:
+                active.append(j)
+                history[j] = {"sides": [(fw[:, col], bw[:, col])], "values": [d[:, col]],
+                              "first": (_rel(sides[:, col], d[:, col], fl0[:, col]),
+                                        _rel(spread[:, col], d[:, col], fl0[:, col]))}
 
     def one_sided_level(j: int, k: int) -> bool:
         dj = direction[j]
@@ -709,7 +693,7 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
         d3, e1 = one_sided_derivative(f0, v(1.0), v(2.0), hk, dj)
         half = one_sided_derivative(f0, v(0.5), v(1.0), 0.5 * hk, dj)[0]
         two_step = np.abs(d3 - half)
-        fl = floor(0.5 * hk)
+        fl = floor(0.5 * hk)[:, 0]
         done = bool(np.all(two_step <= np.maximum(SPREAD_REL_TOL * np.abs(d3), fl)))
         if done or k >= max_halvings:
             value[:, j], error[:, j] = d3, np.maximum(e1, two_step)
@@ -727,7 +711,49 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
             return True
         return False
 
-    active = [j for j in range(n) if not (one_sided_level(j, 0) if direction[j] else central_level(j, 0))]
+    def central_refined(j: int, k: int, d, spread, fw, bw, sides, smooth, fl) -> bool:
+        """Decide column j at level k >= 1 from its level statistics; True when finished."""
+        hk = h[j] * 2.0 ** -k
+        q = 3 if points == 3 else 5
+        st = history[j]
+        st["sides"].append((fw, bw))
+        st["values"].append(d)
+        if smooth:
+            value[:, j], error[:, j] = d, np.maximum(spread, sides)
+            records[j] = ColumnRecord(
+                float(h[j]), float(hk), f"central-{q}",
+                f"not smooth inside the base stencil (forward and backward slopes {st['first'][0]:.3g} % apart, "
+                f"same-stencil spread {st['first'][1]:.3g} %): step h/{2 ** k}, where the stencil is smooth",
+                False, None, None, k, int(spent[j]))
+            return True
+        if k >= 2:
+            last = st["sides"][-3:]
+            converged = True
+            for which in (0, 1):
+                tol = np.maximum(SPREAD_REL_TOL * np.abs(last[2][which]), fl)
+                converged &= bool(np.all(np.abs(last[2][which] - last[1][which]) <= tol)
+                                  and np.all(np.abs(last[1][which] - last[0][which]) <= tol))
+            if converged:
+                value[:, j] = 0.5 * (fw + bw)
+                error[:, j] = np.maximum(0.5 * sides, np.maximum(np.abs(fw - last[1][0]), np.abs(bw - last[1][1])))
+                rec = ColumnRecord(float(h[j]), float(hk), "mean-of-one-sided-3", "", True, bw.copy(), fw.copy(),
+                                   k, int(spent[j]), fl.copy())
+                diff = rec.left_right_max_rel_diff(floor=fl)
+                records[j] = replace(rec, reason=f"kink at the trim: left and right slopes differ by up to "
+                                                 f"{100.0 * diff:.3g} % (steps down to h/{2 ** k}); "
+                                                 f"the value is their mean")
+                return True
+        if k >= max_halvings:
+            value[:, j] = d
+            error[:, j] = np.maximum(np.maximum(spread, sides), np.abs(d - st["values"][-2]))
+            records[j] = ColumnRecord(
+                float(h[j]), float(hk), f"central-{q}",
+                f"not smooth down to h/{2 ** k} (forward and backward slopes {_rel(sides, d, fl):.3g} % apart "
+                f"there): value at the smallest step", False, None, None, k, int(spent[j]))
+            return True
+        return False
+
+    active += [j for j in sided if not one_sided_level(j, 0)]
     k = 0
     while active:
         k += 1
@@ -738,6 +764,17 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
             else:
                 requests += [(j, -(2.0 ** -k)), (j, 2.0 ** -k)]
         run(requests)
-        active = [j for j in active if not (one_sided_level(j, k) if direction[j] else central_level(j, k))]
+        still = [j for j in active if direction[j] and not one_sided_level(j, k)]
+        cols = [j for j in active if not direction[j]]
+        if cols:
+            scale = 2.0 ** -k
+            hk = h[cols] * scale
+            v = {c: np.column_stack([cache[(j, c * scale)] for j in cols]) for c in (-2, -1, 1, 2)}
+            fl = floor(hk)
+            stats = _central_level(v, f0, hk, 3 if points == 3 else 5, fl)
+            for col, j in enumerate(cols):
+                if not central_refined(j, k, *(a[:, col] for a in stats[:5]), bool(stats[5][col]), fl[:, col]):
+                    still.append(j)
+        active = still
     return JacobianEstimate(value=value, error=error, points=points, steps=h.copy(), evaluations=len(cache),
                             columns=tuple(records))

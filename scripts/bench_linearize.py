@@ -5,7 +5,8 @@ Table VI condition VI (forward c.g., bare airframe):
 
 - jsblin: trim (JSBSim's full trim as a seed, then Newton to 1e-6 m/s^2) and the
   5-point JACMAT of the 9 body-axis states and all 5 controls (A 9x9, B 9x5, with
-  error estimates);
+  error estimates), with the default kink-aware steps and, alternating with them,
+  ``--steps appendix-b`` (the seed's steps: what the kink checks cost);
 - FGLinearization: JSBSim's own linearization of the same trim point (12 states, 4
   normalized inputs, 5-point stencil), on a second FGFDMExec of the same copy, after
   JSBSim's own trim.
@@ -42,16 +43,25 @@ def main(repeat: int = 15) -> int:
     condition = named_condition(config, "VI")
     session = Session(config, root, condition, "off")
 
-    def ours():
+    def ours(steps="adaptive"):
         tp = trim(session)
-        linearize(session, tp, points=5)
+        linearize(session, tp, points=5, steps=steps)
 
     ours()  # warm caches (property nodes, runtime copy)
-    jsblin_ms = _median_ms(ours, repeat)
+    # The two step modes alternate, so a load change on the machine hits both alike.
+    times = {"adaptive": [], "appendix-b": []}
+    for _ in range(repeat):
+        for mode in times:
+            t0 = time.perf_counter()
+            ours(mode)
+            times[mode].append((time.perf_counter() - t0) * 1e3)
+    jsblin_ms = statistics.median(times["adaptive"])
+    seed_ms = statistics.median(times["appendix-b"])
     tp = trim(session)
     t0 = time.perf_counter()
-    linearize(session, tp, points=5)
+    model = linearize(session, tp, points=5)
     lin_only_ms = (time.perf_counter() - t0) * 1e3
+    seed_evaluations = linearize(session, tp, points=5, steps="appendix-b").provenance["evaluations"]
 
     with _quiet_fds():
         fdm = jsbsim.FGFDMExec(str(session.runtime.root))
@@ -72,9 +82,12 @@ def main(repeat: int = 15) -> int:
     fgl_ms = _median_ms(theirs, max(3, repeat // 3))
     lin = jsbsim.FGLinearization(fdm)
     print(f"aircraft: 737, condition VI fwd, bare airframe; {repeat} repeats, median")
-    print(f"jsblin trim + 5-point linearization (9 states x 5 controls): {jsblin_ms:8.2f} ms "
-          f"(linearization alone {lin_only_ms:.2f} ms)")
+    print(f"jsblin trim + 5-point linearization, --steps appendix-b: {seed_ms:8.2f} ms "
+          f"({seed_evaluations} evaluations)")
+    print(f"jsblin trim + 5-point linearization (9 states x 5 controls, --steps adaptive): {jsblin_ms:8.2f} ms "
+          f"(linearization alone {lin_only_ms:.2f} ms, {model.provenance['evaluations']} evaluations)")
     print(f"jsbsim.FGLinearization ({len(lin.x_names)} states x {len(lin.u_names)} inputs):      {fgl_ms:8.2f} ms")
+    print(f"speed-up with --steps appendix-b: {fgl_ms / seed_ms:.1f}x")
     print(f"speed-up (FGLinearization / jsblin trim-and-linearize): {fgl_ms / jsblin_ms:.1f}x")
     return 0
 
