@@ -51,10 +51,8 @@ def _criterion_holds(value: float, error: float, locals_: list[float], floor: fl
        a=st.floats(-2.0, 2.0), jump=st.floats(-2.0, 2.0), b=st.floats(-1.0, 1.0), wh=st.floats(0.0, 0.2),
        points=st.sampled_from([3, 5, 7]))
 def test_criterion_holds_with_a_kink_anywhere_in_or_near_the_stencil(h, where, closeness, a, jump, b, wh, points):
-    """A kink at c = where * closeness * h (inside the stencil, at its edge, just outside,
-    or within 1e-6 h of the centre): the adaptive value is within 2 % of the exact slope on
-    the centre's side (either side when c = 0), or its error estimate is at least half of
-    the miss. Tolerance: 2 % plus 1e-12 absolute (rounding of slopes of size <= 4)."""
+    """A kink anywhere within 3 h of the centre (down to 1e-6 h from it): the value is within 2 %
+    (+ 1e-12) of the exact slope on the centre's side (either at c = 0) or its estimate is >= half the miss."""
     c = where * closeness * h
     f, left, right = _kinked(a, jump, c, b, wh / h)
     assume(max(abs(left), abs(right)) > 1e-3)
@@ -65,10 +63,8 @@ def test_criterion_holds_with_a_kink_anywhere_in_or_near_the_stencil(h, where, c
 
 
 def test_same_stencil_estimate_misses_the_straddled_kink_the_adaptive_steps_do_not():
-    """The A320 case in closed form: slope 0.5 left of a kink at c = -0.2 h and 1.5 right of it
-    (the centre is on the right). By hand: the 5-point value is 1.5 - 1 * (6 - 7 * 0.2) / 12
-    = 1.11667 (26 % off) while |D5 - D3| = 0.2 / 12 = 0.01667; the adaptive value is the
-    local 1.5 to 1e-12, with a halved step recorded and an estimate below 1e-12."""
+    """Slopes 0.5 | 1.5 with the kink at -0.2 h: by hand D5 = 1.5 - (6 - 1.4)/12 and |D5 - D3| = 0.2/12
+    (1e-12); the adaptive value is the local 1.5 within 1e-12, at a recorded smaller step."""
     h = 0.1
     f, left, right = _kinked(0.5, 1.0, -0.2 * h, 0.0, 0.0)
     old = jacobian_with_error(f, [0.0], [h], 5)
@@ -84,9 +80,8 @@ def test_same_stencil_estimate_misses_the_straddled_kink_the_adaptive_steps_do_n
 
 @pytest.mark.parametrize("c_over_h", [0.0, 1e-9, -1e-7])
 def test_kink_at_the_trim_reports_both_slopes_and_their_mean(c_over_h):
-    """A kink at (or within 1e-7 h of) the centre: kink_at_trim, left and right slopes the
-    exact 0.5 and 1.5 within 1e-6 (the distance of the kink times the jump, over the step),
-    the value their mean 1.0 and the error half their difference, 0.5 (same tolerance)."""
+    """A kink at (or within 1e-7 h of) the centre: kink_at_trim, slopes the exact 0.5 and 1.5, value
+    their mean 1.0 and error 0.5, all within 1e-6 (the kink's offset times the jump over the step)."""
     h = 0.05
     f, left, right = _kinked(0.5, 1.0, c_over_h * h, 0.0, 0.0)
     est = adaptive_jacobian(f, [0.0], [h], 5)
@@ -103,10 +98,8 @@ def test_kink_at_the_trim_reports_both_slopes_and_their_mean(c_over_h):
 @given(x0=st.lists(st.floats(-1.0, 1.0), min_size=1, max_size=3), scale=st.floats(0.5, 5.0),
        hh=st.floats(1e-4, 1e-2), points=st.sampled_from([3, 5, 7]))
 def test_smooth_functions_keep_todays_result_without_refinement(x0, scale, hh, points):
-    """Smooth f (sines and exponentials with O(1) derivatives, steps 1e-4..1e-2): every
-    column keeps the base step, the value is bit for bit jacobian_with_error's, the only
-    extra evaluation is the centre, and the estimate differs from today's by at most the
-    side spread, itself O(h^3) (here below 1e-5 of the entry)."""
+    """Smooth f, steps 1e-4..1e-2: base steps kept, value bit for bit jacobian_with_error's, one extra
+    evaluation (the centre), estimate within 1e-5 of the entry of today's (the O(h^3) side spread)."""
     x = np.array(x0)
     n = x.size
     W = np.linspace(0.3, 1.1, 2 * n).reshape(2, n)
@@ -124,10 +117,8 @@ def test_smooth_functions_keep_todays_result_without_refinement(x0, scale, hh, p
 
 
 def test_a_column_at_the_end_of_its_range_is_one_sided_and_never_leaves_it():
-    """x0 at its lower bound 0: f is evaluated only at x >= 0; the column takes the forward
-    3-point formula at the base step (one_sided_derivative of f0, f(h), f(2h), the
-    formula the travel ends always had), and on f = x^2 + x (exact for quadratics) it is
-    1 within 1e-12; a second column with no bound stays central."""
+    """At its lower bound f is evaluated only inside the range, by the forward 3-point formula of the
+    travel ends (exactly one_sided_derivative's), 1 within 1e-12 on x^2 + x; an unbounded column stays central."""
     seen = []
 
     def f(z):
@@ -146,9 +137,8 @@ def test_a_column_at_the_end_of_its_range_is_one_sided_and_never_leaves_it():
 
 
 def test_a_kink_inside_a_one_sided_stencil_halves_its_step():
-    """At the upper bound 1, f has slope 2 on [1 - 0.3 h, 1] and 0 below: the backward formula
-    at h straddles the kink, and halving until two step sizes agree gives the local slope 2
-    within 1e-12 (exact arithmetic on a piecewise-linear f, rounding aside)."""
+    """At the upper bound, slope 2 on [1 - 0.3 h, 1] and 0 below: halving the backward formula until
+    two step sizes agree gives the local slope 2 within 1e-12."""
     h = 0.01
     def f(z):
         return np.array([2.0 * max(z[0] - (1.0 - 0.3 * h), 0.0)])
@@ -160,9 +150,8 @@ def test_a_kink_inside_a_one_sided_stencil_halves_its_step():
 
 
 def test_unresolved_column_says_so_and_keeps_a_large_estimate():
-    """A jump (not a kink) at 1e-6 h from the centre never leaves the stencil and its sides
-    never converge: after MAX_HALVINGS halvings the reason says so and the estimate is at
-    least half the miss (the slope on the centre's side is 1)."""
+    """A jump at 1e-6 h from the centre: after MAX_HALVINGS halvings the reason says it is not smooth and
+    the estimate is at least half the miss from the centre side's slope 1."""
     h = 0.1
 
     def f(z):

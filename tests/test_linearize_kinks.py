@@ -82,11 +82,9 @@ def kinks(test_root):
 
 
 def test_the_test_aircraft_has_its_kinks_inside_the_stencils(kinks):
-    """jsblin-kinks at 10000 ft, 250 kt trims level with alpha 0.08 deg (within 0.01) above the
-    CL breakpoint at 0.0175 rad and the elevator command within 0.04 (the stencil) of 0;
-    Appendix B's steps then miss the local A[w_dot, w] by more than 5 % and B[u_dot,
-    elevator] by more than 20 %, while their same-stencil estimates say less than half of
-    that (the blindness issue 12 reports)."""
+    """The aircraft's design (its XML header): trim alpha 0.08 deg (+-0.01) above the CL breakpoint,
+    elevator command within the stencil (0.04) of 0; Appendix B's steps then miss the local
+    A[w_dot, w] by > 5 % and B[u_dot, elevator] by > 20 % with estimates under half the miss."""
     session, tp, _, seed, backward, forward = kinks
     assert tp.converged and tp.how == "level"
     assert np.degrees(np.radians(tp.alpha_deg) - 0.0175) == pytest.approx(0.08, abs=0.01)
@@ -102,10 +100,8 @@ def test_the_test_aircraft_has_its_kinks_inside_the_stencils(kinks):
 
 
 def test_every_entry_meets_the_criterion_against_the_local_derivative(kinks):
-    """Issue 12's criterion on every entry of A and B: within 2 % of the local derivative
-    (plus the floor of the warnings, 1e-6 of the row's largest entry + 1e-10) or an error
-    estimate at least half the miss. Where the tiny forward and backward derivatives
-    differ by more than 1 % the trim sits on a kink and either side counts."""
+    """Issue 12's criterion on every entry of A and B against the tiny-step local derivative (either
+    side at a kink at the trim): within 2 % (+ the warnings' floors) or an estimate >= half the miss."""
     session, _, model, _, backward, forward = kinks
     value = np.hstack([model.A, model.B])
     error = np.hstack([model.A_error, model.B_error])
@@ -120,10 +116,9 @@ def test_every_entry_meets_the_criterion_against_the_local_derivative(kinks):
 
 
 def test_kinked_columns_take_the_local_derivative_and_say_why(kinks):
-    """The w and elevator columns are refined (a halved step, a reason) and their entries in
-    u_dot, w_dot, q_dot are the local derivative within 0.5 % (tiny steps on both sides
-    agree there within 0.1 %: the trim is off the kinks); smooth columns (q, theta) keep
-    the base step with no reason."""
+    """The w and elevator columns take a smaller step with a reason, and their u_dot, w_dot, q_dot
+    entries are the local derivative within 0.5 % (tiny steps on both sides agree within 0.1 %);
+    smooth columns (q, theta) keep the base step."""
     session, _, model, _, backward, forward = kinks
     cols = model.provenance["columns"]
     local = _to_model(0.5 * (backward + forward), session)
@@ -140,9 +135,8 @@ def test_kinked_columns_take_the_local_derivative_and_say_why(kinks):
 
 
 def test_abs_beta_drag_is_a_kink_at_the_trim_with_both_slopes(kinks):
-    """CD with abs(beta) at beta = 0: the v column is a kink at the trim; its left and right
-    slopes of u_dot equal the tiny backward and forward derivatives within 1 % (about
-    +-0.046 m/s^2 per m/s), the entry is their mean, and the warning says so."""
+    """CD with abs(beta) at beta = 0: the v column is a kink at the trim whose u_dot slopes are the
+    tiny backward and forward derivatives within 1 %; the entry is their mean and the warning says so."""
     _, _, model, _, backward, forward = kinks
     rec = model.provenance["columns"]["v"]
     assert rec["kink_at_trim"] and rec["formula"] == "mean-of-one-sided-3"
@@ -155,9 +149,8 @@ def test_abs_beta_drag_is_a_kink_at_the_trim_with_both_slopes(kinks):
 
 
 def test_column_records_follow_the_contract(kinks):
-    """provenance["columns"] (the issue-12 contract): keyed by state names then model.inputs,
-    each with base_step, step, formula, reason, kink_at_trim, left_slope_max_rel_diff; the
-    base steps are model.steps (Appendix B's, thrust in N); appendix-b keeps every step."""
+    """provenance["columns"] as the issue-12 contract has it (keys, fields), base steps equal to
+    model.steps within 1e-12; appendix-b keeps every base step."""
     _, _, model, seed, _, _ = kinks
     for m in (model, seed):
         cols = m.provenance["columns"]
@@ -170,34 +163,27 @@ def test_column_records_follow_the_contract(kinks):
     assert all(r["step"] == r["base_step"] and r["reason"] == "" for r in seed.provenance["columns"].values())
 
 
-def test_steps_flag_on_the_command_line(test_root, capsys):
-    """`jsblin trim-and-linearize jsblin-kinks --root R ... --json` writes the column records;
-    `--steps appendix-b` gives the A of linearize(steps="appendix-b") exactly (JSON keeps
-    doubles exactly), and a bad --steps value exits 2."""
-    from jsblin.cli import main
-
-    args = ["trim-and-linearize", "jsblin-kinks", "--root", str(test_root), "--altitude-ft", "10000",
+def test_steps_flag_on_the_command_line(test_root, run_cli):
+    """`trim-and-linearize jsblin-kinks ... --json` writes the column records; with `--steps
+    appendix-b` its A is linearize(steps="appendix-b")'s exactly (JSON keeps doubles); a bad
+    --steps exits 2."""
+    args = ["trim-and-linearize", "jsblin-kinks", "--root", test_root, "--altitude-ft", "10000",
             "--vc-kts", "250", "--json"]
-    assert main(args) == 0
-    doc = json.loads(capsys.readouterr().out)
-    assert doc["provenance"]["columns"]["w"]["reason"]
-    assert main(args + ["--steps", "appendix-b"]) == 0
-    doc_b = json.loads(capsys.readouterr().out)
+    status, out, err = run_cli(args)
+    assert status == 0, err
+    assert json.loads(out)["provenance"]["columns"]["w"]["reason"]
+    status, out, err = run_cli(args + ["--steps", "appendix-b"])
+    assert status == 0, err
     session, tp = _kinks_session(test_root)
-    assert np.array_equal(np.asarray(doc_b["A"]), linearize(session, tp, steps="appendix-b").A)
-    with pytest.raises(SystemExit) as exc:
-        main(args + ["--steps", "tiny"])
-    assert exc.value.code == 2
+    assert np.array_equal(np.asarray(json.loads(out)["A"]), linearize(session, tp, steps="appendix-b").A)
+    status, _, err = run_cli(args + ["--steps", "tiny"])
+    assert status == 2 and "--steps" in err
 
 
 def test_appendix_b_steps_reproduce_the_seed_procedure_bit_for_bit_on_the_737(fresh_trimmed):
-    """737 condition V: linearize(steps="appendix-b") equals, bit for bit, the procedure
-    written out here from TM-78710 (JACMAT 5-point with Appendix B's steps over every
-    column, the speedbrake at 0 by the one-sided three-point formula on f(z0), f(z0 + h),
-    f(z0 + 2h), the throttle's column divided by dT/d(throttle)), evaluated in the same
-    order. Each runs in a freshly loaded and trimmed session: the 737's f(x, u) carries
-    about 1e-14 m/s^2 from the evaluation before (so two linearizations in one session
-    already differ in the last bits)."""
+    """737 condition V: steps="appendix-b" equals bit for bit the seed's procedure written out here
+    (JACMAT 5-point, the speedbrake's one-sided formula, thrust per dT/d(throttle)), each in a
+    fresh session (f carries ~1e-14 m/s^2 from the evaluation before)."""
     s_model, tp_model = fresh_trimmed("737", condition="V")
     model = linearize(s_model, tp_model, steps="appendix-b")
     s, tp = fresh_trimmed("737", condition="V")
@@ -223,9 +209,8 @@ def test_appendix_b_steps_reproduce_the_seed_procedure_bit_for_bit_on_the_737(fr
 
 
 def test_a320_breakpoint_case_of_issue_12(trimmed):
-    """A320, 10000 ft, 200 kt (issue 12): Appendix B's steps give A[w_dot, w] = -0.663 (within
-    0.5 %) against a local -0.488; the adaptive steps give the local value within 2 %, and
-    the tiny-step local derivative agrees with -0.488 within 1 %."""
+    """Issue 12's A320 at 10000 ft, 200 kt: Appendix B's A[w_dot, w] is -0.663 (0.5 %), the adaptive
+    one the local -0.488 within 2 %, and tiny steps give -0.488 within 1 %."""
     s, tp = trimmed("A320", altitude_ft=10000.0, vc_kt=200.0)
     seed = linearize(s, tp, steps="appendix-b")
     model = linearize(s, tp)
