@@ -74,7 +74,9 @@ far below S ~ h^2. The procedure:
    at ``h_k`` and ``2 h_k`` agree on both sides.
 3. A kink *at* the trim never leaves the stencil: K does not shrink, while each side's
    slope converges. When ``F`` agrees with itself over three successive step sizes
-   (within 0.5 % of its size), and so does ``B``, the column is a *kink at the trim*:
+   (within 0.5 % of its size), and so does ``B`` -- or over two when both sides are
+   straight at the smaller step (``|s(2h) - s(h)|`` within 0.5 %: the V of a table
+   breakpoint or an ``abs()``, found after one halving) -- the column is a *kink at the trim*:
    left slope ``B``, right slope ``F``; the value is their mean (the limit of the
    central formulas as h -> 0, the slope of the even-symmetric part: 0 for a V-shaped
    drag) and the error ``|F - B| / 2``, the distance to either side. A kink closer to
@@ -569,18 +571,20 @@ def _rel(spread: np.ndarray, size: np.ndarray, floor: np.ndarray) -> float:
 
 
 def _central_level(v: dict, f0: np.ndarray, hk: np.ndarray, q: int, fl: np.ndarray):
-    """Value, same-stencil spread, forward and backward slopes, side spread and smoothness of
+    """Value, same-stencil spread, forward and backward slopes, side spread, bend of the sides
+    (``max |s(2h) - s(h)|`` of the two) and smoothness of
     the columns whose evaluations ``v[c]`` (n_out, n_cols) are at ``c = -2, -1, 1, 2`` (and
     ``+-3`` for 7 points) steps ``hk`` (n_cols,); ``fl`` the floors (n_out, n_cols)."""
     d = _central(v, hk, q)
     spread = np.abs(d - _central(v, hk, _REFERENCE_POINTS[q]))
     c0 = f0[:, None]
-    fw = one_sided_derivative(c0, v[1], v[2], hk, +1)[0]
-    bw = one_sided_derivative(c0, v[-1], v[-2], hk, -1)[0]
+    fw, fw_bend = one_sided_derivative(c0, v[1], v[2], hk, +1)
+    bw, bw_bend = one_sided_derivative(c0, v[-1], v[-2], hk, -1)
     sides = np.abs(fw - bw)
     smooth = (np.all(spread <= np.maximum(SPREAD_REL_TOL * np.abs(d), fl), axis=0)
               & np.all(sides <= np.maximum(SIDES_REL_TOL * np.abs(d), fl), axis=0))
-    return d, spread, fw, bw, sides, smooth
+    # |F - s(h)| = |s(2h) - s(h)|: how far each side is from a straight line at this step.
+    return d, spread, fw, bw, sides, np.maximum(fw_bend, bw_bend), smooth
 
 
 def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float] | np.ndarray,
@@ -670,7 +674,7 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
     active: list[int] = []
     if central:
         fl0 = floor(hc)
-        d, spread, fw, bw, sides, smooth = _central_level(v0, f0, hc, points, fl0)
+        d, spread, fw, bw, sides, _, smooth = _central_level(v0, f0, hc, points, fl0)
         for col, j in enumerate(central):
             if smooth[col]:
                 value[:, j], error[:, j] = d[:, col], np.maximum(spread[:, col], sides[:, col])
@@ -711,7 +715,7 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
             return True
         return False
 
-    def central_refined(j: int, k: int, d, spread, fw, bw, sides, smooth, fl) -> bool:
+    def central_refined(j: int, k: int, d, spread, fw, bw, sides, bend, smooth, fl) -> bool:
         """Decide column j at level k >= 1 from its level statistics; True when finished."""
         hk = h[j] * 2.0 ** -k
         q = 3 if points == 3 else 5
@@ -726,16 +730,20 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
                 f"same-stencil spread {st['first'][1]:.3g} %): step h/{2 ** k}, where the stencil is smooth",
                 False, None, None, k, int(spent[j]))
             return True
-        if k >= 2:
-            last = st["sides"][-3:]
+        last = st["sides"][-3:]
+        tols = [np.maximum(SPREAD_REL_TOL * np.abs(last[-1][which]), fl) for which in (0, 1)]
+        # Each side's slope agrees over three step sizes, or over two when both sides are
+        # straight lines at this step (a V: the kink of a table or an abs() at the trim).
+        straight = bool(np.all(bend <= np.minimum(tols[0], tols[1])))
+        if k >= 2 or straight:
             converged = True
             for which in (0, 1):
-                tol = np.maximum(SPREAD_REL_TOL * np.abs(last[2][which]), fl)
-                converged &= bool(np.all(np.abs(last[2][which] - last[1][which]) <= tol)
-                                  and np.all(np.abs(last[1][which] - last[0][which]) <= tol))
+                converged &= bool(np.all(np.abs(last[-1][which] - last[-2][which]) <= tols[which]))
+                if not straight:
+                    converged &= bool(np.all(np.abs(last[-2][which] - last[-3][which]) <= tols[which]))
             if converged:
                 value[:, j] = 0.5 * (fw + bw)
-                error[:, j] = np.maximum(0.5 * sides, np.maximum(np.abs(fw - last[1][0]), np.abs(bw - last[1][1])))
+                error[:, j] = np.maximum(0.5 * sides, np.maximum(np.abs(fw - last[-2][0]), np.abs(bw - last[-2][1])))
                 rec = ColumnRecord(float(h[j]), float(hk), "mean-of-one-sided-3", "", True, bw.copy(), fw.copy(),
                                    k, int(spent[j]), fl.copy())
                 diff = rec.left_right_max_rel_diff(floor=fl)
@@ -773,7 +781,7 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
             fl = floor(hk)
             stats = _central_level(v, f0, hk, 3 if points == 3 else 5, fl)
             for col, j in enumerate(cols):
-                if not central_refined(j, k, *(a[:, col] for a in stats[:5]), bool(stats[5][col]), fl[:, col]):
+                if not central_refined(j, k, *(a[:, col] for a in stats[:6]), bool(stats[6][col]), fl[:, col]):
                     still.append(j)
         active = still
     return JacobianEstimate(value=value, error=error, points=points, steps=h.copy(), evaluations=len(cache),
