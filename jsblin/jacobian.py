@@ -622,16 +622,17 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
     cache: dict[tuple[int, float], np.ndarray] = {}
     spent = np.zeros(n, dtype=int)
 
-    def run(requests: list[tuple[int, float]]) -> None:
+    def run(requests: list[tuple[int, float]]) -> np.ndarray:
         # (j, c): f at x0 + c h_j e_j, c in base steps; j = -1 is the centre.
+        cols = np.array([j for j, _ in requests])
+        offs = np.array([c for _, c in requests])
         pts = np.repeat(x[None, :], len(requests), axis=0)
-        for row, (j, c) in enumerate(requests):
-            if j >= 0:
-                pts[row, j] = x[j] + c * h[j]
-        for (j, c), out in zip(requests, _evaluate_points(f, pts, batched)):
-            cache[(j, c)] = out
-            if j >= 0:
-                spent[j] += 1
+        moved = np.flatnonzero(cols >= 0)
+        pts[moved, cols[moved]] = x[cols[moved]] + offs[moved] * h[cols[moved]]
+        out = _evaluate_points(f, pts, batched)
+        cache.update(zip(requests, out))
+        spent[:] += np.bincount(cols[moved], minlength=n)
+        return out
 
     central = [j for j in range(n) if not direction[j]]
     sided = [j for j in range(n) if direction[j]]
@@ -642,10 +643,9 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
             first += [(j, direction[j] * c) for c in (1.0, 2.0, 0.5)]
         else:
             first += [(j, float(c)) for c in base_offsets]
-    run(first)
+    big = np.max(np.abs(run(first)), axis=0)
     f0 = cache[(-1, 0.0)]
     n_out = f0.size
-    big = np.max(np.abs(np.vstack(list(cache.values()))), axis=0)
     eps = np.finfo(float).eps
 
     value = np.zeros((n_out, n))
