@@ -570,12 +570,15 @@ def _rel(spread: np.ndarray, size: np.ndarray, floor: np.ndarray) -> float:
     return float(100.0 * np.max(spread / np.maximum(np.abs(size), floor)))
 
 
-def _central_level(v: dict, f0: np.ndarray, hk: np.ndarray, q: int, fl: np.ndarray):
+def _central_level(v: dict, f0: np.ndarray, hk: np.ndarray, q: int, fl: np.ndarray,
+                   d: np.ndarray | None = None):
     """Value, same-stencil spread, forward and backward slopes, side spread, bend of the sides
     (``max |s(2h) - s(h)|`` of the two) and smoothness of
     the columns whose evaluations ``v[c]`` (n_out, n_cols) are at ``c = -2, -1, 1, 2`` (and
-    ``+-3`` for 7 points) steps ``hk`` (n_cols,); ``fl`` the floors (n_out, n_cols)."""
-    d = _central(v, hk, q)
+    ``+-3`` for 7 points) steps ``hk`` (n_cols,); ``fl`` the floors (n_out, n_cols); ``d`` the
+    value when already known."""
+    if d is None:
+        d = _central(v, hk, q)
     spread = np.abs(d - _central(v, hk, _REFERENCE_POINTS[q]))
     c0 = f0[:, None]
     fw, fw_bend = one_sided_derivative(c0, v[1], v[2], hk, +1)
@@ -585,6 +588,33 @@ def _central_level(v: dict, f0: np.ndarray, hk: np.ndarray, q: int, fl: np.ndarr
               & np.all(sides <= np.maximum(SIDES_REL_TOL * np.abs(d), fl), axis=0))
     # |F - s(h)| = |s(2h) - s(h)|: how far each side is from a straight line at this step.
     return d, spread, fw, bw, sides, np.maximum(fw_bend, bw_bend), smooth
+
+
+# Rows: the 5-point and 3-point central formulas, F(h), B(h), and the one-sided slopes s(h),
+# s(2h) forward and backward, on f at offsets -2, -1, 0, 1, 2 (in steps, times 1/h).
+_LEVEL = np.array([
+    [1 / 12, -8 / 12, 0.0, 8 / 12, -1 / 12],
+    [0.0, -0.5, 0.0, 0.5, 0.0],
+    [0.0, 0.0, -1.5, 2.0, -0.5],
+    [0.5, -2.0, 1.5, 0.0, 0.0],
+    [0.0, 0.0, -1.0, 1.0, 0.0],
+    [0.0, 0.0, -0.5, 0.0, 0.5],
+    [0.0, -1.0, 1.0, 0.0, 0.0],
+    [-0.5, 0.0, 0.5, 0.0, 0.0],
+])
+
+
+def _refined_level(v: dict, f0: np.ndarray, hk: float, points: int, fl: np.ndarray):
+    """:func:`_central_level` for one column at a halved step, as one product (its value need
+    not match :func:`jacmat`'s bit for bit: no base result has this step)."""
+    r = _LEVEL @ np.vstack((v[-2], v[-1], f0, v[1], v[2])) / hk
+    d, ref = (r[1], r[0]) if points == 3 else (r[0], r[1])
+    spread = np.abs(d - ref)
+    sides = np.abs(r[2] - r[3])
+    bend = np.maximum(np.abs(r[5] - r[4]), np.abs(r[7] - r[6]))
+    smooth = bool(np.all(spread <= np.maximum(SPREAD_REL_TOL * np.abs(d), fl))
+                  and np.all(sides <= np.maximum(SIDES_REL_TOL * np.abs(d), fl)))
+    return d, spread, r[2], r[3], sides, bend, smooth
 
 
 def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float] | np.ndarray,
@@ -643,7 +673,9 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
             first += [(j, direction[j] * c) for c in (1.0, 2.0, 0.5)]
         else:
             first += [(j, float(c)) for c in base_offsets]
-    big = np.max(np.abs(run(first)), axis=0)
+    out0 = run(first)
+    big = np.max(np.abs(out0), axis=0)
+    row0 = {key: i for i, key in enumerate(first)}
     f0 = cache[(-1, 0.0)]
     n_out = f0.size
     eps = np.finfo(float).eps
@@ -652,29 +684,27 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
     error = np.zeros((n_out, n))
     records: list[ColumnRecord | None] = [None] * n
 
-    def columns(cols: list[int], scale: float) -> dict:
-        return {c: np.column_stack([cache[(j, c * scale)] for j in cols]) for c in base_offsets}
-
     # Level 0 of every central column at once (the row scales of the floors need them all).
     hc = h[central]
-    v0 = columns(central, 1.0) if central else {}
     base = np.zeros((n_out, n))
     for j in sided:
         base[:, j] = one_sided_derivative(f0, cache[(j, direction[j] * 1.0)], cache[(j, direction[j] * 2.0)],
                                           h[j], direction[j])[0]
     if central:
+        v0 = {c: out0[[row0[(j, float(c))] for j in central]].T for c in base_offsets}
         base[:, central] = _central(v0, hc, points)
     row_max = np.max(np.abs(base), axis=1)
+    row_floor = np.maximum(_ROW_FLOOR * row_max, _ABS_FLOOR)
+    noise = _NOISE_ULPS * eps * big
 
     def floor(hk: np.ndarray) -> np.ndarray:
-        return np.maximum(np.maximum(_ROW_FLOOR * row_max, _ABS_FLOOR)[:, None],
-                          _NOISE_ULPS * eps * big[:, None] / np.atleast_1d(hk)[None, :])
+        return np.maximum(row_floor[:, None], noise[:, None] / np.atleast_1d(hk)[None, :])
 
     history: dict[int, dict] = {}
     active: list[int] = []
     if central:
         fl0 = floor(hc)
-        d, spread, fw, bw, sides, _, smooth = _central_level(v0, f0, hc, points, fl0)
+        d, spread, fw, bw, sides, _, smooth = _central_level(v0, f0, hc, points, fl0, d=base[:, central])
         for col, j in enumerate(central):
             if smooth[col]:
                 value[:, j], error[:, j] = d[:, col], np.maximum(spread[:, col], sides[:, col])
@@ -697,7 +727,7 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
         d3, e1 = one_sided_derivative(f0, v(1.0), v(2.0), hk, dj)
         half = one_sided_derivative(f0, v(0.5), v(1.0), 0.5 * hk, dj)[0]
         two_step = np.abs(d3 - half)
-        fl = floor(0.5 * hk)[:, 0]
+        fl = np.maximum(row_floor, noise / (0.5 * hk))
         done = bool(np.all(two_step <= np.maximum(SPREAD_REL_TOL * np.abs(d3), fl)))
         if done or k >= max_halvings:
             value[:, j], error[:, j] = d3, np.maximum(e1, two_step)
@@ -774,15 +804,14 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
         run(requests)
         still = [j for j in active if direction[j] and not one_sided_level(j, k)]
         cols = [j for j in active if not direction[j]]
-        if cols:
-            scale = 2.0 ** -k
-            hk = h[cols] * scale
-            v = {c: np.column_stack([cache[(j, c * scale)] for j in cols]) for c in (-2, -1, 1, 2)}
-            fl = floor(hk)
-            stats = _central_level(v, f0, hk, 3 if points == 3 else 5, fl)
-            for col, j in enumerate(cols):
-                if not central_refined(j, k, *(a[:, col] for a in stats[:6]), bool(stats[6][col]), fl[:, col]):
-                    still.append(j)
+        scale = 2.0 ** -k
+        for j in cols:
+            # Few columns get here: one at a time, on 1-D arrays.
+            hk = float(h[j] * scale)
+            fl = np.maximum(row_floor, noise / hk)
+            stats = _refined_level({c: cache[(j, c * scale)] for c in (-2, -1, 1, 2)}, f0, hk, points, fl)
+            if not central_refined(j, k, *stats, fl):
+                still.append(j)
         active = still
     return JacobianEstimate(value=value, error=error, points=points, steps=h.copy(), evaluations=len(cache),
                             columns=tuple(records))
