@@ -219,3 +219,22 @@ def test_a320_breakpoint_case_of_issue_12(trimmed):
     backward, forward = _local_sides(s, tp)
     assert 0.5 * (backward[1, 1] + forward[1, 1]) == pytest.approx(-0.488, rel=1e-2)
     assert model.provenance["columns"]["w"]["halvings"] >= 1
+
+
+@pytest.mark.parametrize("argv", [
+    ["trim-and-linearize", "737", "--condition", "V"],
+    ["response", "737", "--condition", "VI", "--input", "elevator:doublet:0.5deg:2s", "-o", "out"],
+    ["sweep", "737", "--conditions", "all", "-o", "out"],
+    ["stability-map", "737", "--condition", "VI", "--params", "Cnb,Clb", "-o", "out"],
+    ["compare", "737", "--reference", "boeing"],
+])
+def test_every_linearizing_command_takes_steps(argv):
+    """Issue 12 item 2: --steps is on every command that linearizes (one helper), default adaptive,
+    choices exactly adaptive and appendix-b (parsed, not run)."""
+    from jsblin.cli import build_parser
+
+    parser = build_parser()
+    assert parser.parse_args(argv).steps == "adaptive"
+    assert parser.parse_args(argv + ["--steps", "appendix-b"]).steps == "appendix-b"
+    with pytest.raises(SystemExit):
+        parser.parse_args(argv + ["--steps", "small"])
