@@ -74,9 +74,10 @@ far below S ~ h^2. The procedure:
    at ``h_k`` and ``2 h_k`` agree on both sides.
 3. A kink *at* the trim never leaves the stencil: K does not shrink, while each side's
    slope converges. When ``F`` agrees with itself over three successive step sizes
-   (within 0.5 % of its size), and so does ``B`` -- or over two when both sides are
-   straight at the smaller step (``|s(2h) - s(h)|`` within 0.5 %: the V of a table
-   breakpoint or an ``abs()``, found after one halving) -- the column is a *kink at the trim*:
+   (within 0.1 % of its size, the tolerance K failed), and so does ``B`` -- or over two
+   when both sides are straight at the smaller step (``|s(2h) - s(h)|`` within 0.5 %: the
+   V of a table breakpoint or an ``abs()``, found after one halving) -- the column is a
+   *kink at the trim*:
    left slope ``B``, right slope ``F``; the value is their mean (the limit of the
    central formulas as h -> 0, the slope of the even-symmetric part: 0 for a V-shaped
    drag) and the error ``|F - B| / 2``, the distance to either side. A kink closer to
@@ -761,10 +762,12 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
                 False, None, None, k, int(spent[j]))
             return True
         last = st["sides"][-3:]
-        tols = [np.maximum(SPREAD_REL_TOL * np.abs(last[-1][which]), fl) for which in (0, 1)]
-        # Each side's slope agrees over three step sizes, or over two when both sides are
-        # straight lines at this step (a V: the kink of a table or an abs() at the trim).
-        straight = bool(np.all(bend <= np.minimum(tols[0], tols[1])))
+        # Each side's slope agrees (within SIDES_REL_TOL, the test that found the kink) over
+        # three step sizes, or over two when both sides are straight at this step (within
+        # SPREAD_REL_TOL: a V, the kink of a table or an abs() at the trim).
+        tols = [np.maximum(SIDES_REL_TOL * np.abs(last[-1][which]), fl) for which in (0, 1)]
+        size = np.minimum(np.abs(fw), np.abs(bw))
+        straight = bool(np.all(bend <= np.maximum(SPREAD_REL_TOL * size, fl)))
         if k >= 2 or straight:
             converged = True
             for which in (0, 1):

@@ -161,3 +161,16 @@ def test_unresolved_column_says_so_and_keeps_a_large_estimate():
     rec = est.columns[0]
     assert rec.halvings == MAX_HALVINGS and "not smooth down to" in rec.reason and not rec.kink_at_trim
     assert est.error[0, 0] >= 0.5 * abs(est.value[0, 0] - 1.0)
+
+
+@pytest.mark.parametrize("c_over_h", [0.3, 0.5, -0.7, 1.2])
+def test_a_weak_kink_off_the_trim_is_not_called_a_kink_at_the_trim(c_over_h):
+    """A 1 % slope change at 0.3..1.2 h from the centre (a DHC6-like table breakpoint): refined
+    until the stencil leaves it, not reported as a kink at the trim, value the centre side's
+    exact slope within 1e-12."""
+    h = 0.1
+    f, left, right = _kinked(1.0, 0.01, c_over_h * h, 0.0, 0.0)
+    est = adaptive_jacobian(f, [0.0], [h], 5)
+    rec = est.columns[0]
+    assert not rec.kink_at_trim and rec.halvings >= 1
+    assert est.value[0, 0] == pytest.approx(left if c_over_h > 0 else right, abs=1e-12)
