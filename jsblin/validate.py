@@ -500,12 +500,32 @@ def euler_linear_response(model: Any, du_model_inputs: np.ndarray, dt_s: float) 
 
 
 def _kinked_columns(model: Any, axis_input: str, group: Sequence[str]) -> list[str]:
-    """Columns of the axis's own motion (``group``) and of its control recorded as kinked at the trim."""
+    """Columns of the axis's own motion (``group``) and of its control recorded as kinked at the trim.
+
+    When the record has the slopes on each side (``left_slopes``, ``right_slopes``, one per
+    state row), the kink must also be in a row of that motion, by more than 1 % of the larger
+    side and 1e-6 of the row's largest entry: the 737's drag with abs(beta) kinks u_dot, w_dot
+    and q_dot in the v column, which the lateral axes' motion does not see to first order.
+    """
     columns = (getattr(model, "provenance", None) or {}).get("columns")
     if not isinstance(columns, dict):
         return []
     names = [s for s in model.states if s in group] + [axis_input]
-    return [n for n in names if isinstance(columns.get(n), dict) and columns[n].get("kink_at_trim")]
+    rows = [i for i, s in enumerate(model.states) if s in group]
+    row_max = np.max(np.abs(np.hstack([np.asarray(model.A), np.asarray(model.B)])), axis=1)
+    out = []
+    for n in names:
+        rec = columns.get(n)
+        if not (isinstance(rec, dict) and rec.get("kink_at_trim")):
+            continue
+        left, right = rec.get("left_slopes"), rec.get("right_slopes")
+        if left is None or right is None or len(left) != len(model.states):
+            out.append(n)
+            continue
+        if any(abs(right[i] - left[i]) > max(0.01 * max(abs(left[i]), abs(right[i])), 1e-6 * row_max[i])
+               for i in rows):
+            out.append(n)
+    return out
 
 
 def _hysteresis(session: Any, axis: str) -> list[tuple[str, float]]:

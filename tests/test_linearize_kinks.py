@@ -227,6 +227,7 @@ def test_a320_breakpoint_case_of_issue_12(trimmed):
     ["sweep", "737", "--conditions", "all", "-o", "out"],
     ["stability-map", "737", "--condition", "VI", "--params", "Cnb,Clb", "-o", "out"],
     ["compare", "737", "--reference", "boeing"],
+    ["validate", "737", "--condition", "VI"],
 ])
 def test_every_linearizing_command_takes_steps(argv):
     """Issue 12 item 2: --steps is on every command that linearizes (one helper), default adaptive,
@@ -238,3 +239,27 @@ def test_every_linearizing_command_takes_steps(argv):
     assert parser.parse_args(argv + ["--steps", "appendix-b"]).steps == "appendix-b"
     with pytest.raises(SystemExit):
         parser.parse_args(argv + ["--steps", "small"])
+
+
+def test_validate_counts_a_kink_only_in_the_rows_of_the_axis_motion(fresh_trimmed):
+    """737 condition VI with a sign error put into A[r_dot, r] so the rudder axis fails: the v
+    column's real kink at the trim (abs(beta) drag, in u_dot, w_dot, q_dot only) leaves it "fail";
+    the same record with r_dot's right slope 10 % off makes it "not linearizable"."""
+    from dataclasses import replace
+
+    from jsblin.validate import validate
+
+    session, tp = fresh_trimmed("737", condition="VI")
+    model = linearize(session, tp)
+    rec = model.provenance["columns"]["v"]
+    assert rec["kink_at_trim"]
+    i = model.states.index("r")
+    A = model.A.copy()
+    A[i, i] = -A[i, i]
+    broken = replace(model, A=A)
+    assert validate(session, tp, broken, axes=("rudder",), diagnose=False).axis("rudder").verdict == "fail"
+    right = list(rec["right_slopes"])
+    right[i] *= 1.1
+    columns = dict(model.provenance["columns"], v=dict(rec, right_slopes=right))
+    kinked = replace(broken, provenance=dict(model.provenance, columns=columns))
+    assert validate(session, tp, kinked, axes=("rudder",), diagnose=False).axis("rudder").verdict == "not linearizable"

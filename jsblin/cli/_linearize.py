@@ -89,7 +89,8 @@ def _run(args: argparse.Namespace) -> int:
         from jsblin.validate import validate
 
         body = model if model.axes == "body" else linearize(session, tp, points=args.points,
-                                                             step_scale=args.step_scale, axes="body")
+                                                             step_scale=args.step_scale, axes="body",
+                                                             steps=args.steps)
         validation = validate(session, tp, body)
         extra["validation"] = validation.to_dict()
     if args.json:
