@@ -43,8 +43,10 @@ apply are given:
   model's per-column record (``model.provenance["columns"][name]["kink_at_trim"]``,
   written by the kink-aware Jacobian) says the left and right derivatives differ at
   the trim in the axis's control or in a state of its own motion (u, w, q, theta for
-  the elevator and throttle; v, p, r, phi, psi for aileron and rudder); the verdict is then
-  ``"not linearizable"``.
+  the elevator and throttle; v, p, r, phi, psi for aileron and rudder), and, where the
+  record has both slopes, in a row of that motion (the 737's abs(beta) drag kinks the v
+  column in u_dot, w_dot and q_dot only, which the lateral axes do not see); the verdict is
+  then ``"not linearizable"``.
 - ``not linearizable at this point: hysteresis in ...``: an actuator of the axis (by
   its name or output) has a ``<hysteresis_width>``: inside it the surface holds what the
   command did before, which no derivative at the trim describes (the c172x's elevator
