@@ -175,3 +175,22 @@ def test_a_weak_kink_off_the_trim_is_not_called_a_kink_at_the_trim(c_over_h):
     miss = abs(est.value[0, 0] - local)
     assert not est.columns[0].kink_at_trim
     assert miss <= 2.0 * est.error[0, 0] + 1e-12 and miss <= 2e-3 * abs(local)
+
+
+def test_batched_evaluation_gives_the_same_result():
+    """batched=True (all points of a round in one call) gives bit-identical values, errors and
+    records to point-by-point calls, on a function with a kink in one column and a bound in
+    another."""
+    def fb(X):
+        X = np.atleast_2d(X)
+        return np.column_stack([X[:, 0] + 0.3 * np.maximum(X[:, 0] - 0.004, 0.0) + X[:, 1] ** 2,
+                                np.sin(X[:, 1]) + np.abs(X[:, 2])])
+
+    x0, h = np.array([0.0, 0.2, 0.0]), np.array([0.01, 0.01, 0.01])
+    kw = dict(lower=[-np.inf, -np.inf, 0.0], upper=[np.inf, np.inf, 1.0])
+    a = adaptive_jacobian(lambda x: fb(x)[0], x0, h, 5, **kw)
+    b = adaptive_jacobian(fb, x0, h, 5, batched=True, **kw)
+    np.testing.assert_array_equal(a.value, b.value)
+    np.testing.assert_array_equal(a.error, b.error)
+    assert [(r.step, r.formula) for r in a.columns] == [(r.step, r.formula) for r in b.columns]
+    assert a.columns[0].halvings >= 1 and a.columns[2].formula == "forward-3"
