@@ -209,10 +209,10 @@ def _evaluate_points(f, pts: np.ndarray, batched: bool) -> np.ndarray:
                 f"batched f must return shape ({n_pts}, n_out) for {n_pts} points; got {out.shape}")
     else:
         rows = [np.asarray(f(p), dtype=float).reshape(-1) for p in pts]
-        sizes = {r.size for r in rows}
-        if len(sizes) != 1:
-            raise UsageError(f"f must return vectors of one length; got lengths {sorted(sizes)}")
-        out = np.vstack(rows)
+        size = rows[0].size
+        if any(r.size != size for r in rows):
+            raise UsageError(f"f must return vectors of one length; got lengths {sorted({r.size for r in rows})}")
+        out = np.array(rows)
     return out
 
 
@@ -571,26 +571,6 @@ def _rel(spread: np.ndarray, size: np.ndarray, floor: np.ndarray) -> float:
     return float(100.0 * np.max(spread / np.maximum(np.abs(size), floor)))
 
 
-def _central_level(v: dict, f0: np.ndarray, hk: np.ndarray, q: int, fl: np.ndarray,
-                   d: np.ndarray | None = None):
-    """Value, same-stencil spread, forward and backward slopes, side spread, bend of the sides
-    (``max |s(2h) - s(h)|`` of the two) and smoothness of
-    the columns whose evaluations ``v[c]`` (n_out, n_cols) are at ``c = -2, -1, 1, 2`` (and
-    ``+-3`` for 7 points) steps ``hk`` (n_cols,); ``fl`` the floors (n_out, n_cols); ``d`` the
-    value when already known."""
-    if d is None:
-        d = _central(v, hk, q)
-    spread = np.abs(d - _central(v, hk, _REFERENCE_POINTS[q]))
-    c0 = f0[:, None]
-    fw, fw_bend = one_sided_derivative(c0, v[1], v[2], hk, +1)
-    bw, bw_bend = one_sided_derivative(c0, v[-1], v[-2], hk, -1)
-    sides = np.abs(fw - bw)
-    smooth = (np.all(spread <= np.maximum(SPREAD_REL_TOL * np.abs(d), fl), axis=0)
-              & np.all(sides <= np.maximum(SIDES_REL_TOL * np.abs(d), fl), axis=0))
-    # |F - s(h)| = |s(2h) - s(h)|: how far each side is from a straight line at this step.
-    return d, spread, fw, bw, sides, np.maximum(fw_bend, bw_bend), smooth
-
-
 # Rows: the 5-point and 3-point central formulas, F(h), B(h), and the one-sided slopes s(h),
 # s(2h) forward and backward, on f at offsets -2, -1, 0, 1, 2 (in steps, times 1/h).
 _LEVEL = np.array([
@@ -606,9 +586,12 @@ _LEVEL = np.array([
 
 
 def _refined_level(v: dict, f0: np.ndarray, hk: float, points: int, fl: np.ndarray):
-    """:func:`_central_level` for one column at a halved step, as one product (its value need
-    not match :func:`jacmat`'s bit for bit: no base result has this step)."""
-    r = _LEVEL @ np.vstack((v[-2], v[-1], f0, v[1], v[2])) / hk
+    """One column at a halved step ``hk``, from ``v[c] = f(x0 + c hk)`` (c = -2, -1, 1, 2) and
+    ``f0``, as one product: value (5-point; 3-point for ``points=3``), same-stencil spread,
+    forward and backward slopes, side spread, bend of the sides (``max |s(2h) - s(h)|``) and
+    smoothness against the floors ``fl``. The value need not be :func:`jacmat`'s bit for bit:
+    no base result has this step."""
+    r = _LEVEL @ np.array((v[-2], v[-1], f0, v[1], v[2])) / hk
     d, ref = (r[1], r[0]) if points == 3 else (r[0], r[1])
     spread = np.abs(d - ref)
     sides = np.abs(r[2] - r[3])
@@ -705,7 +688,15 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
     active: list[int] = []
     if central:
         fl0 = floor(hc)
-        d, spread, fw, bw, sides, _, smooth = _central_level(v0, f0, hc, points, fl0, d=base[:, central])
+        d = base[:, central]
+        r = np.tensordot(_LEVEL, np.stack((v0[-2], v0[-1], np.broadcast_to(f0[:, None], d.shape), v0[1], v0[2])),
+                         axes=1) / hc
+        # The reference of the base value: D3 for 5 points, D5 for 3 and 7 (as jacobian_with_error).
+        spread = np.abs(d - r[1 if points == 5 else 0])
+        fw, bw = r[2], r[3]
+        sides = np.abs(fw - bw)
+        smooth = (np.all(spread <= np.maximum(SPREAD_REL_TOL * np.abs(d), fl0), axis=0)
+                  & np.all(sides <= np.maximum(SIDES_REL_TOL * np.abs(d), fl0), axis=0))
         for col, j in enumerate(central):
             if smooth[col]:
                 value[:, j], error[:, j] = d[:, col], np.maximum(spread[:, col], sides[:, col])
