@@ -180,7 +180,8 @@ def aircraft_stability_map(session, trim_point=None, *, params: Sequence[str] = 
     Parameters
     ----------
     session : jsblin.session.Session
-        Loaded with :func:`jsblin.derivatives.increment_patch` (all increments zero) when ``verify > 0``.
+        Loaded with :func:`jsblin.derivatives.increment_patch` (all increments zero) when ``verify > 0``,
+        without extra states (the lateral map has none).
     trim_point : jsblin.trim.TrimPoint, optional
         The trim to map about; default ``trim(session, strict=strict)``.
     params : (str, str)
@@ -205,7 +206,7 @@ def aircraft_stability_map(session, trim_point=None, *, params: Sequence[str] = 
     ------
     UsageError
         A bad argument (its ``parameter`` names it), limits that do not hold the base
-        point, or no boundary inside the limits.
+        point, no boundary inside the limits, or a session with extra states.
     """
     from jsblin.linearize import linearize
     from jsblin.modes import analyze_modes
@@ -215,6 +216,12 @@ def aircraft_stability_map(session, trim_point=None, *, params: Sequence[str] = 
     from jsblin.trim import trim
 
     params, limits, lines = _check_map_options(params, limits, lines, tolerance, verify, points)
+    if getattr(session, "with_states", ()):
+        # The map is of the lateral characteristic equation; an extra state of the other axis
+        # (altitude) does not enter it, and no kind of the lateral axis exists yet.
+        raise UsageError(f"the stability map is of the lateral modes (beta, p, r, phi), which with_states "
+                         f"{','.join(session.with_states)} does not enter; map a session without extra states",
+                         parameter="with_states")
     tp = trim(session, strict=strict) if trim_point is None else trim_point
     model = linearize(session, tp, points=points, steps=steps)
     derivatives = measure_lateral_derivatives(session, tp, points=points)

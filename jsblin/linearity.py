@@ -204,7 +204,8 @@ def linearity_of_model(doc: Mapping[str, Any], root: str | None = None) -> Linea
         if key not in doc:
             raise UsageError(f"the model document has no '{key}' (a linear_model.json from trim-and-linearize has)")
     config, jroot = resolve_config(doc["aircraft"], root)
-    session = Session(config, jroot, condition_from_dict(config, doc["condition"]), doc["provenance"].get("fcs", "on"))
+    session = Session(config, jroot, condition_from_dict(config, doc["condition"]), doc["provenance"].get("fcs", "on"),
+                      with_states=tuple(doc["provenance"].get("with_states") or ()))
     return linearity_at(session, trim(session), step_scale=float(doc["provenance"].get("step_scale", 1.0)),
                         steps=doc["provenance"].get("step_mode", "appendix-b"))
 

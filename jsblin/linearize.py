@@ -1,8 +1,11 @@
-"""Linearize a trimmed JSBSim aircraft: JACMAT over the 9 states and the controls.
+"""Linearize a trimmed JSBSim aircraft: JACMAT over the states and the controls.
 
 This is TM-78710's procedure (Fig. 1): trim, then the state Jacobian A and the control
 Jacobian B by the Lagrange 3/5/7-point formulas (:func:`jsblin.jacobian.jacmat`) with
-Appendix B's perturbation sizes (:mod:`jsblin.perturbation`). Every evaluation also
+Appendix B's perturbation sizes (:mod:`jsblin.perturbation`). The states are the nine
+body-axis ones of Table II and the session's extra states (``Session(...,
+with_states=("altitude",))`` adds the altitude ``h``), whose columns come from the same
+evaluations as the others. Every evaluation also
 returns the total thrust, so the throttle's column of B is turned into a thrust column
 (Table III's THRUST, in N) by dividing by dT/d(throttle) from the same evaluations.
 
@@ -29,8 +32,8 @@ from jsblin.jacobian import (
     one_sided_derivative,
     one_sided_direction,
 )
-from jsblin.linear import BODY_STATE_UNITS, BODY_STATES, LinearModel
-from jsblin.perturbation import appendix_b_state_steps, check_step_scale, control_steps
+from jsblin.linear import LinearModel
+from jsblin.perturbation import appendix_b_state_steps, check_step_scale, control_steps, extra_state_steps
 
 __all__ = ["linearize", "error_flags", "ModelAnalysis", "analyze_model", "STEP_MODES"]
 
@@ -79,7 +82,8 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     Parameters
     ----------
     session : jsblin.session.Session
-        The session the trim was made in.
+        The session the trim was made in; its ``states`` (the nine body-axis states and
+        any extra states it was built with) are the model's.
     trim_point : jsblin.trim.TrimPoint
     points : {3, 5, 7}
         Lagrange formula (TM-78710 Eq. 8, 9, 10).
@@ -97,7 +101,8 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     Returns
     -------
     LinearModel
-        States u, w, q, theta, v, p, r, phi, psi (or their transformed set), SI;
+        States u, w, q, theta, v, p, r, phi, psi (or their transformed set), then the
+        session's extra states (``h`` [m]), SI;
         inputs the aircraft's controls in their units, the throttle as ``thrust`` in N.
 
     Raises
@@ -116,10 +121,11 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     x0 = np.asarray(trim_point.x, dtype=float)
     u0 = np.asarray(trim_point.u, dtype=float)
     n, m = x0.size, u0.size
-    sx = appendix_b_state_steps(*x0, scale=step_scale)
+    sx = appendix_b_state_steps(*x0[:9], scale=step_scale)
+    sh = extra_state_steps(session.with_states, sx)
     su = control_steps([(c.min, c.max) for c in session.controls], scale=step_scale)
     z0 = np.concatenate([x0, u0])
-    step_sizes = np.concatenate([sx.as_array(), su])
+    step_sizes = np.concatenate([sx.as_array(), sh, su])
     lower = np.concatenate([np.full(n, -math.inf), [c.min for c in session.controls]])
     upper = np.concatenate([np.full(n, math.inf), [c.max for c in session.controls]])
 
@@ -166,12 +172,13 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
         dT_scale = float(dT)
     passes = session.pass_stats(reset=True)
     step_doc = dict(sx.as_dict())
+    step_doc.update(zip(session.states[9:], sh.tolist()))
     step_doc.update(input_steps)
     trim_doc = trim_point.to_dict()
     model = LinearModel(
         aircraft=session.config.name,
-        states=BODY_STATES,
-        state_units=BODY_STATE_UNITS,
+        states=tuple(session.states),
+        state_units=tuple(session.state_units),
         inputs=tuple(inputs),
         input_units=tuple(units),
         x0=x0.copy(),
@@ -191,6 +198,7 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
             "jsbsim": session.jsbsim_version,
             "fcs": session.fcs,
             "step_scale": step_scale,
+            "with_states": list(session.with_states),
             "appendix_b": {"phi_used_rad": sx.phi_used_rad, "guards": list(sx.guards),
                            "delta_vt_m_s": sx.delta_vt_m_s, "delta_alpha_rad": sx.delta_alpha_rad,
                            "delta_beta_rad": sx.delta_beta_rad},
@@ -202,7 +210,8 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
             "passes": {k: passes[k] for k in ("max", "mean", "method", "unconverged")},
             "error_estimate": estimate_doc,
             "step_mode": steps,
-            "columns": _column_records(records, BODY_STATES + tuple(inputs), n, session.throttle_index, dT_scale),
+            "columns": _column_records(records, tuple(session.states) + tuple(inputs), n, session.throttle_index,
+                                       dT_scale),
             "runtime_model": {"root": str(session.runtime.root), "patch": session.runtime.patch},
         },
     )

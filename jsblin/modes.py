@@ -4,16 +4,18 @@ Every root of ``A`` lands in exactly one :class:`Mode`. A mode is a complex pair
 single real root, or two real roots that stand for one second-order mode (a phugoid or
 a short period split into two real roots, TM-78710 Table VII note a). Names are the
 exact strings of DESIGN.md: ``short_period``, ``phugoid``, ``dutch_roll``, ``roll``,
-``spiral``, ``heading`` and ``roll_spiral``; a root the rules cannot place is
-``other`` (only with unusual state sets).
+``spiral``, ``heading`` and ``roll_spiral``, and for a model with extra states
+(:mod:`jsblin.extra_states`) the mode each adds: ``height`` for the altitude ``h``; a
+root the rules cannot place is ``other`` (only with unusual state sets).
 
 How names are given
 -------------------
 1. *Participation.* Each eigenvector is scaled so that its components compare: the
    velocities ``u, w, v`` (and airspeed ``vt``) are divided by the trim speed V, which
    makes them the angles ``u/V``, ``alpha ~ w/V`` and ``beta ~ v/V`` in rad; rates stay in
-   rad/s and angles in rad (or every state is divided by a given scale, e.g. the
-   Appendix B perturbation steps). The energy of state i is ``|x_i / s_i|^2`` over the
+   rad/s and angles in rad; the altitude ``h`` is divided by ``V^2 / g``, which makes
+   ``g h / V^2`` the same size as ``u/V`` in the phugoid's exchange of height for speed
+   (or every state is divided by a given scale, e.g. the Appendix B perturbation steps). The energy of state i is ``|x_i / s_i|^2`` over the
    whole scaled eigenvector, so the shares do not depend on how the eigenvector is
    normalized. The longitudinal fraction is the share of ``u, w, q, theta``.
 2. *Axis.* Each root (a pair counts twice) goes to the longitudinal or lateral group.
@@ -21,7 +23,12 @@ How names are given
    holds as many roots as there are longitudinal states: weak coupling then never
    moves a mode to the wrong axis. When no such split exists, the fraction decides
    (>= 0.5 is longitudinal).
-3. *Role within the axis*, by the kind of root and its speed:
+3. *Extra states.* An extra state adds one root to its axis: of that axis' real roots,
+   the one whose eigenvector holds the largest share of the state (of the axis' energy)
+   is its mode (``height`` for ``h``: the slow real root of density and thrust changing
+   with height; when it couples into the phugoid its share falls and so does its
+   confidence). The rules below then name the rest as in a model without it.
+4. *Role within the axis*, by the kind of root and its speed:
 
    - longitudinal: two pairs -> the faster is the short period, the slower the
      phugoid. One pair and two real roots -> the real roots are one split mode; if
@@ -53,7 +60,8 @@ Confidence
   (short period: ``alpha`` against ``u/V``; phugoid the reverse; roll: ``p`` against
   ``r``; spiral the reverse; heading: the ``psi`` share). For two lateral pairs it is
   ``min(1, log10(rho_rs / rho_dr))`` with ``rho = |phi/beta|``: an order of magnitude
-  between the two is certain, equal ratios are a guess. ``other`` has 0.
+  between the two is certain, equal ratios are a guess. An extra state's mode (``height``)
+  has ``min(1, 2 s)`` with ``s`` its state's share of the axis' energy. ``other`` has 0.
 
 Figures (TM-78710 Tables IV, VII, VIII)
 ---------------------------------------
@@ -80,6 +88,8 @@ from typing import Any, Iterator, Mapping, Sequence
 import numpy as np
 
 from jsblin.errors import UnknownNameError, UsageError
+from jsblin.extra_states import EXTRA_STATES
+from jsblin.units import G0_M_S2
 
 __all__ = [
     "MODE_NAMES",
@@ -95,8 +105,9 @@ __all__ = [
     "trim_speed_from_x0",
 ]
 
-#: Mode names in the order tables list them.
-MODE_NAMES = ("short_period", "phugoid", "dutch_roll", "roll_spiral", "roll", "spiral", "heading", "other")
+#: Mode names in the order tables list them: the nine-state modes, the extra states' (``height``), ``other``.
+MODE_NAMES = (("short_period", "phugoid", "dutch_roll", "roll_spiral", "roll", "spiral", "heading")
+              + tuple(e.mode for e in EXTRA_STATES.values()) + ("other",))
 
 _LN2 = math.log(2.0)
 
@@ -121,7 +132,11 @@ _STATES = {
     "p_s": ("lat", "p"),
     "r_s": ("lat", "r"),
 }
+# Extra states (jsblin.extra_states): their role is the name of the mode they add.
+_EXTRA = {e.name: e for e in EXTRA_STATES.values()}
+_STATES.update({e.name: (e.axis, e.mode) for e in _EXTRA.values()})
 _VELOCITIES = frozenset({"u", "w", "v", "vt", "u_s", "w_s"})
+_ENERGY_HEIGHTS = frozenset(e.name for e in _EXTRA.values() if e.scale == "energy_height")
 _ALIASES = {"ub": "u", "wb": "w", "qb": "q", "vb": "v", "pb": "p", "rb": "r", "v_t": "vt", "vtrue": "vt"}
 
 _MIXED_BELOW = 0.8  # own-axis energy share under which a mode is "mixed"
@@ -132,7 +147,8 @@ def canonical_state(name: str) -> str:
     """The canonical name of a state (``"UB"`` -> ``"u"``), or raise UnknownNameError.
 
     Recognized: ``u w q theta v p r phi psi`` (TM-78710 Table II, also as ``UB WB QB VB
-    PB RB``), ``vt alpha beta`` (wind-axis forms); case-insensitive.
+    PB RB``), ``vt alpha beta`` (wind-axis forms), ``u_s w_s p_s r_s`` (stability axes),
+    the extra states (``h``); case-insensitive.
     """
     key = str(name).strip().lower()
     key = _ALIASES.get(key, key)
@@ -450,7 +466,8 @@ def analyze_modes(
     items = _items(lam, vec, scales, is_lon)
     lon_items, lat_items = _split_axes(items, int(is_lon.sum()))
     index = {c: i for i, c in enumerate(canon)}
-    named = _name_longitudinal(lon_items, index) + _name_lateral(lat_items, index)
+    named = _name_extra(lon_items, lat_items, index)
+    named += _name_longitudinal(lon_items, index) + _name_lateral(lat_items, index)
 
     out = []
     for name, group, split, c_role, axis in named:
@@ -539,7 +556,7 @@ def _scales(A, states, canon, speed, state_scales):
         if not (value > 0 and math.isfinite(value)):
             raise UsageError(f"state scale of {key!r} must be a positive number, got {value}")
         given[c] = value
-    need_speed = [c for c in canon if c in _VELOCITIES and c not in given]
+    need_speed = [c for c in canon if (c in _VELOCITIES or c in _ENERGY_HEIGHTS) and c not in given]
     if not need_speed:
         speed = None
         source = "state scales" if any(c in _VELOCITIES for c in canon) else "not needed"
@@ -555,7 +572,8 @@ def _scales(A, states, canon, speed, state_scales):
                 f"the trim speed is needed to compare {', '.join(need_speed)} (m/s) with angles; "
                 "give trim_speed_m_s (or --trim-speed-m-s, or x0 in the file)"
             )
-    scales = [given.get(c, speed if c in _VELOCITIES else 1.0) for c in canon]
+    scales = [given.get(c, speed if c in _VELOCITIES else speed * speed / G0_M_S2 if c in _ENERGY_HEIGHTS else 1.0)
+              for c in canon]
     return np.array(scales, dtype=float), speed, source
 
 
@@ -652,6 +670,25 @@ def _phi_beta(item, index):
 
 def _sig(s):
     return min(1.0, 2.0 * s)
+
+
+def _name_extra(lon_items, lat_items, index):
+    """(name, items, split, c_role, axis) for the root each extra state adds; those items are
+    taken out of ``lon_items`` / ``lat_items``."""
+    out = []
+    for name, extra in _EXTRA.items():
+        if name not in index:
+            continue
+        group = lon_items if extra.axis == "lon" else lat_items
+        reals = [it for it in group if not it.complex]
+        if not reals:
+            continue
+        axis = [index[c] for c in index if _STATES[c][0] == extra.axis]
+        share = [it.energy[index[name]] / max(float(it.energy[axis].sum()), 1e-300) for it in reals]
+        best = max(range(len(reals)), key=lambda k: (share[k], -reals[k].magnitude))
+        out.append((extra.mode, [reals[best]], False, _sig(share[best]), extra.axis))
+        group.remove(reals[best])
+    return out
 
 
 def _name_longitudinal(items, index):
@@ -841,6 +878,9 @@ def format_mode_table(table: ModeTable) -> str:
     note = ""
     if table.trim_speed_m_s is not None:
         note = f"velocities scaled by V = {table.trim_speed_m_s:.4g} m/s ({table.trim_speed_source})"
+        heights = [s for s in table.states if canonical_state(s) in _ENERGY_HEIGHTS]
+        if heights:
+            note += f", {', '.join(heights)} by V^2/g = {table.trim_speed_m_s ** 2 / G0_M_S2:.4g} m"
     elif table.trim_speed_source == "state scales":
         note = "states scaled by the given state scales"
     return "\n".join(lines + ([note] if note else [])) + "\n"

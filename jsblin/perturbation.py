@@ -31,6 +31,21 @@ A step is a size: each formula's absolute value is used. Where the terms cancel
 leading term of ``da``, ``g dphi / V_T``, for p, q, r. The states whose floor was
 used are listed in :attr:`StateSteps.guards`. Controls are stepped by 1 % of their
 range (:func:`control_steps`).
+
+Extra states (:mod:`jsblin.extra_states`) are not in Appendix B, whose state vector is
+Table II's nine; their steps are chosen here in the same spirit, each with its reason
+(:func:`extra_state_steps`):
+
+- altitude ``h``: ``dh = V_T dV_T / g`` (55 m for the 737 at condition VI, V_T = 232 m/s),
+  the height that trades, at constant total energy (``g dh = V_T dV``), for Appendix B's
+  own speed step: the phugoid exchanges the two in that ratio, so the step is as large
+  in the motion the state is there for as ``dV_T`` is. Checks: the density changes by
+  ``dh / H_rho``, 0.6 % at condition VI (``H_rho``, about 9 km, the density scale height),
+  the size of the 1 % speed step's 2 % in dynamic pressure, and the response of the
+  accelerations to it (``g dh / H_rho``, about 6e-2 m/s^2 in w_dot) stands ten orders of
+  magnitude above the 1e-13 round-off of an evaluation; the 5-point stencil (``+-2 dh``,
+  110 m) stays inside one layer of the standard atmosphere except within 110 m of the
+  tropopause (11 km). It is floored at 1 m.
 """
 
 from __future__ import annotations
@@ -48,6 +63,8 @@ from jsblin.units import G0_M_S2
 
 __all__ = [
     "StateSteps",
+    "altitude_step_m",
+    "extra_state_steps",
     "appendix_b_state_steps",
     "control_steps",
     "check_step_scale",
@@ -70,6 +87,7 @@ MAX_STEP_SCALE = 100.0
 """Largest factor on the Appendix B steps a linearization accepts (exclusive)."""
 
 _CONTROL_FRACTION = 0.01
+_ALTITUDE_STEP_MIN_M = 1.0
 
 
 def check_step_scale(step_scale: float) -> float:
@@ -265,3 +283,50 @@ def control_steps(ranges: Mapping[str, Sequence[float]] | Sequence[Sequence[floa
             raise UsageError(f"range of {label} must be finite with max > min; got ({lo!r}, {hi!r})")
         out[k] = _CONTROL_FRACTION * (hi - lo) * scale
     return out
+
+
+def altitude_step_m(vt_m_s: float, g_m_s2: float = G0_M_S2, scale: float = 1.0) -> float:
+    """The altitude step ``dh = V_T dV_T / g = 0.01 V_T^2 / g`` (at least 1 m), times ``scale``, m.
+
+    The module docstring gives the reason for the size.
+
+    Parameters
+    ----------
+    vt_m_s : float
+        Trim total velocity, m/s.
+    g_m_s2 : float
+        Acceleration of gravity, m/s^2.
+    scale : float
+        The ``--step-scale`` factor.
+    """
+    vt, g, scale = (_finite(n, x, u) for n, x, u in (("vt_m_s", vt_m_s, "m/s"), ("g_m_s2", g_m_s2, "m/s^2"),
+                                                        ("scale", scale, "dimensionless")))
+    if not (g > 0.0 and scale > 0.0):
+        raise UsageError(f"the altitude step needs g > 0 and a step scale > 0; got {g!r} m/s^2 and {scale!r}")
+    return max(0.01 * vt * vt / g, _ALTITUDE_STEP_MIN_M) * scale
+
+
+_EXTRA_STEPS = {
+    "altitude": lambda sx, g: altitude_step_m(sx.vt_m_s, g, sx.scale),
+}
+
+
+def extra_state_steps(with_states, state_steps: StateSteps, g_m_s2: float = G0_M_S2) -> np.ndarray:
+    """Steps of the extra states, in their SI units, in the state order of :mod:`jsblin.extra_states`.
+
+    Parameters
+    ----------
+    with_states : sequence of str
+        Kinds, e.g. ``("altitude",)``.
+    state_steps : StateSteps
+        The body-axis steps at the same trim point (their ``V_T`` and ``dV_T``).
+    g_m_s2 : float
+        Acceleration of gravity, m/s^2.
+
+    Returns
+    -------
+    ndarray, shape (len(with_states),)
+    """
+    from jsblin.extra_states import resolve_with
+
+    return np.array([_EXTRA_STEPS[e.kind](state_steps, g_m_s2) for e in resolve_with(with_states)], dtype=float)

@@ -2,7 +2,9 @@
 
 A :class:`Session` loads the socket-free runtime copy of an aircraft (see
 :mod:`jsblin.aircraft`), sets and reads the nine body-axis states
-(``u, w, q, theta, v, p, r, phi, psi``, SI) and the controls by name, evaluates
+(``u, w, q, theta, v, p, r, phi, psi``, SI), then any extra states it was built with
+(``with_states``, :mod:`jsblin.extra_states`: the altitude ``h``), and the controls by
+name, evaluates
 ``xdot = f(x, u)`` without integrating, and runs the nonlinear simulation forward.
 
 How ``f(x, u)`` is evaluated (measured on jsbsim 1.3.3): position, then attitude,
@@ -50,7 +52,7 @@ import tempfile
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
+from typing import Callable, Iterator
 
 import numpy as np
 
@@ -58,6 +60,7 @@ from jsblin.aircraft import AircraftConfig, Control, RuntimeModel, build_runtime
 from jsblin.carryover import PassPlan, plan_passes
 from jsblin.conditions import FlightCondition
 from jsblin.errors import ModelLoadError, PropertyError, UsageError
+from jsblin.extra_states import resolve_with, state_names, state_units
 from jsblin.linear import BODY_STATES
 from jsblin.units import (
     KG_M2_PER_SLUG_FT2,
@@ -95,6 +98,32 @@ _WGS84_B_M = 20855486.5951 * M_PER_FT
 _WGS84_E2 = 1.0 - (_WGS84_B_M / _WGS84_A_M) ** 2
 # ft -> m for velocities and their derivatives, 1 for angles and rates.
 _SI = np.array([M_PER_FT, M_PER_FT, 1.0, 1.0, M_PER_FT, 1.0, 1.0, 1.0, 1.0])
+
+
+@dataclass(frozen=True)
+class _ExtraIO:
+    """The JSBSim side of one kind of extra state (:mod:`jsblin.extra_states`).
+
+    ``ic`` sets it for an evaluation (written after the default position and before the
+    attitude, so it replaces the default); ``value`` holds it while JSBSim flies; ``rate``
+    is its derivative, computed by the same zero-dt pass as the body accelerations;
+    ``si`` converts JSBSim's unit to SI; ``at_condition`` is its value at the session's
+    flight condition (the trim's).
+    """
+
+    ic: str
+    value: str
+    rate: str
+    si: float
+    at_condition: Callable[["Session"], float]
+
+
+_EXTRA_IO = {
+    # FGPropagate: position/h-sl-ft is the radius less the sea-level radius (what
+    # ic/h-sl-ft sets), velocities/h-dot-fps is -v_down of Tb2l * (u, v, w).
+    "altitude": _ExtraIO(ic="ic/h-sl-ft", value="position/h-sl-ft", rate="velocities/h-dot-fps",
+                         si=M_PER_FT, at_condition=lambda session: session.alt_m),
+}
 
 
 @dataclass(frozen=True)
@@ -236,11 +265,19 @@ class Session:
         It is set before the model is loaded because JSBSim's FCS components (filters,
         actuators, kinematic elements) compute their coefficients from the step they
         see at loading and keep them: ``set_dt`` afterwards does not change them.
+    with_states : tuple of str
+        Extra states after the nine body-axis ones, by kind (``("altitude",)`` adds ``h``
+        [m]); every state vector this session takes or returns has them.
 
     Attributes
     ----------
     states : tuple of str
-        ``("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")``.
+        ``("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")``, then the extra states'
+        names (``"h"``).
+    state_units : tuple of str
+        Their SI units.
+    with_states : tuple of str
+        The extra states' kinds, in state order.
     controls : tuple of Control
     runtime : RuntimeModel
     dt_s : float
@@ -251,12 +288,17 @@ class Session:
     states = BODY_STATES
 
     def __init__(self, config: AircraftConfig, root: Path, condition: FlightCondition, fcs: str,
-                 extra_functions: tuple[tuple[str, str], ...] = (), dt_s: float = DEFAULT_DT_S):
+                 extra_functions: tuple[tuple[str, str], ...] = (), dt_s: float = DEFAULT_DT_S,
+                 with_states: tuple[str, ...] = ()):
         import jsbsim
 
         if not (isinstance(dt_s, (int, float)) and math.isfinite(dt_s) and 0.0 < dt_s <= 0.1):
             raise UsageError(f"--dt must be between 0 and 0.1 s, got {dt_s}")
         self.dt_s = float(dt_s)
+        extras = resolve_with(with_states)
+        self.with_states = tuple(e.kind for e in extras)
+        self.states = state_names(self.with_states)
+        self.state_units = state_units(self.with_states)
         self.config = config
         self.condition = condition
         self.fcs = fcs
@@ -291,6 +333,12 @@ class Session:
         self._pos_nodes = [self._node(p) for p in ("ic/lat-geod-rad", "ic/long-gc-rad", "ic/h-sl-ft")]
         self._xdot_nodes = [self._node(p) for p in _XDOT]
         self._state_nodes = [self._node(p) for p in _STATE]
+        io = [_EXTRA_IO[e.kind] for e in extras]
+        self._extra_io = io
+        self._extra_ic_nodes = [self._node(x.ic) for x in io]
+        self._state_nodes += [self._node(x.value) for x in io]
+        self._xdot_nodes += [self._node(x.rate) for x in io]
+        self._si = np.concatenate([_SI, [x.si for x in io]])
         self._control_nodes = [[self._node(p) for p in c.properties] for c in self.controls]
         self._thrust_nodes = [[self._node(p) for p in c.thrust_properties] for c in self.controls]
         self.throttle_index = next((i for i, c in enumerate(self.controls) if c.thrust_properties), None)
@@ -444,13 +492,25 @@ class Session:
     # -- states and controls ----------------------------------------------------------
 
     def _write_state(self, x: np.ndarray) -> None:
+        x = np.asarray(x, dtype=float)
+        if x.shape != self._si.shape:
+            raise UsageError(f"a state of this session has {self._si.size} entries ({', '.join(self.states)}); "
+                             f"got shape {x.shape}")
+        xe = x / self._si
         lat, lon, h = self._pos_nodes
         lat.set_double_value(self._lat_rad)
         lon.set_double_value(self._lon_rad)
         h.set_double_value(self.alt_m / M_PER_FT)
-        xe = np.asarray(x, dtype=float) / _SI
+        for node, value in zip(self._extra_ic_nodes, xe[9:]):
+            node.set_double_value(value)
         for i in _IC_ORDER:
             self._ic_nodes[i].set_double_value(xe[i])
+
+    def full_state(self, x_body: np.ndarray) -> np.ndarray:
+        """The session's state vector for body-axis states ``x_body`` (9, SI), the extra
+        states at their values at the session's condition (``h`` = its altitude)."""
+        extra = [io.at_condition(self) for io in self._extra_io]
+        return np.concatenate([np.asarray(x_body, dtype=float), np.asarray(extra, dtype=float)])
 
     def set_controls(self, u: np.ndarray) -> None:
         """Write the controls (control units, in ``self.controls`` order)."""
@@ -460,14 +520,14 @@ class Session:
                 node.set_double_value(v)
 
     def read_state(self) -> np.ndarray:
-        """The current 9 body-axis states of the running simulation, SI (psi in (-pi, pi])."""
-        x = np.array([n.get_double_value() for n in self._state_nodes]) * _SI
+        """The current states of the running simulation (``self.states``), SI (psi in (-pi, pi])."""
+        x = np.array([n.get_double_value() for n in self._state_nodes]) * self._si
         x[8] = math.remainder(x[8], 2 * math.pi)
         return x
 
     def read_xdot(self) -> np.ndarray:
-        """The current state derivative, SI."""
-        return np.array([n.get_double_value() for n in self._xdot_nodes]) * _SI
+        """The current state derivative (of ``self.states``), SI."""
+        return np.array([n.get_double_value() for n in self._xdot_nodes]) * self._si
 
     def thrust_n(self) -> float:
         """Total thrust of the throttle's engines now, N (0 if the aircraft has no throttle)."""
@@ -526,7 +586,8 @@ class Session:
         are) keeps its attitude to the horizon: level flight north at the equator at
         232.3 m/s and 6096 m (the 737 at TM-78710 condition VI) needs q = -3.66e-5 rad/s.
         """
-        u, w, _, theta, v, _, _, phi, psi = x.tolist() if isinstance(x, np.ndarray) else x
+        # The nine body-axis states lead any state vector (extra states follow psi).
+        u, w, _, theta, v, _, _, phi, psi = (x.tolist() if isinstance(x, np.ndarray) else list(x))[:9]
         st, ct = math.sin(theta), math.cos(theta)
         if phi == 0.0 and psi == 0.0:  # wings level, heading north: every trim
             rn, re, rd = self._transport_rate(ct * u + st * w, v)
@@ -669,7 +730,7 @@ class Session:
         return stats
 
     def evaluate(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """``f(x, u)`` followed by the total thrust (N): a vector of 10.
+        """``f(x, u)`` followed by the total thrust (N): a vector of ``len(self.states) + 1``.
 
         The thrust rides along so the throttle's column of B can be divided by
         dT/d(throttle) from the very same evaluations.
@@ -797,8 +858,9 @@ class Session:
 
         Parameters
         ----------
-        x : ndarray, shape (9,)
-            Body-axis states, SI.
+        x : ndarray, shape (n,)
+            States (``self.states``), SI; extra states sit at their condition values, which
+            the position written here already gives.
         u : ndarray, shape (m,)
             Controls in ``self.controls`` order, control units.
 
@@ -811,7 +873,7 @@ class Session:
                  "ic/lat-geod-rad": 0.0, "ic/long-gc-rad": 0.0, "ic/h-sl-ft": self.alt_m / M_PER_FT}
         for i in range(self.n_engines):
             props[f"propulsion/engine[{i}]/set-running"] = 1.0
-        for name, value in zip(_IC_STATE, x / _SI):
+        for name, value in zip(_IC_STATE, np.asarray(x, dtype=float)[:len(_IC_STATE)] / _SI):
             props[name] = float(value)
         for c, value in zip(self.controls, u):
             for p in c.properties:
@@ -858,8 +920,8 @@ class Session:
 
         Parameters
         ----------
-        x0 : ndarray, shape (9,)
-            Initial state, SI.
+        x0 : ndarray, shape (n,)
+            Initial state (``self.states``), SI.
         u : ndarray, shape (N, m)
             Controls at each sample, control units; ``u[k]`` acts during step k.
         dt_s : float, optional
@@ -870,7 +932,7 @@ class Session:
 
         Returns
         -------
-        ndarray, shape (N, 9)
+        ndarray, shape (N, n)
             The states at each sample, SI; row 0 is the state JSBSim starts from.
         """
         u = np.atleast_2d(np.asarray(u, dtype=float))
@@ -896,7 +958,7 @@ class Session:
             fdm.get_propulsion().get_steady_state()
         # From here the engines and kinematic parts follow their own dynamics.
         fdm.set_trim_status(False)
-        out = np.empty((n, 9))
+        out = np.empty((n, len(self.states)))
         out[0] = self.read_state()
         try:
             with self.constant_mass() if constant_mass else contextlib.nullcontext():

@@ -125,6 +125,8 @@ class SweepPoint:
         ``"adaptive"`` or ``"appendix-b"`` (:func:`jsblin.linearize.linearize`).
     strict : bool
         Fail instead of trimming a descent at the thrust limit.
+    with_states : tuple of str
+        Extra states of the model (:mod:`jsblin.extra_states`), e.g. ``("altitude",)``.
     """
 
     name: str
@@ -144,10 +146,19 @@ class SweepPoint:
     step_scale: float = 1.0
     strict: bool = False
     steps: str = "adaptive"
+    with_states: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dict (stored with every result, compared on resume)."""
-        return asdict(self)
+        """JSON-ready dict (stored with every result, compared on resume).
+
+        ``with_states`` is a list, and left out when empty, so that a sweep directory
+        written before extra states existed still resumes.
+        """
+        doc = asdict(self)
+        doc["with_states"] = list(self.with_states)
+        if not self.with_states:
+            del doc["with_states"]
+        return doc
 
 
 def _num(text: str, what: str) -> float:
@@ -227,7 +238,7 @@ def _label(value: float, decimals: int = 0) -> str:
 
 def _point_name(aircraft: str, condition_id: str | None, cg: str | None, weight_kg: float | None,
                 altitude_ft: float | None, mach: float | None, vc_kt: float | None,
-                gamma_deg: float | None, points: int) -> str:
+                gamma_deg: float | None, points: int, with_states: tuple[str, ...] = ()) -> str:
     parts = [aircraft]
     if condition_id is not None:
         parts.append(condition_id)
@@ -243,6 +254,10 @@ def _point_name(aircraft: str, condition_id: str | None, cg: str | None, weight_
     if gamma_deg is not None and gamma_deg != 0.0:
         parts.append(f"g{_label(gamma_deg)}deg")
     parts.append(f"p{points}")
+    if with_states:
+        from jsblin.extra_states import state_names
+
+        parts.append("with-" + "-".join(state_names(with_states)[9:]))
     name = "_".join(parts)
     return "".join(c if c.isalnum() or c in "._-+" else "-" for c in name)
 
@@ -272,7 +287,7 @@ def build_points(aircraft: str, *, conditions: str | Sequence[str] | None = None
                  hold: str = "mach", points: Sequence[int] = (5,), axes: str = "body",
                  step_scale: float = 1.0, fcs: str | None = None, root: str | os.PathLike | None = None,
                  steps: str = "adaptive",
-                 strict: bool = False) -> tuple[SweepPoint, ...]:
+                 strict: bool = False, with_states: tuple[str, ...] = ()) -> tuple[SweepPoint, ...]:
     """The points of a sweep, in order (condition or altitude, then c.g., weight, speed, formula).
 
     Three kinds of sweep:
@@ -285,7 +300,9 @@ def build_points(aircraft: str, *, conditions: str | Sequence[str] | None = None
       flown at every grid altitude and speed.
 
     A weight override keeps the condition's radii of gyration: its inertias are scaled
-    by the weight ratio (as jsblin does for Table VI's condition IX).
+    by the weight ratio (as jsblin does for Table VI's condition IX). ``with_states``
+    (e.g. ``("altitude",)``) adds extra states to every point's model; the point names
+    then end in ``_with-h``.
 
     Every point's flight condition is built here, so a bad value fails before any work
     starts, with a one-line :class:`~jsblin.errors.UsageError`. ``steps`` is the
@@ -300,6 +317,9 @@ def build_points(aircraft: str, *, conditions: str | Sequence[str] | None = None
     """
     from jsblin.aircraft import resolve_config
 
+    from jsblin.extra_states import parse_with
+
+    with_states = parse_with(",".join(with_states))
     config, jroot = resolve_config(aircraft, root)
     root_text = None if root is None else str(jroot)
     grid = altitudes_ft is not None or machs is not None or vcs_kt is not None
@@ -383,12 +403,12 @@ def build_points(aircraft: str, *, conditions: str | Sequence[str] | None = None
                 for w in w_list:
                     for mach, vc in speeds:
                         for p in points:
-                            name = _point_name(config.name, cid, cg, w, alt, mach, vc, gamma_deg, p)
+                            name = _point_name(config.name, cid, cg, w, alt, mach, vc, gamma_deg, p, with_states)
                             out.append(SweepPoint(
                                 name=name, aircraft=aircraft, root=root_text, fcs=fcs, condition_id=cid, cg=cg,
                                 weight_kg=w, altitude_ft=alt, mach=mach, vc_kt=vc, gamma_deg=gamma_deg,
                                 hold=hold, points=p, axes=axes, step_scale=step_scale, strict=strict,
-                                steps=steps))
+                                steps=steps, with_states=with_states))
     names: set[str] = set()
     for pt in out:
         if pt.name in names:
@@ -592,7 +612,8 @@ def _session(point: SweepPoint, config, jroot, condition):
     """A session at ``condition``: this process' session of the same mass, retargeted, or a new one."""
     from jsblin.session import Session
 
-    key = (point.aircraft, point.root, point.fcs, condition.weight_kg, condition.cg_mac, condition.inertia_kg_m2)
+    key = (point.aircraft, point.root, point.fcs, point.with_states, condition.weight_kg, condition.cg_mac,
+           condition.inertia_kg_m2)
     session = _SESSIONS.pop(key, None)
     if session is not None:
         try:
@@ -600,7 +621,7 @@ def _session(point: SweepPoint, config, jroot, condition):
         except UsageError:  # flaps or gear back to the model's default: only a reload knows it
             session = None
     if session is None:
-        session = Session(config, jroot, condition, point.fcs)
+        session = Session(config, jroot, condition, point.fcs, with_states=point.with_states)
     _SESSIONS[key] = session
     while len(_SESSIONS) > _MAX_SESSIONS:
         _SESSIONS.popitem(last=False)

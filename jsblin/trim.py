@@ -57,12 +57,13 @@ class TrimPoint:
     ----------
     condition : FlightCondition
         What was asked for.
-    x : ndarray, shape (9,)
-        Body-axis states u, w, q, theta, v, p, r, phi, psi, SI.
+    x : ndarray, shape (n,)
+        States ``state_names``: body-axis u, w, q, theta, v, p, r, phi, psi, then the
+        session's extra states at the condition (``h``, its altitude), SI.
     u : ndarray, shape (m,)
         Controls in ``control_names`` order, control units.
     control_names, control_units : tuple of str
-    xdot : ndarray, shape (9,)
+    xdot : ndarray, shape (n,)
         ``f(x, u)`` at the trim, SI.
     residuals : dict
         The six body accelerations left, SI (``u_dot`` ... ``r_dot``).
@@ -95,6 +96,8 @@ class TrimPoint:
     runtime_model : dict
         The runtime copy the trim was made in: its ``root`` and its ``patch``.
     notes : tuple of str
+    state_names : tuple of str
+        Names of the entries of ``x`` and ``xdot`` (the session's ``states``).
     """
 
     condition: FlightCondition
@@ -123,6 +126,7 @@ class TrimPoint:
     fcs: str
     runtime_model: dict
     notes: tuple[str, ...] = field(default_factory=tuple)
+    state_names: tuple[str, ...] = Session.states
 
     def to_dict(self) -> dict:
         """The trim's document (``jsblin trim --json``), JSON-ready.
@@ -146,7 +150,7 @@ class TrimPoint:
             "residuals": dict(self.residuals),
             "residual_units": dict(zip(RESIDUAL_NAMES, _RESIDUAL_UNITS)),
             "tolerances": {"linear_m_s2": TRIM_TOL_LINEAR_M_S2, "angular_rad_s2": TRIM_TOL_ANGULAR_RAD_S2},
-            "states": dict(zip(Session.states, self.x.tolist())),
+            "states": dict(zip(self.state_names, self.x.tolist())),
             "controls": dict(zip(self.control_names, self.u.tolist())),
             "control_units": dict(zip(self.control_names, self.control_units)),
             "alpha_deg": self.alpha_deg,
@@ -192,7 +196,7 @@ class _Problem:
         x = np.array([self.vt * ca * cb, self.vt * sa * cb, 0.0, theta, self.vt * sb, 0.0, 0.0, 0.0, 0.0])
         # Steady on JSBSim's round Earth: the body turns with the local horizon.
         x[[5, 2, 6]] = self.s.horizon_rates_rad_s(x)
-        return x
+        return self.s.full_state(x)
 
     def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
         alpha, third, ele, beta, ail, rud = z
@@ -446,6 +450,7 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
         altitude_m=session.alt_m, qbar_pa=air["qbar_pa"], thrust_n=thrusts, level_deficit_m_s2=deficit,
         iterations=iters, jsbsim_trim=jsb, mass=session.mass_properties(), properties=props, fcs=session.fcs,
         runtime_model={"root": str(session.runtime.root), "patch": session.runtime.patch}, notes=tuple(notes),
+        state_names=tuple(session.states),
     )
 
 

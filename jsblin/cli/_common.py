@@ -10,8 +10,8 @@ from typing import Callable
 from jsblin._text import format_table
 from jsblin.errors import JsblinError, UsageError
 
-__all__ = ["FLAGS", "ArgumentParser", "run_command", "flag_message", "add_condition_flags", "add_output_dir",
-           "add_step_flags", "parse_float_list", "session_from_args", "load_trimmed", "format_table"]
+__all__ = ["FLAGS", "ArgumentParser", "run_command", "flag_message", "add_condition_flags", "add_linearize_flags",
+           "add_output_dir", "parse_float_list", "session_from_args", "load_trimmed", "format_table"]
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -43,6 +43,7 @@ FLAGS = {
     "step": "--step",
     "value_range": "--range",
     "steps": "--steps",
+    "with_states": "--with",
 }
 """The flag of each library parameter that a :class:`UsageError` may name."""
 
@@ -116,14 +117,17 @@ def _add_flags(parser: argparse.ArgumentParser, fcs_default: str | None) -> None
                         "on: as JSBSim flies it (default: the aircraft's own, on for unknown aircraft)")
 
 
-def add_output_dir(parser: argparse.ArgumentParser) -> None:
-    """Register ``-o DIR``."""
-    parser.add_argument("-o", "--output", metavar="DIR", help="directory to write results into (created)")
+def add_linearize_flags(parser: argparse.ArgumentParser, *, extra_states: bool = True) -> None:
+    """Register the flags of every command that linearizes (trim-and-linearize, response, sweep,
+    stability-map, validate, compare), the one helper of the issue-12 contract:
 
-
-def add_step_flags(parser: argparse.ArgumentParser) -> None:
-    """Register ``--steps adaptive|appendix-b`` (``args.steps``) on a command that linearizes;
-    pass it on as ``linearize(..., steps=args.steps)``."""
+    - ``--steps adaptive|appendix-b`` (``args.steps``), passed on as ``linearize(...,
+      steps=args.steps)``;
+    - ``--with KIND[,KIND...]`` (``args.with_states``, a tuple of kinds in state order, ``()``
+      by default), the extra states, passed on as ``Session(..., with_states=...)``
+      (:func:`session_from_args` does it); ``extra_states=False`` leaves it out, for a command
+      whose sessions are its own (compare).
+    """
     from jsblin.linearize import STEP_MODES
 
     parser.add_argument("--steps", choices=STEP_MODES, default=STEP_MODES[0],
@@ -131,6 +135,27 @@ def add_step_flags(parser: argparse.ArgumentParser) -> None:
                              "smaller or one-sided in a column where the model has a kink inside the stencil, "
                              "a table breakpoint, an abs(), an asymmetric travel, a clip) or appendix-b "
                              "(TM-78710 Appendix B's steps exactly)")
+    if not extra_states:
+        return
+    from jsblin.extra_states import EXTRA_STATES
+
+    kinds = "; ".join(f"{k}: {e.description}" for k, e in EXTRA_STATES.items())
+    parser.add_argument("--with", dest="with_states", type=_with_states, default=(), metavar="KIND[,KIND...]",
+                        help=f"extra states after the nine body-axis ones, a comma list ({kinds})")
+
+
+def _with_states(text: str) -> tuple[str, ...]:
+    from jsblin.extra_states import parse_with
+
+    try:
+        return parse_with(text)
+    except UsageError as exc:  # UnknownNameError included: argparse prints it as one line, exit 2
+        raise argparse.ArgumentTypeError(flag_message(exc)) from None
+
+
+def add_output_dir(parser: argparse.ArgumentParser) -> None:
+    """Register ``-o DIR``."""
+    parser.add_argument("-o", "--output", metavar="DIR", help="directory to write results into (created)")
 
 
 def parse_float_list(text: str, what: str, count: int | None = None) -> list[float]:
@@ -180,9 +205,10 @@ def session_from_args(args: argparse.Namespace, extra_functions: tuple = (), dt_
         condition = explicit_condition(config.name, altitude_ft=args.altitude_ft, mach=args.mach,
                                        vc_kt=args.vc_kts, gamma_deg=args.gamma_deg)
     fcs = args.fcs or config.default_fcs
+    with_states = getattr(args, "with_states", ())
     if dt_s is None:
-        return Session(config, root, condition, fcs, extra_functions)
-    return Session(config, root, condition, fcs, extra_functions, dt_s=dt_s)
+        return Session(config, root, condition, fcs, extra_functions, with_states=with_states)
+    return Session(config, root, condition, fcs, extra_functions, dt_s=dt_s, with_states=with_states)
 
 
 def load_trimmed(args: argparse.Namespace, extra_functions: tuple = (), dt_s: float | None = None):

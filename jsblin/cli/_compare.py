@@ -6,7 +6,7 @@ import argparse
 import os
 import sys
 
-from jsblin.cli._common import add_output_dir, add_step_flags
+from jsblin.cli._common import add_linearize_flags, add_output_dir
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
@@ -18,7 +18,7 @@ def add_parser(sub) -> None:
     p.add_argument("aircraft", metavar="AIRCRAFT")
     p.add_argument("--reference", required=True, metavar="NAME", help="boeing (Table VII) or langley (Table VIII)")
     p.add_argument("--points", type=int, choices=(3, 5, 7), default=5, help="Lagrange formula (default 5)")
-    add_step_flags(p)
+    add_linearize_flags(p, extra_states=False)
     p.add_argument("--fcs", choices=("on", "off"), default=None,
                    help="default: the aircraft's own (off for the 737: the tables are bare-airframe data)")
     p.add_argument("--csv", action="store_true", help="print the comparison as CSV")

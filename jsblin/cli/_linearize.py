@@ -6,14 +6,14 @@ import argparse
 import os
 import sys
 
-from jsblin.cli._common import add_condition_flags, add_output_dir, add_step_flags, format_table
+from jsblin.cli._common import add_condition_flags, add_linearize_flags, add_output_dir, format_table
 
 _FORMATS = ("json", "npz", "mat")
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
-        "trim-and-linearize", help="trim, then the 9-state A and B by JACMAT",
+        "trim-and-linearize", help="trim, then the 9-state A and B by JACMAT (more states with --with)",
         description="Trim steady flight, then the body-axis A (9x9) and B (9 x controls) by the Lagrange "
                     "3/5/7-point formulas of NASA TM-78710 with Appendix B perturbation sizes; every entry "
                     "carries an error estimate (the spread between two formulas) and entries whose estimate "
@@ -24,7 +24,7 @@ def add_parser(sub) -> None:
                    help="axes of the model (default body)")
     p.add_argument("--step-scale", type=float, default=1.0, metavar="K",
                    help="multiply every Appendix B perturbation by K (default 1)")
-    add_step_flags(p)
+    add_linearize_flags(p)
     add_output_dir(p)
     p.add_argument("--format", default="json", metavar="LIST",
                    help="with -o: comma-separated formats among json,npz,mat (default json)")

@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from jsblin.cli._common import add_condition_flags, add_output_dir, add_step_flags, parse_float_list
+from jsblin.cli._common import add_condition_flags, add_linearize_flags, add_output_dir, parse_float_list
 from jsblin.errors import UnknownNameError, UsageError
 
 __all__ = ["add_parser"]
@@ -45,7 +45,8 @@ def add_parser(subparsers: Any) -> None:
                         "for the linear model's fastest mode; a given step that breaks the rule is kept, with a "
                         "warning)")
     p.add_argument("--states", metavar="LIST",
-                   help="comma-separated states to plot and tabulate (default all: " + ",".join(_STATES) + ")")
+                   help="comma-separated states to plot and tabulate (default all: " + ",".join(_STATES)
+                        + ", and h with --with altitude)")
     p.add_argument("--method", choices=("exact", "pade"), default="exact",
                    help="linear solution: exact matrix exponential or TM-78710 COEFF's Pade form (default exact)")
     p.add_argument("--input-rate", choices=("zero", "backward", "forward"), default="zero",
@@ -56,7 +57,7 @@ def add_parser(subparsers: Any) -> None:
                         "(default; JSBSim's round Earth makes a level trim drift) or the trim state (Eq. 16)")
     p.add_argument("--points", type=int, choices=(3, 5, 7), default=5,
                    help="Lagrange formula of the linearization (default 5)")
-    add_step_flags(p)
+    add_linearize_flags(p)
     p.add_argument("--amplitudes", metavar="LIST",
                    help="comma-separated factors on every --input amplitude, e.g. 0.5,1,2,5: repeat the run "
                         "at each and report where the normalized RMS mismatch passes --threshold")
@@ -99,15 +100,17 @@ def _save_figure(fig: Any, out_dir: Path, stem: str) -> list[Path]:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from jsblin.extra_states import state_names
     from jsblin.response import check_timing
 
     check_timing(args.duration, args.dt if args.dt is not None else 1.0 / 120.0)
-    states = _STATES
+    known = state_names(args.with_states)
+    states = known
     if args.states:
         states = tuple(s.strip() for s in args.states.split(",") if s.strip())
-        bad = [s for s in states if s not in _STATES]
+        bad = [s for s in states if s not in known]
         if bad or not states:
-            raise UnknownNameError(f"--states takes names from {','.join(_STATES)}, got {args.states!r}")
+            raise UnknownNameError(f"--states takes names from {','.join(known)}, got {args.states!r}")
     scales = None
     if args.amplitudes:
         scales = sorted(set(parse_float_list(args.amplitudes, "--amplitudes")))

@@ -31,9 +31,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     CONDITION-FLAGS (``--condition ID [--cg ...]`` or ``--altitude-ft H (--mach M |
     --vc-kts V) [--gamma-deg G]``, ``--hold``, ``--strict``), ``--root``, ``--fcs``, as
     :func:`jsblin.cli._common.add_condition_flags` registers them for the other commands,
-    plus ``--verify N`` and ``--points``.
+    plus ``--verify N`` and ``--points``, and ``--with`` as every command that linearizes
+    (the lateral map takes no extra state: see :func:`run`).
     """
-    from jsblin.cli._common import add_condition_flags, add_step_flags
+    from jsblin.cli._common import add_condition_flags, add_linearize_flags
 
     add_condition_flags(parser, positional=False)
     g = parser.add_argument_group("stability map of a JSBSim aircraft")
@@ -42,7 +43,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         "and report the largest real part of its lateral roots there (default 5; 0: skip)")
     g.add_argument("--points", type=int, choices=(3, 5, 7), default=5,
                    help="Lagrange formula of the linearizations and the derivative measurement (default 5)")
-    add_step_flags(g)
+    add_linearize_flags(g)
 
 
 def run(args: argparse.Namespace) -> int:

@@ -7,7 +7,7 @@ import os
 import sys
 import time
 
-from jsblin.cli._common import add_step_flags
+from jsblin.cli._common import add_linearize_flags
 
 __all__ = ["add_parser"]
 
@@ -42,7 +42,7 @@ def add_parser(sub) -> None:
     m.add_argument("--axes", choices=("body", "stability", "wind"), default="body", help="axes (default body)")
     m.add_argument("--step-scale", type=float, default=1.0, metavar="K",
                    help="multiply every Appendix B perturbation by K (default 1)")
-    add_step_flags(m)
+    add_linearize_flags(m)
     m.add_argument("--fcs", choices=("on", "off"), help="off: bare airframe; on: as JSBSim flies it "
                                                         "(default: the aircraft's own)")
     m.add_argument("--root", metavar="DIR", help="a JSBSim root directory holding aircraft/AIRCRAFT/")
@@ -129,7 +129,7 @@ def _run(args: argparse.Namespace) -> int:
     points = build_points(args.aircraft, conditions=args.conditions, cgs=cgs, weights_kg=weights, altitudes_ft=alts,
                           machs=machs, vcs_kt=vcs, gamma_deg=args.gamma_deg, hold=args.hold,
                           points=_points_list(args.points), axes=args.axes, step_scale=args.step_scale, fcs=args.fcs,
-                          root=args.root, strict=args.strict, steps=args.steps)
+                          root=args.root, strict=args.strict, steps=args.steps, with_states=args.with_states)
     show_bar = not args.quiet and (args.progress or sys.stderr.isatty())
     bar = _ProgressBar(sys.stderr, f"sweep {args.aircraft}") if show_bar else None
     try:

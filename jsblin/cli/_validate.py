@@ -7,7 +7,7 @@ import math
 from pathlib import Path
 from typing import Any
 
-from jsblin.cli._common import add_condition_flags, add_output_dir, add_step_flags
+from jsblin.cli._common import add_condition_flags, add_linearize_flags, add_output_dir
 from jsblin.errors import UsageError
 
 __all__ = ["add_parser", "write_validation"]
@@ -28,7 +28,7 @@ def add_parser(subparsers: Any) -> None:
     add_condition_flags(p)
     p.add_argument("--duration", type=float, default=15.0, metavar="S",
                    help="length of every run, s (default 15)")
-    add_step_flags(p)
+    add_linearize_flags(p)
     add_output_dir(p)
     p.add_argument("--json", action="store_true", help="print validation.json on stdout instead of the table")
     p.set_defaults(func=_run)

@@ -8,7 +8,7 @@ __all__ = ["plot_modes", "plot_mode_comparison"]
 
 _MODE_COLORS = {
     "short_period": "C0", "phugoid": "C1", "dutch_roll": "C2", "roll_spiral": "C6",
-    "roll": "C3", "spiral": "C4", "heading": "C7", "other": "C8",
+    "roll": "C3", "spiral": "C4", "heading": "C7", "height": "C5", "other": "C8",
 }
 _FIGURE_LABELS = {
     "damping_ratio": "damping ratio",

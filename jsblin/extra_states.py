@@ -1,0 +1,134 @@
+"""States beyond the nine body-axis ones, and the vocabulary of ``--with``.
+
+The linear model's state vector is TM-78710 Table II's nine body-axis states
+(``u, w, q, theta, v, p, r, phi, psi``), then the extra states asked for with
+``with_states`` (CLI ``--with KIND[,KIND...]``), always in the order of
+:data:`EXTRA_STATES` whatever the order asked, so that one state set has one layout.
+
+Each kind is one :class:`ExtraState` record here; the layers that must know more about
+it keep that in one table of their own, keyed by the same kind, and a test checks that
+every kind has an entry in each:
+
+- :mod:`jsblin.session` (``_EXTRA_IO``): the JSBSim properties that set it, read it and
+  give its derivative in the same zero-dt evaluation as the body accelerations;
+- :mod:`jsblin.perturbation` (``extra_state_steps``): its perturbation size;
+- :mod:`jsblin.modes` reads :attr:`ExtraState.axis`, :attr:`ExtraState.mode` and
+  :attr:`ExtraState.scale` from here to name the root the state brings.
+
+Kinds
+-----
+``altitude``
+    ``h`` [m], the height above sea level (JSBSim's ``position/h-sl-ft``), whose rate is
+    ``h_dot = u sin(theta) - v sin(phi) cos(theta) - w cos(phi) cos(theta)`` on a flat
+    Earth. With it, A carries how density and thrust change with height: on the 737 at
+    TM-78710 condition VI the phugoid period goes from 117.9 s (9 states) to 102 s, which
+    JSBSim flies, and a slow real root, the ``height`` mode, appears.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from jsblin.errors import UnknownNameError, UsageError
+from jsblin.linear import BODY_STATE_UNITS, BODY_STATES
+
+__all__ = ["ExtraState", "EXTRA_STATES", "WITH_KINDS", "parse_with", "resolve_with", "state_names",
+           "state_units", "kinds_of_states"]
+
+@dataclass(frozen=True)
+class ExtraState:
+    """One kind of extra state.
+
+    Attributes
+    ----------
+    kind : str
+        The word ``--with`` takes (``"altitude"``).
+    name : str
+        The state's name in models and files (``"h"``).
+    unit : str
+        Its SI unit (``"m"``).
+    axis : str
+        ``"lon"`` or ``"lat"``: the axis whose modes it joins (for the mode namer).
+    mode : str
+        The name of the real root the state adds to its axis (``"height"``).
+    scale : str
+        How the mode namer makes its eigenvector component comparable with the angles:
+        ``"energy_height"`` divides it by ``V^2 / g`` (so that the phugoid's exchange of
+        height for speed, ``g dh = V du``, weighs ``dh`` as much as ``du / V``).
+    description : str
+        One line for help texts.
+    """
+
+    kind: str
+    name: str
+    unit: str
+    axis: str
+    mode: str
+    scale: str
+    description: str
+
+
+EXTRA_STATES: dict[str, ExtraState] = {
+    "altitude": ExtraState(kind="altitude", name="h", unit="m", axis="lon", mode="height",
+                           scale="energy_height",
+                           description="h [m], height above sea level, as the 10th state (after psi)"),
+}
+"""The registry: kind -> :class:`ExtraState`, in the order the states follow psi."""
+
+WITH_KINDS = tuple(EXTRA_STATES)
+"""The kinds ``--with`` accepts."""
+
+
+def resolve_with(with_states) -> tuple[ExtraState, ...]:
+    """The records of ``with_states`` (kinds), in registry order.
+
+    Parameters
+    ----------
+    with_states : sequence of str
+        Kinds such as ``("altitude",)``; ``()`` for none.
+
+    Raises
+    ------
+    UnknownNameError
+        A kind that is not in :data:`EXTRA_STATES` (the message lists those that are).
+    UsageError
+        A kind given twice, or ``with_states`` a bare string.
+    """
+    if isinstance(with_states, str):
+        raise UsageError(f"with_states must be a tuple of kinds such as ('altitude',), not the string "
+                         f"{with_states!r}", parameter="with_states")
+    kinds = [str(k) for k in with_states]
+    for k in kinds:
+        if k not in EXTRA_STATES:
+            raise UnknownNameError(f"unknown extra state {k!r}; with_states takes kinds among: "
+                                   f"{', '.join(WITH_KINDS)}", parameter="with_states")
+    twice = sorted({k for k in kinds if kinds.count(k) > 1})
+    if twice:
+        raise UsageError(f"extra state {twice[0]!r} is asked for twice in with_states; give each kind once",
+                         parameter="with_states")
+    return tuple(e for kind, e in EXTRA_STATES.items() if kind in kinds)
+
+
+def parse_with(text: str) -> tuple[str, ...]:
+    """Parse ``--with``'s comma list (``"altitude"``) into kinds in registry order.
+
+    An empty string gives ``()``. Raises like :func:`resolve_with`.
+    """
+    kinds = [p.strip() for p in str(text).split(",") if p.strip()]
+    return tuple(e.kind for e in resolve_with(kinds))
+
+
+def state_names(with_states=()) -> tuple[str, ...]:
+    """The state names of a model with these extra states: the nine body-axis states, then theirs."""
+    return BODY_STATES + tuple(e.name for e in resolve_with(with_states))
+
+
+def state_units(with_states=()) -> tuple[str, ...]:
+    """The SI units of :func:`state_names`."""
+    return BODY_STATE_UNITS + tuple(e.unit for e in resolve_with(with_states))
+
+
+def kinds_of_states(states) -> tuple[str, ...]:
+    """The kinds whose states appear among ``states`` (names), in registry order."""
+    names = set(states)
+    return tuple(e.kind for e in EXTRA_STATES.values() if e.name in names)
