@@ -41,7 +41,7 @@ Table II's nine; their steps are chosen here in the same spirit, each with its r
   own speed step: the phugoid exchanges the two in that ratio, so the step is as large
   in the motion the state is there for as ``dV_T`` is. Checks: the density changes by
   ``dh / H_rho``, 0.6 % at condition VI (``H_rho``, about 9 km, the density scale height),
-  the size of the 1 % speed step's 2 % in dynamic pressure, and the response of the
+  a third of the 2 % the speed step makes in dynamic pressure, and the response of the
   accelerations to it (``g dh / H_rho``, about 6e-2 m/s^2 in w_dot) stands ten orders of
   magnitude above the 1e-13 round-off of an evaluation; the 5-point stencil (``+-2 dh``,
   110 m) stays inside one layer of the standard atmosphere except within 110 m of the

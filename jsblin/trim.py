@@ -35,6 +35,7 @@ import numpy as np
 
 from jsblin.conditions import FlightCondition
 from jsblin.errors import TrimError
+from jsblin.extra_states import kinds_of_states, state_units
 from jsblin.session import MassProperties, Session
 
 __all__ = ["TrimPoint", "trim", "format_trim", "TRIM_TOL_LINEAR_M_S2", "TRIM_TOL_ANGULAR_RAD_S2", "RESIDUAL_NAMES"]
@@ -486,8 +487,7 @@ def format_trim(tp: TrimPoint) -> str:
         rows.append(["cg_mac", f"{c.cg_mac:.3f}", f"{tp.mass.cg_mac:.4f}"])
     held = "Mach" if c.hold == "mach" else "calibrated airspeed"
     lines.append(format_table(["", "asked" if c.condition_id is None else "table", f"achieved (held {held})"], rows, "lrr"))
-    srows = [[n, f"{v:.6g}", u] for n, v, u in zip(Session.states, tp.x,
-                                                   ("m/s", "m/s", "rad/s", "rad", "m/s", "rad/s", "rad/s", "rad", "rad"))]
+    srows = [[n, f"{v:.6g}", u] for n, v, u in zip(tp.state_names, tp.x, state_units(kinds_of_states(tp.state_names)))]
     srows += [["alpha", f"{tp.alpha_deg:.4f}", "deg"], ["beta", f"{tp.beta_deg:.4f}", "deg"],
               ["qbar", f"{tp.qbar_pa:.1f}", "Pa"]]
     lines.append(format_table(["state", "value", "unit"], srows, "lrl"))

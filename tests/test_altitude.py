@@ -8,6 +8,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from jsblin.errors import UnknownNameError, UsageError
 from jsblin.extra_states import EXTRA_STATES, parse_with, state_names, state_units
@@ -344,3 +346,19 @@ def test_session_refuses_a_state_of_the_wrong_length(vi_altitude):
     with pytest.raises(UsageError, match="10 entries"):
         session.xdot(tp.x[:9], tp.u)
     assert session.xdot(tp.x, tp.u)[9] == pytest.approx(0.0, abs=1e-9)
+
+
+@given(u=st.floats(30.0, 400.0), w=st.floats(-40.0, 40.0), v=st.floats(-20.0, 20.0),
+       theta=st.floats(-0.5, 0.5), scale=st.floats(0.1, 10.0))
+@settings(max_examples=60, deadline=None)
+def test_altitude_step_trades_for_the_speed_step(u, w, v, theta, scale):
+    """At any trim state the altitude step and Appendix B's speed step are the same energy,
+    g dh = V_T dV_T (perturbation.py's reason for the size), to 1e-12 relative; where that is
+    below the 1 m floor (times the step scale) the floor is the step."""
+    sx = appendix_b_state_steps(u, w, 0.0, theta, v, 0.0, 0.0, 0.0, 0.0, scale=scale)
+    dh = extra_state_steps(("altitude",), sx)[0]
+    energy = sx.vt_m_s * sx.delta_vt_m_s / G0_M_S2
+    if energy >= 1.0 * scale:
+        assert dh == pytest.approx(energy, rel=1e-12)
+    else:
+        assert dh == pytest.approx(scale, rel=1e-12)
