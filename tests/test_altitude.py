@@ -122,26 +122,13 @@ def test_height_mode_with_density_is_a_slow_real_root_beside_a_faster_phugoid():
     assert table.get("phugoid").natural_frequency_rad_s > 1.01 * before.get("phugoid").natural_frequency_rad_s
 
 
-def _cli(capfd, *argv):
-    """``(status, stdout, stderr)`` of ``jsblin.cli.main(argv)``."""
-    from jsblin.cli import main
-
-    capfd.readouterr()
-    try:
-        status = main([str(a) for a in argv])
-    except SystemExit as exc:
-        status = exc.code
-    out, err = capfd.readouterr()
-    return status, out, err
-
-
-def test_modes_cli_reads_a_matrix_with_h(tmp_path, capfd):
+def test_modes_cli_reads_a_matrix_with_h(tmp_path, run_cli):
     """``jsblin modes --matrix`` takes a CSV whose header names h and names the height mode
     (the same matrix as above, the same names: exact)."""
     A, states, v = _tcv_with_height(density_terms=True)
     path = tmp_path / "a.csv"
     path.write_text(",".join(states) + "\n" + "\n".join(",".join(repr(float(x)) for x in row) for row in A) + "\n")
-    status, out, err = _cli(capfd, "modes", "--matrix", path, "--trim-speed-m-s", v, "--json")
+    status, out, err = run_cli(["modes", "--matrix", path, "--trim-speed-m-s", v, "--json"])
     assert status == 0, err
     names = [m["name"] for m in json.loads(out)["modes"]]
     assert names == ["short_period", "phugoid", "dutch_roll", "roll", "spiral", "heading", "height"]
@@ -280,15 +267,15 @@ def test_737_vi_with_altitude_follows_jsbsim_over_100_s(vi_altitude, vi_nine):
 
 # ------------------------------------------------------------------------ the commands
 
-def test_trim_and_linearize_with_altitude_writes_h_in_every_format(tmp_path, capfd):
+def test_trim_and_linearize_with_altitude_writes_h_in_every_format(tmp_path, run_cli):
     """``trim-and-linearize --with altitude -o DIR --format json,npz,mat --axes stability``: the
     files hold 10 states ending in h [m], the same matrices in each format (exact), a height mode
     in the JSON; converted back to body axes h keeps its row and column (the transform leaves it
     alone: exact), and python-control's system has it as its 10th state."""
     from jsblin.linear import load_json, load_mat, load_npz
 
-    status, _, err = _cli(capfd, "trim-and-linearize", "737", "--condition", "VI", "--with", "altitude",
-                          "--axes", "stability", "-o", tmp_path, "--format", "json,npz,mat")
+    status, _, err = run_cli(["trim-and-linearize", "737", "--condition", "VI", "--with", "altitude",
+                              "--axes", "stability", "-o", tmp_path, "--format", "json,npz,mat"])
     assert status == 0, err
     doc = json.loads((tmp_path / "linear_model.json").read_text())
     assert doc["states"][-1] == "h" and doc["state_units"][-1] == "m" and len(doc["A"]) == 10
@@ -303,26 +290,26 @@ def test_trim_and_linearize_with_altitude_writes_h_in_every_format(tmp_path, cap
     assert body.to_control().nstates == 10
 
 
-def test_response_with_altitude_tabulates_h(capfd):
+def test_response_with_altitude_tabulates_h(run_cli):
     """``response --with altitude --states u,theta,h`` prints the mismatch of h beside u and theta;
     ``--states h`` without ``--with altitude`` is an unknown state (exit 2, the allowed names listed)."""
-    status, out, err = _cli(capfd, "response", "737", "--condition", "VI", "--with", "altitude",
-                            "--input", _DOUBLET, "--duration", "5", "--states", "u,theta,h")
+    status, out, err = run_cli(["response", "737", "--condition", "VI", "--with", "altitude",
+                                "--input", _DOUBLET, "--duration", "5", "--states", "u,theta,h"])
     assert status == 0, err
     rows = [line.split()[0] for line in out.splitlines() if line[:2] in ("u ", "th", "h ")]
     assert rows == ["u", "theta", "h"]
-    status, _, err = _cli(capfd, "response", "737", "--condition", "VI", "--input", _DOUBLET,
-                          "--duration", "5", "--states", "h")
+    status, _, err = run_cli(["response", "737", "--condition", "VI", "--input", _DOUBLET,
+                              "--duration", "5", "--states", "h"])
     assert status == 2 and "psi" in err and "\n" not in err.strip()
 
 
-def test_with_is_refused_where_it_does_not_apply(capfd):
+def test_with_is_refused_where_it_does_not_apply(run_cli):
     """An unknown kind is argparse's one-line error (exit 2); stability-map, whose lateral map no
     longitudinal state enters, refuses --with altitude in one line (exit 2), before any work."""
-    status, _, err = _cli(capfd, "trim-and-linearize", "737", "--condition", "VI", "--with", "alt")
+    status, _, err = run_cli(["trim-and-linearize", "737", "--condition", "VI", "--with", "alt"])
     assert status == 2 and "unknown extra state 'alt'" in err and len(err.strip().splitlines()) == 1
-    status, _, err = _cli(capfd, "stability-map", "737", "--condition", "VI", "--params", "Cnb,Clb",
-                          "--with", "altitude")
+    status, _, err = run_cli(["stability-map", "737", "--condition", "VI", "--params", "Cnb,Clb",
+                              "--with", "altitude"])
     assert status == 2 and "lateral" in err and len(err.strip().splitlines()) == 1
 
 
