@@ -313,17 +313,24 @@ def test_with_is_refused_where_it_does_not_apply(run_cli):
     assert status == 2 and "lateral" in err and len(err.strip().splitlines()) == 1
 
 
-def test_sweep_points_carry_the_extra_states():
-    """A sweep with ``with_states`` names its points ``..._with-h`` and stores the kinds in the
-    point record; without, the record is as before extra states existed (so old sweep directories
-    still resume): exact."""
-    from jsblin.sweep import build_points
+def test_sweep_points_carry_the_extra_states(tmp_path):
+    """A sweep with ``with_states`` names its points ``..._with-h``, stores the kinds in the point
+    record and writes 10-state models with a height mode, and a second run finds the point done;
+    without, the record is as before extra states existed (so old sweep directories still
+    resume): exact."""
+    from jsblin.sweep import build_points, run_sweep
 
     plain = build_points("737", conditions="VI")
     withh = build_points("737", conditions="VI", with_states=("altitude",))
     assert [p.name for p in withh] == [p.name + "_with-h" for p in plain]
     assert "with_states" not in plain[0].to_dict()
     assert withh[0].to_dict()["with_states"] == ["altitude"]
+    first = run_sweep(withh, tmp_path, workers=0)
+    assert (first.ok, first.computed) == (1, 1)
+    doc = json.loads((tmp_path / withh[0].name / "linear_model.json").read_text())
+    assert doc["states"][-1] == "h" and "height" in [m["name"] for m in doc["modes"]]
+    again = run_sweep(withh, tmp_path, workers=0)
+    assert (again.ok, again.computed, again.skipped) == (1, 0, 1)
 
 
 def test_session_refuses_a_state_of_the_wrong_length(vi_altitude):
