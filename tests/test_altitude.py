@@ -305,7 +305,7 @@ def test_response_with_altitude_tabulates_h(run_cli):
 
 def test_with_is_refused_where_it_does_not_apply(run_cli):
     """An unknown kind is argparse's one-line error (exit 2); stability-map, whose lateral map no
-    longitudinal state enters, refuses --with altitude in one line (exit 2), before any work."""
+    longitudinal state enters, refuses --with altitude in one line (exit 2) before it trims."""
     status, _, err = run_cli(["trim-and-linearize", "737", "--condition", "VI", "--with", "alt"])
     assert status == 2 and "unknown extra state 'alt'" in err and len(err.strip().splitlines()) == 1
     status, _, err = run_cli(["stability-map", "737", "--condition", "VI", "--params", "Cnb,Clb",
