@@ -15,9 +15,10 @@ How names are given
    makes them the angles ``u/V``, ``alpha ~ w/V`` and ``beta ~ v/V`` in rad; rates stay in
    rad/s and angles in rad; the altitude ``h`` is divided by ``V^2 / g``, which makes
    ``g h / V^2`` the same size as ``u/V`` in the phugoid's exchange of height for speed
-   (or every state is divided by a given scale, e.g. the Appendix B perturbation steps). The energy of state i is ``|x_i / s_i|^2`` over the
-   whole scaled eigenvector, so the shares do not depend on how the eigenvector is
-   normalized. The longitudinal fraction is the share of ``u, w, q, theta``.
+   (or every state is divided by a given scale, e.g. the Appendix B perturbation steps).
+   The energy of state i is ``|x_i / s_i|^2`` over the whole scaled eigenvector, so the
+   shares do not depend on how the eigenvector is normalized. The longitudinal fraction
+   is the share of ``u, w, q, theta`` (and ``h``).
 2. *Axis.* Each root (a pair counts twice) goes to the longitudinal or lateral group.
    The roots are taken in order of longitudinal fraction until the longitudinal group
    holds as many roots as there are longitudinal states: weak coupling then never
