@@ -176,7 +176,7 @@ def test_h_leaves_the_nine_state_model_as_it_was(vi_altitude, vi_nine):
     assert np.array_equal(m.A[:9, :9], m9.A)
     assert np.all(np.abs(m.B[:9] - m9.B) <= 1e-12 * np.max(np.abs(m9.B), axis=0))
     assert np.array_equal(tp.x[:9], tp9.x) and tp.x[9] == 6096.0
-    assert tp.to_dict()["states"]["h"] == 6096.0
+    assert tp.to_dict()["trim"]["states"]["h"] == 6096.0
     assert m.steps["h"] == pytest.approx(0.01 * float(np.hypot(tp.x[0], tp.x[1])) ** 2 / G0_M_S2, rel=1e-12)
     assert m.provenance["with_states"] == ["altitude"]
 
@@ -238,8 +238,9 @@ def _crossing_period_s(t_s: np.ndarray, signal: np.ndarray, after_s: float) -> f
 @pytest.mark.slow
 def test_737_vi_with_altitude_follows_jsbsim_over_100_s(vi_altitude, vi_nine):
     """Issue 12's criterion: a small elevator doublet (0.1 deg, 2 s: alpha stays on one side of
-    the CD0 table's kink at alpha = 0) at condition VI, 100 s, about JSBSim's unforced run: with h
-    the normalized RMS mismatch is within 5 % on u and 2 % on theta. Without h the 9-state model
+    the CD0 table's kink at alpha = 0) at condition VI, 100 s, about JSBSim's unforced run and
+    about the (round-Earth, steady) trim itself: with h the normalized RMS mismatch is within
+    5 % on u and 2 % on theta. Without h the 9-state model
     misses u by more than 10 % (its phugoid is 16 % too long), which is why h is there. JSBSim's
     own phugoid period, from the zero crossings of its u response, is within 3 % of the 10-state
     model's (200 s of flight)."""
@@ -253,6 +254,9 @@ def test_737_vi_with_altitude_follows_jsbsim_over_100_s(vi_altitude, vi_nine):
     assert mm["u"].normalized_rms <= 0.05
     assert mm["theta"].normalized_rms <= 0.02
     assert mm["h"].normalized_rms <= 0.05
+    about_trim = {m.state: m for m in run_mismatch(run_response(session, tp, model, [spec], 100.0,
+                                                                reference="trim"))}
+    assert about_trim["u"].normalized_rms <= 0.05 and about_trim["theta"].normalized_rms <= 0.02
 
     s9, tp9, m9 = vi_nine
     run9 = run_response(s9, tp9, m9, [spec], 100.0)
