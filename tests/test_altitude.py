@@ -307,6 +307,18 @@ def test_response_with_altitude_tabulates_h(run_cli):
     assert status == 2 and "psi" in err and "\n" not in err.strip()
 
 
+def test_validate_with_altitude_judges_the_10_state_model(run_cli):
+    """``validate --with altitude`` flies the 10-state model: its document lists h [m] among the
+    states and the elevator axis passes its 2 % bound on q and theta, as the 9-state model's does
+    (validate's own bounds)."""
+    status, out, err = run_cli(["validate", "737", "--condition", "VI", "--with", "altitude", "--json"])
+    assert status == 0, err
+    doc = json.loads(out)
+    assert doc["states"][-1] == "h" and doc["state_units"][-1] == "m"
+    elevator = next(a for a in doc["axes"] if a["axis"] == "elevator")
+    assert elevator["verdict"] == "pass" and elevator["mismatch"][-1]["state"] == "h"
+
+
 def test_with_is_refused_where_it_does_not_apply(run_cli):
     """An unknown kind is argparse's one-line error (exit 2); stability-map, whose lateral map no
     longitudinal state enters, refuses --with altitude in one line (exit 2) before it trims."""
