@@ -26,7 +26,6 @@ def add_parser(subparsers: Any) -> None:
                "validation.png (one panel per axis). Exit status 0 whatever the verdict; 1 when the "
                "trim fails, 2 for bad flags.")
     add_condition_flags(p)
-    add_linearize_flags(p)
     p.add_argument("--duration", type=float, default=15.0, metavar="S",
                    help="length of every run, s (default 15)")
     add_linearize_flags(p)
