@@ -210,6 +210,22 @@ def test_h_column_carries_the_density_gradient_into_w_dot(vi_altitude):
     assert m.A[1, 9] == pytest.approx(expected, rel=0.01)
 
 
+def test_thrust_table_column_at_the_trim_altitude_is_a_kink_in_h(vi_altitude):
+    """The CFM56's MilThrust table has a column at a density altitude of 20000 ft, condition VI's
+    altitude: u_dot's one-sided slopes in h (1 m either side, evaluated here) differ by more than
+    half, the model records the h column as a kink at the trim, and A[u_dot, h] is within 5 % of
+    the slopes' mean (what a phugoid swinging both ways sees)."""
+    session, tp, model = vi_altitude
+    dh = np.zeros(10)
+    dh[9] = 1.0
+    f0 = session.xdot(tp.x, tp.u)[0]
+    up = session.xdot(tp.x + dh, tp.u)[0] - f0
+    down = f0 - session.xdot(tp.x - dh, tp.u)[0]
+    assert abs(up - down) > 0.5 * max(abs(up), abs(down))
+    assert model.provenance["columns"]["h"]["kink_at_trim"] is True
+    assert model.A[0, 9] == pytest.approx(0.5 * (up + down), rel=0.05)
+
+
 def test_height_mode_and_the_phugoid_at_vi(vi_altitude, vi_nine):
     """With h the mode table gains ``height``, a slow real root (below the phugoid's frequency),
     and the phugoid shortens from the 9-state 117.9 s toward the ~100 s JSBSim flies (the period
