@@ -87,24 +87,30 @@ def _build_in_child(args):
 
     built = []
     mkdtemp = aircraft.tempfile.mkdtemp
-    aircraft.tempfile.mkdtemp = lambda *a, **k: built.append(1) or mkdtemp(*a, **k)
+
+    def racing_mkdtemp(*a, **k):
+        # Both processes hold a temporary copy before either renames it into place, so every
+        # attempt is a real race whatever the machine's load.
+        path = mkdtemp(*a, **k)
+        built.append(1)
+        barrier.wait(timeout=60)
+        return path
+
+    aircraft.tempfile.mkdtemp = racing_mkdtemp
     config, root = resolve_config("737")
     cond = named_condition(config, "III", cg="0.2")
-    barrier.wait()
     rt = build_runtime(config, root, cond, "off")
     top = _xml(rt)  # a whole, parseable copy
     return str(rt.root), top.find("mass_balance/emptywt").text.strip(), len(built)
 
 
 def test_two_processes_building_the_same_copy_at_once(tmp_path):
-    """Two processes racing into build_runtime on an empty cache (4 fresh caches, at least one real race)
-    get the same whole copy and leave exactly one directory: the content-keyed cache of issue 2, checked
-    exactly."""
-    # The race must be exercised at least once (both processes built their own copy), else the test says
-    # nothing.
+    """Two processes that both build the same copy on an empty cache and rename it into place at once
+    (held together at the rename, 3 fresh caches) get the same whole copy and leave exactly one
+    directory: the content-keyed cache of issue 2, checked exactly."""
     ctx = multiprocessing.get_context("fork")
     both_built = 0
-    for attempt in range(4):
+    for attempt in range(3):
         cache = tmp_path / f"cache{attempt}"
         with ctx.Manager() as manager:
             barrier = manager.Barrier(2)
@@ -115,7 +121,7 @@ def test_two_processes_building_the_same_copy_at_once(tmp_path):
         assert entries == [Path(results[0][0]).name], entries
         assert (Path(results[0][0]) / "jsblin-runtime.json").is_file()
         both_built += results[0][2] + results[1][2] == 2
-    assert both_built >= 1
+    assert both_built == 3  # every attempt was a real race
 
 
 _GOOD_HEAD = 'name = "bad"\njsbsim_model = "737"\n'
