@@ -302,6 +302,7 @@ class Session:
         self.config = config
         self.condition = condition
         self.fcs = fcs
+        self._root, self._extra_functions = root, tuple(extra_functions)
         self.controls: tuple[Control, ...] = config.controls(fcs)
         self.runtime: RuntimeModel = build_runtime(config, root, condition, fcs, extra_functions)
         with _quiet_fds() as read:
@@ -374,6 +375,14 @@ class Session:
         self.set_property("ic/h-sl-ft", self.alt_m / M_PER_FT)
         self._fdm.set_trim_status(True)
         self._fdm.run_ic()
+
+    def at_step(self, dt_s: float) -> "Session":
+        """A new session of the same aircraft, condition and FCS, loaded for the step ``dt_s`` (s).
+
+        JSBSim's FCS keeps the step of loading, so a flight at another step needs another
+        load; this one is untouched. The zero-dt trim and linear model do not depend on it.
+        """
+        return Session(self.config, self._root, self.condition, self.fcs, self._extra_functions, dt_s=dt_s)
 
     def retarget(self, condition: FlightCondition) -> None:
         """Move the loaded aircraft to another condition of the same mass, without reloading.

@@ -86,6 +86,8 @@ __all__ = [
     "Validation",
     "plan_inputs",
     "validate",
+    "validation_excitations",
+    "validation_session",
     "euler_linear_response",
 ]
 
@@ -271,6 +273,10 @@ class Validation:
     fastest_mode_per_s : float
         Largest |eigenvalue| of A, 1/s (``|lambda| h`` against the step says whether
         JSBSim's step resolves it).
+    step : jsblin.timestep.StepChoice or None
+        The step flown and why: chosen by the rule of :mod:`jsblin.timestep`
+        (:func:`validation_session`), or the session's own step checked against it, with
+        JSBSim's integration error predicted on the linear model per axis and state.
     """
 
     aircraft: str
@@ -283,6 +289,7 @@ class Validation:
     verdict: str
     drift: dict
     fastest_mode_per_s: float
+    step: Any = None
 
     def axis(self, name: str) -> AxisValidation:
         """The result of axis ``name``; an axis not validated raises UnknownNameError."""
@@ -304,6 +311,7 @@ class Validation:
             "verdict": self.verdict, "states": list(self.states), "state_units": list(self.state_units),
             "drift": {k: _num(v) for k, v in self.drift.items()},
             "fastest_mode_per_s": _num(self.fastest_mode_per_s),
+            "step": None if self.step is None else _jsonable(self.step.to_dict()),
             "axes": [a.to_dict() for a in self.axes],
         }
 
@@ -337,10 +345,14 @@ class Validation:
                f"{self.duration_s:g} s at {1.0 / self.dt_s:.4g} Hz, about JSBSim's run without input "
                f"([judged] states)",
                format_table(head, rows, "ll" + "r" * len(self.states) + "rl")]
+        if self.step is not None:
+            out.append(f"  {'warning: ' if not self.step.ok else ''}{self.step.message}")
         for a in self.axes:
             for r in a.reasons:
                 out.append(f"  {a.plan.axis}: {r}")
-        out.append(f"verdict: {self.verdict}")
+        out.append(f"verdict: {self.verdict}" + (" (JSBSim's step at the cap: its own integration error is not "
+                                                 "well below the bound)" if self.step is not None
+                                                 and self.step.capped else ""))
         return "\n".join(out)
 
 
@@ -576,12 +588,91 @@ def _fails(values: dict, bound: float) -> bool:
     return any(not (v <= bound) for v in values.values())
 
 
+# ---------------------------------------------------------------- the step
+
+
+def validation_excitations(controls: Sequence[Any], model: Any, plans: Sequence[AxisPlan]) -> tuple:
+    """The planned inputs as :class:`jsblin.timestep.Excitation` s: what the step rule is applied to.
+
+    Parameters
+    ----------
+    controls : sequence of jsblin.aircraft.Control
+        The session's controls.
+    model : LinearModel
+    plans : sequence of AxisPlan
+        From :func:`plan_inputs`; the axes not flown are left out.
+
+    Returns
+    -------
+    tuple of jsblin.timestep.Excitation
+        One per flown axis, judged on its states with its bound.
+    """
+    from jsblin.response import input_signal, parse_input_spec, thrust_per_control_unit, to_model_inputs
+    from jsblin.timestep import Excitation
+
+    newton = thrust_per_control_unit(model)
+    out = []
+    for plan in plans:
+        if plan.skip:
+            continue
+        spec = parse_input_spec(plan.spec, controls, newton_per_unit=newton)
+        out.append(Excitation(label=f"{plan.axis} {plan.shape}",
+                              du_model=lambda t_s, spec=spec: to_model_inputs(model, controls,
+                                                                              input_signal([spec], controls, t_s)),
+                              states=plan.states, bound=plan.bound))
+    return tuple(out)
+
+
+def _step_choice(session: Any, trim_point: Any, model: Any, duration_s: float, dt_s: float | None) -> Any:
+    from jsblin.timestep import choose_time_step
+
+    plans = plan_inputs(session.controls, trim_point.u, model)
+    return choose_time_step(model, dt_s, excitations=validation_excitations(session.controls, model, plans),
+                            duration_s=duration_s)
+
+
+def validation_session(session: Any, trim_point: Any, model: Any, *, duration_s: float = DURATION_S,
+                       strict: bool = False) -> tuple[Any, Any, Any]:
+    """The session, trim and step to validate in: reloaded at the step the rule asks for.
+
+    The rule (:func:`jsblin.timestep.choose_time_step`) is applied to the validation's own
+    inputs with the linear model made at the session's step; when it asks for another
+    step, the aircraft is loaded again at it (JSBSim's FCS keeps the step of loading) and
+    trimmed again. The zero-dt trim does not depend on the step (it is the same to the
+    last bit on the 737), so ``model`` stays valid.
+
+    Parameters
+    ----------
+    session : jsblin.session.Session
+        Loaded at JSBSim's default step (or any): it is not changed.
+    trim_point : jsblin.trim.TrimPoint
+    model : LinearModel
+        Body axes, at ``trim_point``.
+    duration_s : float
+        Length of every run, s.
+    strict : bool
+        Passed to the new trim (:func:`jsblin.trim.trim`).
+
+    Returns
+    -------
+    (session, trim_point, jsblin.timestep.StepChoice)
+        The session to fly (``session`` itself when its step is the rule's).
+    """
+    step = _step_choice(session, trim_point, model, duration_s, None)
+    if math.isclose(step.dt_s, session.dt_s, rel_tol=1e-12):
+        return session, trim_point, step
+    from jsblin.trim import trim
+
+    reloaded = session.at_step(step.dt_s)
+    return reloaded, trim(reloaded, strict=strict), step
+
+
 # ---------------------------------------------------------------- validate
 
 
 def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = DURATION_S,
              dt_s: float | None = None, axes: Sequence[str] | None = None,
-             diagnose: bool = True) -> Validation:
+             diagnose: bool = True, step: Any = None) -> Validation:
     """Fly a small input on every control axis in JSBSim and in the model, and judge.
 
     Parameters
@@ -602,6 +693,9 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
     diagnose : bool
         Look for the reasons of a failure (the Euler comparison and the half-amplitude
         run, one more JSBSim run per failing axis).
+    step : jsblin.timestep.StepChoice, optional
+        How the step was chosen (:func:`validation_session`); by default the session's
+        step is checked against the rule of :mod:`jsblin.timestep` and recorded as given.
 
     Returns
     -------
@@ -623,6 +717,8 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
         plans = tuple(p for p in plans if p.axis in axes)
     lam = np.linalg.eigvals(np.asarray(model.A, dtype=float))
     fastest = float(np.max(np.abs(lam))) if lam.size else 0.0
+    if step is None or not math.isclose(step.dt_s, dt_s, rel_tol=1e-12):
+        step = _step_choice(session, trim_point, model, duration_s, dt_s)
     newton = {}
     for inp, entry in ((model.provenance or {}).get("input_map", {}) or {}).items():
         j = list(model.inputs).index(inp) if inp in model.inputs else None
@@ -756,4 +852,4 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
         drift = {}
     return Validation(aircraft=str(model.aircraft), condition=dict(model.condition or {}), duration_s=float(duration_s),
                       dt_s=float(dt_s), states=tuple(model.states), state_units=tuple(model.state_units),
-                      axes=tuple(results), verdict=verdict, drift=drift, fastest_mode_per_s=fastest)
+                      axes=tuple(results), verdict=verdict, drift=drift, fastest_mode_per_s=fastest, step=step)

@@ -97,7 +97,7 @@ def _one(name: str, root: str | None) -> dict:
     from jsblin.linearize import linearize
     from jsblin.session import Session
     from jsblin.trim import trim
-    from jsblin.validate import validate
+    from jsblin.validate import validate, validation_session
 
     t0 = time.perf_counter()
     row: dict = {"aircraft": name, "condition": "", "trim": "", "verdict": "", "axes": {}, "reasons": []}
@@ -141,8 +141,10 @@ def _one(name: str, root: str | None) -> dict:
         return row
     row["trim"] = f"level, alpha {tp.alpha_deg:.2f} deg"
     model = linearize(session, tp)
-    result = validate(session, tp, model)
+    session, tp, step = validation_session(session, tp, model, strict=True)
+    result = validate(session, tp, model, step=step)
     row["verdict"] = result.verdict
+    row["step"] = {"dt_s": step.dt_s, "n_steps": step.n_steps, "capped": step.capped, "message": step.message}
     for a in result.axes:
         row["axes"][a.plan.axis] = {"verdict": a.verdict, "worst_state": a.worst_state,
                                     "worst_normalized_rms": (a.worst_normalized_rms
@@ -218,11 +220,19 @@ def _table(rows: list[dict]) -> str:
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
     from jsblin._text import format_table
 
-    head = ["aircraft", "condition", "trim"] + list(_AXES) + ["verdict", "time"]
+    head = ["aircraft", "condition", "trim"] + list(_AXES) + ["verdict", "step", "time"]
     body = [[r["aircraft"], r.get("condition") or "-", _short(r.get("trim") or "-")]
             + [_cell(r.get("axes", {}).get(a)) for a in _AXES]
-            + [r.get("verdict", ""), f"{r.get('time_s', float('nan')):.1f} s"] for r in rows]
-    return format_table(head, body, "lll" + "l" * len(_AXES) + "lr")
+            + [r.get("verdict", ""), _step_cell(r.get("step")), f"{r.get('time_s', float('nan')):.1f} s"]
+            for r in rows]
+    return format_table(head, body, "lll" + "l" * len(_AXES) + "llr")
+
+
+def _step_cell(step: dict | None) -> str:
+    """The step the validation flew, ``1/1920 s``, marked ``(cap)`` where the step cap binds."""
+    if not step:
+        return "-"
+    return f"1/{1.0 / step['dt_s']:.0f} s" + (" (cap)" if step.get("capped") else "")
 
 
 def _csv(rows: list[dict]) -> str:
@@ -231,14 +241,16 @@ def _csv(rows: list[dict]) -> str:
 
     buf = io.StringIO()
     w = csv.writer(buf)
-    head = ["aircraft", "condition", "trim", "verdict", "time_s"]
+    head = ["aircraft", "condition", "trim", "verdict", "time_s", "dt_s", "step_capped"]
     for a in _AXES:
         head += [f"{a}_verdict", f"{a}_worst_state", f"{a}_normalized_rms"]
     head += ["reasons"]
     w.writerow(head)
     for r in rows:
+        step = r.get("step") or {}
         cells = [r["aircraft"], r.get("condition", ""), r.get("trim", ""), r.get("verdict", ""),
-                 f"{r.get('time_s', float('nan')):.3f}"]
+                 f"{r.get('time_s', float('nan')):.3f}", f"{step['dt_s']:.6g}" if step else "",
+                 str(step.get("capped", "")).lower()]
         for a in _AXES:
             ax = r.get("axes", {}).get(a) or {}
             v = ax.get("worst_normalized_rms")

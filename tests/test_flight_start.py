@@ -143,8 +143,8 @@ def test_default_step_resolves_the_fastest_mode(fastest, expected_dt):
 
 def test_given_or_unreachable_step_warns():
     """A given step is kept and checked (48 1/s at 1/120 s: 0.4 > 0.1, and the message names the
-    step that would do, 0.1/48 s); a mode faster than the finest step (1/1920 s) can resolve
-    is reported, not hidden."""
+    step that would do, 0.1/48 s); a mode faster than the finest step the cap allows (65536 steps a
+    run: 1/3840 s for 15 s) can resolve is reported as capped, not hidden."""
     from jsblin.timestep import choose_time_step
 
     A = np.array([[-48.0, 0.0], [0.0, -1.0]])
@@ -152,4 +152,4 @@ def test_given_or_unreachable_step_warns():
     assert given.given and not given.ok and given.dt_s == 1.0 / 120.0
     assert given.product == pytest.approx(0.4, rel=1e-12) and f"{0.1 / 48:.3g}" in given.message
     fast = choose_time_step(np.diag([-1000.0, -1.0]))
-    assert not fast.ok and fast.dt_s == pytest.approx(1.0 / 1920.0, rel=1e-15)
+    assert not fast.ok and fast.capped and fast.dt_s == pytest.approx(1.0 / 3840.0, rel=1e-15)

@@ -70,6 +70,7 @@ class FakeSession:
 
     states = BODY_STATES
     controls = CONTROLS
+    dt_s = 1.0 / 120.0  # loaded at JSBSim's default step, as Session is unless told otherwise
 
     def __init__(self, model: LinearModel, quad: float = 0.0):
         self.model, self.quad, self.calls = model, quad, 0

@@ -57,19 +57,23 @@ def test_output_that_is_a_file_is_refused(capfd, tmp_path):
 
 @pytest.fixture(scope="module")
 def library_validation():
-    """validate() on condition VI in a session of its own: the document the commands must print."""
+    """validate() on condition VI in a session of its own, at the step validation_session chooses:
+    the document the commands must print."""
     from jsblin.cli._common import load_trimmed
     from jsblin.linearize import linearize
-    from jsblin.validate import validate
+    from jsblin.validate import validate, validation_session
 
     args = argparse.Namespace(aircraft="737", condition="VI", cg=None, altitude_ft=None, mach=None, vc_kts=None,
                               gamma_deg=None, hold="mach", strict=False, root=None, fcs=None)
     session, tp = load_trimmed(args)
-    return validate(session, tp, linearize(session, tp)).to_dict()
+    model = linearize(session, tp)
+    session, tp, step = validation_session(session, tp, model)
+    return validate(session, tp, model, step=step).to_dict()
 
 
 def _assert_same_document(got: dict, want: dict):
     assert got["verdict"] == want["verdict"]
+    assert got["dt_s"] == want["dt_s"] == got["step"]["dt_s"] and got["step"] == want["step"]
     for ga, wa in zip(got["axes"], want["axes"], strict=True):
         assert (ga["axis"], ga["input"], ga["verdict"]) == (wa["axis"], wa["input"], wa["verdict"])
         for gm, wm in zip(ga["mismatch"], wa["mismatch"], strict=True):

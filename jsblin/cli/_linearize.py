@@ -86,12 +86,13 @@ def _run(args: argparse.Namespace) -> int:
     extra = analysis.to_dict()
     validation = None
     if args.validate:
-        from jsblin.validate import validate
+        from jsblin.validate import validate, validation_session
 
         body = model if model.axes == "body" else linearize(session, tp, points=args.points,
                                                              step_scale=args.step_scale, axes="body",
                                                              steps=args.steps)
-        validation = validate(session, tp, body)
+        flight, flight_tp, step = validation_session(session, tp, body, strict=args.strict)
+        validation = validate(flight, flight_tp, body, step=step)
         extra["validation"] = validation.to_dict()
     if args.json:
         import json

@@ -41,9 +41,10 @@ def add_parser(subparsers: Any) -> None:
                         "(repeatable; grammar below)")
     p.add_argument("--duration", type=float, default=20.0, metavar="S", help="length of the run, s (default 20)")
     p.add_argument("--dt", type=float, default=None, metavar="S",
-                   help="step of both simulations, s (default: JSBSim's 1/120, halved until |lambda|max dt <= 0.1 "
-                        "for the linear model's fastest mode; a given step that breaks the rule is kept, with a "
-                        "warning)")
+                   help="step of both simulations, s (default: JSBSim's 1/120 s, halved until |lambda|max dt <= "
+                        "0.1 and JSBSim's own integration error, predicted on the linear model for these inputs, "
+                        "is at most 0.2 %% on the states shown, at most 65536 steps; a given step that breaks the "
+                        "rule is kept, with a warning)")
     p.add_argument("--states", metavar="LIST",
                    help="comma-separated states to plot and tabulate (default all: " + ",".join(_STATES)
                         + ", and h with --with altitude)")
@@ -72,22 +73,49 @@ def _load_model(args: argparse.Namespace) -> tuple[Any, Any, Any]:
     the flight: (session, trim_point, model).
 
     The step is fixed when JSBSim loads the model (its FCS keeps the step of loading), and
-    the default step depends on the linear model's fastest mode (:mod:`jsblin.timestep`):
+    the default step follows from the linear model and the inputs (:mod:`jsblin.timestep`):
     when it must be finer than JSBSim's 1/120 s, the aircraft is loaded again at that step,
     trimmed and linearized again (the zero-dt trim and model do not depend on the step).
     """
     from jsblin.cli._common import load_trimmed
     from jsblin.linearize import linearize
     from jsblin.session import DEFAULT_DT_S
-    from jsblin.timestep import choose_time_step
 
     session, trim_point = load_trimmed(args, dt_s=args.dt if args.dt is not None else DEFAULT_DT_S)
     model = linearize(session, trim_point, points=args.points, axes="body", steps=args.steps)
-    step = choose_time_step(model.A, args.dt)
+    step = _step(args, session, model, args.dt)
     if step.dt_s != session.dt_s:
         session, trim_point = load_trimmed(args, dt_s=step.dt_s)
         model = linearize(session, trim_point, points=args.points, axes="body", steps=args.steps)
     return session, trim_point, model
+
+
+def _shown_states(args: argparse.Namespace) -> tuple[str, ...]:
+    from jsblin.extra_states import state_names
+
+    known = state_names(args.with_states)
+    states = known
+    if args.states:
+        states = tuple(s.strip() for s in args.states.split(",") if s.strip())
+        bad = [s for s in states if s not in known]
+        if bad or not states:
+            raise UnknownNameError(f"--states takes names from {','.join(known)}, got {args.states!r}")
+    return states
+
+
+def _step(args: argparse.Namespace, session: Any, model: Any, dt_s: float | None) -> Any:
+    """The step rule of :mod:`jsblin.timestep` for the inputs, judged on the states shown by the
+    project's 2 % criterion (JSBSim's own integration error held to a tenth of it)."""
+    from jsblin.response import input_signal, parse_input_spec, thrust_per_control_unit, to_model_inputs
+    from jsblin.timestep import Excitation, choose_time_step
+
+    newton = thrust_per_control_unit(model)
+    specs = [parse_input_spec(text, session.controls, newton_per_unit=newton) for text in args.inputs]
+    controls = session.controls
+    shown = tuple(s for s in _shown_states(args) if s in model.states)
+    inputs = Excitation(label="the inputs", states=shown, bound=0.02,
+                        du_model=lambda t_s: to_model_inputs(model, controls, input_signal(specs, controls, t_s)))
+    return choose_time_step(model, dt_s, excitations=(inputs,), duration_s=args.duration)
 
 
 def _save_figure(fig: Any, out_dir: Path, stem: str) -> list[Path]:
@@ -100,17 +128,10 @@ def _save_figure(fig: Any, out_dir: Path, stem: str) -> list[Path]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from jsblin.extra_states import state_names
     from jsblin.response import check_timing
 
     check_timing(args.duration, args.dt if args.dt is not None else 1.0 / 120.0)
-    known = state_names(args.with_states)
-    states = known
-    if args.states:
-        states = tuple(s.strip() for s in args.states.split(",") if s.strip())
-        bad = [s for s in states if s not in known]
-        if bad or not states:
-            raise UnknownNameError(f"--states takes names from {','.join(known)}, got {args.states!r}")
+    states = _shown_states(args)
     scales = None
     if args.amplitudes:
         scales = sorted(set(parse_float_list(args.amplitudes, "--amplitudes")))
@@ -126,20 +147,18 @@ def _run(args: argparse.Namespace) -> int:
     from jsblin.response import (format_envelope, format_mismatch, parse_input_spec, run_mismatch, run_responses,
                                  thrust_per_control_unit, validity_envelope)
 
-    from jsblin.timestep import choose_time_step
-
     session, trim_point, model = _load_model(args)
-    step = choose_time_step(model.A, args.dt)
+    step = _step(args, session, model, args.dt)
     flown = getattr(session, "dt_s", step.dt_s)
     if flown != step.dt_s:  # the session was loaded for another step: check the one it flies
-        step = choose_time_step(model.A, flown)
-    if not step.ok:
-        print(f"jsblin response: warning: {step.message}", file=sys.stderr)
+        step = _step(args, session, model, flown)
     check_timing(args.duration, step.dt_s)
     newton = thrust_per_control_unit(model)
     specs = [parse_input_spec(text, session.controls, newton_per_unit=newton) for text in args.inputs]
     runs = run_responses(session, trim_point, model, specs, args.duration, step.dt_s, scales=scales,
                          method=args.method, input_rate_kind=args.input_rate, reference=args.reference)
+    if not step.ok:  # after the runs, which refuse a bad input first
+        print(f"jsblin response: warning: {step.message}", file=sys.stderr)
     about = "JSBSim's run without input" if args.reference == "unforced" else "the trim state"
     for factor, run in runs.items():
         label = f", amplitude x{factor:g}" if scales else ""

@@ -21,7 +21,9 @@ def add_parser(subparsers: Any) -> None:
                     "control surface (elevator, aileron, rudder) and a throttle step in JSBSim and in the "
                     "linear model; print the normalized RMS mismatch per axis and state, and a verdict per "
                     "axis and overall with the reason when it fails. Bounds: 2 %% on q and theta (elevator), "
-                    "p and phi (aileron), r and phi (rudder); 5 %% on u and theta (throttle).",
+                    "p and phi (aileron), r and phi (rudder); 5 %% on u and theta (throttle). JSBSim flies at "
+                    "the step whose own integration error, predicted on the linear model, is a tenth of "
+                    "the bound (JSBSim's 1/120 s halved as needed, at most 65536 steps a run).",
         epilog="outputs with -o DIR: validation.json, validation.csv (mismatch per axis and state), "
                "validation.png (one panel per axis). Exit status 0 whatever the verdict; 1 when the "
                "trim fails, 2 for bad flags.")
@@ -69,11 +71,15 @@ def _run(args: argparse.Namespace) -> int:
 
     from jsblin.cli._common import load_trimmed
     from jsblin.linearize import linearize
-    from jsblin.validate import validate
+    from jsblin.validate import validate, validation_session
 
+    duration_s = args.duration if args.duration else DURATION_S
     session, trim_point = load_trimmed(args)
     model = linearize(session, trim_point, steps=args.steps)
-    result = validate(session, trim_point, model, duration_s=args.duration if args.duration else DURATION_S)
+    # The step of the flights follows from the model (jsblin.timestep); JSBSim is loaded again at it.
+    session, trim_point, step = validation_session(session, trim_point, model, duration_s=duration_s,
+                                                   strict=args.strict)
+    result = validate(session, trim_point, model, duration_s=duration_s, step=step)
     if args.json:
         print(json.dumps(result.to_dict(), indent=2))
     else:
