@@ -274,3 +274,25 @@ def test_hysteresis_is_found_on_the_axis_actuator(tmp_path):
     session = SimpleNamespace(runtime=SimpleNamespace(root=tmp_path, model="toy"))
     assert _hysteresis(session, "elevator") == [("fcs/elevator-actuator", 0.05)]
     assert _hysteresis(session, "rudder") == []
+
+
+def test_737_vi_rudder_follows_at_the_step_the_rule_chooses(vi):
+    """Condition VI: at JSBSim's 1/120 s the rudder's r misses by 2.61 %, and the rule, checking that
+    step, predicts JSBSim's own integration error on the linear model at 2.77 % (within 0.5 % of the
+    miss: the rest is the linearization's 0.24 %). validation_session reloads at 1/1920 s (1/120 s
+    halved four times, to 1e-15), the new trim is the old one exactly (the zero-dt trim does not
+    depend on the step), and there the rudder passes with r under 0.5 % (0.25 % measured)."""
+    from jsblin.validate import validation_session
+
+    session, tp, model, v120 = vi
+    assert not v120.step.ok and v120.step.given
+    predicted = {(e, s): val for e, s, val, _ in v120.step.integration_error}[("rudder doublet", "r")]
+    assert abs(predicted - v120.axis("rudder").normalized_rms("r")) < 0.005
+    flight, ftp, step = validation_session(session, tp, model)
+    assert step.ok and not step.given and step.dt_s == pytest.approx(1 / 1920, rel=1e-15)
+    assert flight is not session and flight.dt_s == step.dt_s
+    np.testing.assert_array_equal(ftp.x, tp.x)
+    np.testing.assert_array_equal(ftp.u, tp.u)
+    v = validate(flight, ftp, model, axes=("rudder",), step=step)
+    assert v.dt_s == step.dt_s and v.to_dict()["step"]["dt_s"] == step.dt_s
+    assert v.axis("rudder").verdict == "pass" and v.axis("rudder").normalized_rms("r") < 0.005
