@@ -382,7 +382,8 @@ class Session:
         JSBSim's FCS keeps the step of loading, so a flight at another step needs another
         load; this one is untouched. The zero-dt trim and linear model do not depend on it.
         """
-        return Session(self.config, self._root, self.condition, self.fcs, self._extra_functions, dt_s=dt_s)
+        return Session(self.config, self._root, self.condition, self.fcs, self._extra_functions, dt_s=dt_s,
+                       with_states=self.with_states)
 
     def retarget(self, condition: FlightCondition) -> None:
         """Move the loaded aircraft to another condition of the same mass, without reloading.
