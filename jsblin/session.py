@@ -349,7 +349,27 @@ class Session:
         self._pass_counts = [0, 0, 0, 0]  # evaluations, passes, most passes, unconverged (since a reset)
         self._vn_node, self._ve_node = self._node("velocities/v-north-fps"), self._node("velocities/v-east-fps")
         self._radii_key = None
+        self._bind_hot_paths()
         self._place(condition)
+
+    def _bind_hot_paths(self) -> None:
+        """Bound node methods for the property reads and writes of ``f(x, u)``.
+
+        A linearization evaluates ``f`` about a hundred times, each with some thirty
+        property accesses; looking up a node's method costs about as much as the C++ call
+        behind it, so the methods are looked up once here. The nodes themselves are those
+        checked to exist at loading.
+        """
+        self._set_pos = [n.set_double_value for n in self._pos_nodes]
+        self._set_ic = [(self._ic_nodes[i].set_double_value, i) for i in _IC_ORDER]
+        self._set_extra_ic = [n.set_double_value for n in self._extra_ic_nodes]
+        self._get_xdot = [n.get_double_value for n in self._xdot_nodes]
+        self._set_control = [(c.per_property, tuple(n.set_double_value for n in nodes))
+                             for c, nodes in zip(self.controls, self._control_nodes)]
+        self._get_thrust = ([] if self.throttle_index is None else
+                            [n.get_double_value for n in self._thrust_nodes[self.throttle_index]])
+        self._get_horizon = (self._vn_node.get_double_value, self._ve_node.get_double_value,
+                             self._state_nodes[3].get_double_value, self._state_nodes[8].get_double_value)
 
     def _place(self, condition: FlightCondition) -> None:
         """Start the engines and apply the condition's altitude, flaps and gear (not its mass)."""
@@ -506,28 +526,29 @@ class Session:
         if x.shape != self._si.shape:
             raise UsageError(f"a state of this session has {self._si.size} entries ({', '.join(self.states)}); "
                              f"got shape {x.shape}")
-        xe = x / self._si
-        lat, lon, h = self._pos_nodes
-        lat.set_double_value(self._lat_rad)
-        lon.set_double_value(self._lon_rad)
-        h.set_double_value(self.alt_m / M_PER_FT)
-        for node, value in zip(self._extra_ic_nodes, xe[9:]):
-            node.set_double_value(value)
-        for i in _IC_ORDER:
-            self._ic_nodes[i].set_double_value(xe[i])
+        xe = (x / self._si).tolist()
+        set_lat, set_lon, set_h = self._set_pos
+        set_lat(self._lat_rad)
+        set_lon(self._lon_rad)
+        set_h(self.alt_m / M_PER_FT)
+        for set_value, value in zip(self._set_extra_ic, xe[9:]):
+            set_value(value)
+        for set_value, i in self._set_ic:
+            set_value(xe[i])
 
-    def full_state(self, x_body: np.ndarray) -> np.ndarray:
+    def full_state(self, x_body: np.ndarray | list[float]) -> np.ndarray:
         """The session's state vector for body-axis states ``x_body`` (9, SI), the extra
         states at their values at the session's condition (``h`` = its altitude)."""
-        extra = [io.at_condition(self) for io in self._extra_io]
-        return np.concatenate([np.asarray(x_body, dtype=float), np.asarray(extra, dtype=float)])
+        # One array from one list: the trim builds a state for every residual.
+        body = x_body.tolist() if isinstance(x_body, np.ndarray) else list(x_body)
+        return np.array(body + [io.at_condition(self) for io in self._extra_io], dtype=float)
 
     def set_controls(self, u: np.ndarray) -> None:
         """Write the controls (control units, in ``self.controls`` order)."""
-        for c, nodes, value in zip(self.controls, self._control_nodes, u):
-            v = float(value) / c.per_property
-            for node in nodes:
-                node.set_double_value(v)
+        for (per, setters), value in zip(self._set_control, u.tolist() if isinstance(u, np.ndarray) else u):
+            v = float(value) / per
+            for set_value in setters:
+                set_value(v)
 
     def read_state(self) -> np.ndarray:
         """The current states of the running simulation (``self.states``), SI (psi in (-pi, pi])."""
@@ -537,13 +558,13 @@ class Session:
 
     def read_xdot(self) -> np.ndarray:
         """The current state derivative (of ``self.states``), SI."""
-        return np.array([n.get_double_value() for n in self._xdot_nodes]) * self._si
+        return np.array([get() for get in self._get_xdot]) * self._si
 
     def thrust_n(self) -> float:
         """Total thrust of the throttle's engines now, N (0 if the aircraft has no throttle)."""
         if self.throttle_index is None:
             return 0.0
-        return sum(n.get_double_value() for n in self._thrust_nodes[self.throttle_index]) * N_PER_LBF
+        return sum([get() for get in self._get_thrust]) * N_PER_LBF
 
     def engine_thrusts_n(self) -> list[float]:
         """Thrust of each engine of the throttle control, N."""
@@ -598,10 +619,9 @@ class Session:
         """
         # The nine body-axis states lead any state vector (extra states follow psi).
         u, w, _, theta, v, _, _, phi, psi = (x.tolist() if isinstance(x, np.ndarray) else list(x))[:9]
-        st, ct = math.sin(theta), math.cos(theta)
         if phi == 0.0 and psi == 0.0:  # wings level, heading north: every trim
-            rn, re, rd = self._transport_rate(ct * u + st * w, v)
-            return np.array([ct * rn - st * rd, re, st * rn + ct * rd])
+            return np.array(self.level_horizon_rates_rad_s(u, w, v, theta))
+        st, ct = math.sin(theta), math.cos(theta)
         sf, cf, sp, cp = math.sin(phi), math.cos(phi), math.sin(psi), math.cos(psi)
         # Body to NED (the transpose of T_l2b for the 3-2-1 Euler angles).
         r11, r12, r13 = ct * cp, sf * st * cp - cf * sp, cf * st * cp + sf * sp
@@ -610,6 +630,14 @@ class Session:
         rn, re, rd = self._transport_rate(r11 * u + r12 * v + r13 * w, r21 * u + r22 * v + r23 * w)
         return np.array([r11 * rn + r21 * re + r31 * rd, r12 * rn + r22 * re + r32 * rd,
                          r13 * rn + r23 * re + r33 * rd])
+
+    def level_horizon_rates_rad_s(self, u_m_s: float, w_m_s: float, v_m_s: float,
+                                  theta_rad: float) -> tuple[float, float, float]:
+        """(p, q, r) of :meth:`horizon_rates_rad_s` for wings level flight heading north
+        (phi = psi = 0, every trim), rad/s, on floats: the trim needs them in every residual."""
+        st, ct = math.sin(theta_rad), math.cos(theta_rad)
+        rn, re, rd = self._transport_rate(ct * u_m_s + st * w_m_s, v_m_s)
+        return ct * rn - st * rd, re, st * rn + ct * rd
 
     def _remove_horizon_turn(self, x: np.ndarray, xd: np.ndarray) -> None:
         """Turn JSBSim's Euler-angle rates (of the body rates relative to the Earth) into
@@ -624,15 +652,17 @@ class Session:
         if self._radii_key != (self.alt_m, self._lat_rad):
             self._transport_rate(0.0, 0.0)  # refreshes the radii
         # Scalars straight from JSBSim's nodes: this runs in every evaluation.
-        v_n = self._vn_node.get_double_value() * M_PER_FT
-        v_e = self._ve_node.get_double_value() * M_PER_FT
+        get_vn, get_ve, get_theta, get_psi = self._get_horizon
+        v_n = get_vn() * M_PER_FT
+        v_e = get_ve() * M_PER_FT
         rn, re, rd = v_e * self._inv_rn, -v_n * self._inv_rm, -v_e * self._tan_lat * self._inv_rn
-        theta, psi = self._state_nodes[3].get_double_value(), self._state_nodes[8].get_double_value()
+        theta, psi = get_theta(), get_psi()
         sp, cp = math.sin(psi), math.cos(psi)
         roll = (rn * cp + re * sp) / math.cos(theta)
-        xd[3] -= re * cp - rn * sp
-        xd[7] -= roll
-        xd[8] -= rd + roll * math.sin(theta)
+        # On Python floats, then stored: numpy scalar arithmetic costs more than the
+        # float's and rounds the same (IEEE double).
+        xd[3], xd[7], xd[8] = (float(xd[3]) - (re * cp - rn * sp), float(xd[7]) - roll,
+                               float(xd[8]) - (rd + roll * math.sin(theta)))
 
     def _settle(self) -> None:
         """Run the models at dt = 0 until the derivatives belong to the state written.
@@ -746,7 +776,10 @@ class Session:
         dT/d(throttle) from the very same evaluations.
         """
         xd = self.xdot(x, u)
-        return np.append(xd, self.thrust_n())
+        out = np.empty(xd.size + 1)
+        out[:-1] = xd
+        out[-1] = self.thrust_n()
+        return out
 
     # -- the atmosphere, as JSBSim has it ------------------------------------------------
 

@@ -194,10 +194,10 @@ class _Problem:
         ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
         # Wings level: sin(gamma) = cos(beta) sin(theta - alpha).
         theta = alpha + math.asin(max(-1.0, min(1.0, math.sin(gamma) / cb)))
-        x = np.array([self.vt * ca * cb, self.vt * sa * cb, 0.0, theta, self.vt * sb, 0.0, 0.0, 0.0, 0.0])
+        u, w, v = self.vt * ca * cb, self.vt * sa * cb, self.vt * sb
         # Steady on JSBSim's round Earth: the body turns with the local horizon.
-        x[[5, 2, 6]] = self.s.horizon_rates_rad_s(x)
-        return self.s.full_state(x)
+        p, q, r = self.s.level_horizon_rates_rad_s(u, w, v, theta)
+        return self.s.full_state([u, w, q, theta, v, p, r, 0.0, 0.0])
 
     def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
         alpha, third, ele, beta, ail, rud = z
