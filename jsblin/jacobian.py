@@ -208,11 +208,18 @@ def _evaluate_points(f, pts: np.ndarray, batched: bool) -> np.ndarray:
             raise UsageError(
                 f"batched f must return shape ({n_pts}, n_out) for {n_pts} points; got {out.shape}")
     else:
-        rows = [np.asarray(f(p), dtype=float).reshape(-1) for p in pts]
-        size = rows[0].size
-        if any(r.size != size for r in rows):
-            raise UsageError(f"f must return vectors of one length; got lengths {sorted({r.size for r in rows})}")
-        out = np.array(rows)
+        got = [f(p) for p in pts]
+        try:
+            # One conversion for all points (f's vectors of one length, the usual case).
+            out = np.array(got, dtype=float)
+        except ValueError:
+            out = None
+        if out is None or out.ndim != 2:
+            rows = [np.asarray(r, dtype=float).reshape(-1) for r in got]
+            size = rows[0].size
+            if any(r.size != size for r in rows):
+                raise UsageError(f"f must return vectors of one length; got lengths {sorted({r.size for r in rows})}")
+            out = np.array(rows)
     return out
 
 
@@ -689,19 +696,22 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
     if central:
         fl0 = floor(hc)
         d = base[:, central]
-        r = np.tensordot(_LEVEL, np.stack((v0[-2], v0[-1], np.broadcast_to(f0[:, None], d.shape), v0[1], v0[2])),
-                         axes=1) / hc
+        # np.tensordot(_LEVEL, stacked, axes=1) without its bookkeeping: the same product.
+        stacked = np.stack((v0[-2], v0[-1], np.broadcast_to(f0[:, None], d.shape), v0[1], v0[2]))
+        r = np.dot(_LEVEL, stacked.reshape(5, -1)).reshape((_LEVEL.shape[0],) + d.shape) / hc
         # The reference of the base value: D3 for 5 points, D5 for 3 and 7 (as jacobian_with_error).
         spread = np.abs(d - r[1 if points == 5 else 0])
         fw, bw = r[2], r[3]
         sides = np.abs(fw - bw)
         smooth = (np.all(spread <= np.maximum(SPREAD_REL_TOL * np.abs(d), fl0), axis=0)
                   & np.all(sides <= np.maximum(SIDES_REL_TOL * np.abs(d), fl0), axis=0))
+        kept = np.asarray(central)[smooth]
+        value[:, kept], error[:, kept] = d[:, smooth], np.maximum(spread[:, smooth], sides[:, smooth])
+        formula = f"central-{points}"
         for col, j in enumerate(central):
             if smooth[col]:
-                value[:, j], error[:, j] = d[:, col], np.maximum(spread[:, col], sides[:, col])
-                records[j] = ColumnRecord(float(h[j]), float(h[j]), f"central-{points}", "", False, None, None, 0,
-                                          int(spent[j]))
+                step = float(h[j])
+                records[j] = ColumnRecord(step, step, formula, "", False, None, None, 0, int(spent[j]))
             else:
                 active.append(j)
                 history[j] = {"sides": [(fw[:, col], bw[:, col])], "values": [d[:, col]],
