@@ -364,6 +364,7 @@ class Session:
         self._set_ic = [(self._ic_nodes[i].set_double_value, i) for i in _IC_ORDER]
         self._set_extra_ic = [n.set_double_value for n in self._extra_ic_nodes]
         self._get_xdot = [n.get_double_value for n in self._xdot_nodes]
+        self._xdot_si = self._si.tolist()
         self._set_control = [(c.per_property, tuple(n.set_double_value for n in nodes))
                              for c, nodes in zip(self.controls, self._control_nodes)]
         self._get_thrust = ([] if self.throttle_index is None else
@@ -558,7 +559,11 @@ class Session:
 
     def read_xdot(self) -> np.ndarray:
         """The current state derivative (of ``self.states``), SI."""
-        return np.array([get() for get in self._get_xdot]) * self._si
+        return np.array(self._read_xdot_list())
+
+    def _read_xdot_list(self) -> list[float]:
+        # Float by float, as numpy's product rounds them (IEEE double), without its overhead.
+        return [get() * si for get, si in zip(self._get_xdot, self._xdot_si)]
 
     def thrust_n(self) -> float:
         """Total thrust of the throttle's engines now, N (0 if the aircraft has no throttle)."""
@@ -580,12 +585,19 @@ class Session:
         Euler-angle rates are relative to the local horizon, which turns under a moving
         aircraft (see :meth:`horizon_rates_rad_s`).
         """
+        return np.array(self._derivatives(x, u))
+
+    def _derivatives(self, x: np.ndarray, u: np.ndarray) -> list[float]:
+        """:meth:`xdot` as a list of floats (:meth:`xdot` and :meth:`evaluate` make one array of it)."""
         self.set_controls(u)
         self._write_state(x)
-        self._settle()
-        xd = self.read_xdot()
+        settled = self._settle()
+        xd = settled.tolist() if settled is not None else self._read_xdot_list()
         if self._turboprop_engines:
-            xd[[5, 2, 6]] += self._torque_rates
+            tp, tq, tr = self._torque_rates.tolist()
+            xd[5] += tp
+            xd[2] += tq
+            xd[6] += tr
         self._remove_horizon_turn(x, xd)
         return xd
 
@@ -639,7 +651,7 @@ class Session:
         rn, re, rd = self._transport_rate(ct * u_m_s + st * w_m_s, v_m_s)
         return ct * rn - st * rd, re, st * rn + ct * rd
 
-    def _remove_horizon_turn(self, x: np.ndarray, xd: np.ndarray) -> None:
+    def _remove_horizon_turn(self, x: np.ndarray, xd: list[float]) -> None:
         """Turn JSBSim's Euler-angle rates (of the body rates relative to the Earth) into
         the rates of the attitude to the local horizon, in place.
 
@@ -659,12 +671,11 @@ class Session:
         theta, psi = get_theta(), get_psi()
         sp, cp = math.sin(psi), math.cos(psi)
         roll = (rn * cp + re * sp) / math.cos(theta)
-        # On Python floats, then stored: numpy scalar arithmetic costs more than the
-        # float's and rounds the same (IEEE double).
-        xd[3], xd[7], xd[8] = (float(xd[3]) - (re * cp - rn * sp), float(xd[7]) - roll,
-                               float(xd[8]) - (rd + roll * math.sin(theta)))
+        xd[3] -= re * cp - rn * sp
+        xd[7] -= roll
+        xd[8] -= rd + roll * math.sin(theta)
 
-    def _settle(self) -> None:
+    def _settle(self) -> np.ndarray | None:
         """Run the models at dt = 0 until the derivatives belong to the state written.
 
         ``run_ic()`` runs them twice. When :attr:`pass_plan` says that is exact (no path
@@ -681,10 +692,15 @@ class Session:
         until the accelerations stop moving (about 3 solves, leaving ~1e-13). Turboprops
         give no power at dt = 0, so their propellers' torque is added (see
         :meth:`_turboprop_torque_rates`).
+
+        Returns the state derivative it last read (SI) when nothing has run since, so that
+        the caller need not read it again, else None.
         """
         fdm = self._fdm
         fdm.run_ic()
         passes = 2
+        # The last xdot read while settling, when nothing has run since (None: not read).
+        settled = None
         if self._propeller_engines:
             prop = fdm.get_propulsion()
             before = self.read_xdot()
@@ -696,14 +712,18 @@ class Session:
                 if np.all(np.abs(now - before) <= 1e-12 * (1.0 + np.abs(now))):
                     break
                 before = now
+            settled = now
         if not self.pass_plan.single_run_ic:
-            passes += self._iterate_passes()
+            more, settled = self._iterate_passes(settled)
+            passes += more
         if self._turboprop_engines:
             self._torque_rates = self._turboprop_torque_rates()
+            settled = None  # its steady-state solve ran the engines
         counts = self._pass_counts
         counts[0] += 1
         counts[1] += passes
         counts[2] = max(counts[2], passes)
+        return settled
 
     def _turboprop_torque_rates(self) -> np.ndarray:
         """Body angular accelerations (p, q, r), rad/s^2, of the propeller torque that a
@@ -729,10 +749,12 @@ class Session:
                       [ixz, iyz, g("inertia/izz-slugs_ft2")]])
         return np.linalg.solve(J, flying - zero_dt)
 
-    def _iterate_passes(self) -> int:
-        """Repeat zero-dt passes until xdot is the fixed point; the passes it took."""
+    def _iterate_passes(self, before: np.ndarray | None = None) -> tuple[int, np.ndarray]:
+        """Repeat zero-dt passes until xdot is the fixed point: the passes it took and the
+        last xdot read (SI). ``before`` is xdot now, when it was just read."""
         fdm = self._fdm
-        before = self.read_xdot()
+        if before is None:
+            before = self.read_xdot()
         last_move = math.inf
         fdm.suspend_integration()
         try:
@@ -744,12 +766,12 @@ class Session:
                 # Contracting at ``rate``, the passes to come still move xdot by
                 # move * rate / (1 - rate) in all.
                 if move == 0.0 or (move <= _PASS_TOL and rate < 1.0 and move * rate / (1.0 - rate) <= _PASS_TOL):
-                    return n
+                    return n, now
                 before, last_move = now, move
         finally:
             fdm.resume_integration()
         self._pass_counts[3] += 1
-        return _PASSES_MAX
+        return _PASSES_MAX, before
 
     def pass_stats(self, reset: bool = True) -> dict:
         """How many zero-dt model passes the evaluations since the last reset took.
@@ -775,11 +797,9 @@ class Session:
         The thrust rides along so the throttle's column of B can be divided by
         dT/d(throttle) from the very same evaluations.
         """
-        xd = self.xdot(x, u)
-        out = np.empty(xd.size + 1)
-        out[:-1] = xd
-        out[-1] = self.thrust_n()
-        return out
+        xd = self._derivatives(x, u)
+        xd.append(self.thrust_n())
+        return np.array(xd)
 
     # -- the atmosphere, as JSBSim has it ------------------------------------------------
 
