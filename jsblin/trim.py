@@ -200,7 +200,7 @@ class _Problem:
         return self.s.full_state([u, w, q, theta, v, p, r, 0.0, 0.0])
 
     def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-        alpha, third, ele, beta, ail, rud = z
+        alpha, third, ele, beta, ail, rud = z.tolist() if isinstance(z, np.ndarray) else z
         u = self.u_base.copy()
         if self.free_gamma:
             gamma = third
@@ -271,8 +271,11 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
     idx = np.flatnonzero(act)
     pinned = np.zeros(6, dtype=bool)
     J = None
+    # The row selections of the loop, made once.
+    tol_rows, scale_rows, scale_col = _TOL[rows] * 0.1, scale[rows], scale[rows, None]
+    merit = np.sum((r[rows] / scale_rows) ** 2)
     for it in range(1, _MAX_ITER + 1):
-        if np.all(np.abs(r[rows]) <= _TOL[rows] * 0.1):
+        if np.all(np.abs(r[rows]) <= tol_rows):
             break
         fresh = J is None
         if fresh:
@@ -282,15 +285,14 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
                 zp[j] += h[j]
                 zm[j] -= h[j]
                 J[:, k] = (problem.residual(zp)[rows] - problem.residual(zm)[rows]) / (2 * h[j])
-        step, *_ = np.linalg.lstsq(J / scale[rows, None], -r[rows] / scale[rows], rcond=None)
+        step, *_ = np.linalg.lstsq(J / scale_col, -r[rows] / scale_rows, rcond=None)
         full = np.zeros(6)
         full[idx] = step
         lam = 1.0
-        merit = np.sum((r[rows] / scale[rows]) ** 2)
         while True:
             zt = np.clip(z + lam * full, lo, hi)
             rt = problem.residual(zt)
-            new_merit = np.sum((rt[rows] / scale[rows]) ** 2)
+            new_merit = np.sum((rt[rows] / scale_rows) ** 2)
             if new_merit < merit or lam < 1e-3:
                 break
             lam *= 0.5
@@ -304,6 +306,7 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
         # it is rebuilt as soon as a step gains less than a factor of 10 in residual.
         if new_merit > 1e-2 * merit or lam < 1.0:
             J = None
+        merit = new_merit  # r's merit from here
     return z, r, it, pinned & act
 
 
