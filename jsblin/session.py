@@ -322,6 +322,9 @@ class Session:
                                  f"{message or _last_error_line(log)}")
         self._fdm = fdm
         self._pm = fdm.get_property_manager()
+        # Property nodes by name, once found to exist: JSBSim never removes a node, and a
+        # node reads and writes the live value (a name not found is looked up every time).
+        self._nodes: dict[str, object] = {}
         self._jsbsim_version = jsbsim.__version__
         self.n_engines = fdm.get_propulsion().get_num_engines()
         self._propeller_engines = [i for i in range(self.n_engines)
@@ -469,9 +472,12 @@ class Session:
     # -- properties -------------------------------------------------------------------
 
     def _node(self, name: str):
-        node = self._pm.get_node(name) if self._pm.hasNode(name) else None
+        node = self._nodes.get(name)
         if node is None:
-            raise PropertyError(f"JSBSim property {name!r} does not exist in {self.config.jsbsim_model}")
+            node = self._pm.get_node(name) if self._pm.hasNode(name) else None
+            if node is None:
+                raise PropertyError(f"JSBSim property {name!r} does not exist in {self.config.jsbsim_model}")
+            self._nodes[name] = node
         return node
 
     def has_property(self, name: str) -> bool:
