@@ -199,7 +199,7 @@ class _Problem:
         p, q, r = self.s.level_horizon_rates_rad_s(u, w, v, theta)
         return self.s.full_state([u, w, q, theta, v, p, r, 0.0, 0.0])
 
-    def unpack(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    def unpack(self, z: np.ndarray | list[float]) -> tuple[np.ndarray, np.ndarray, float]:
         alpha, third, ele, beta, ail, rud = z.tolist() if isinstance(z, np.ndarray) else z
         u = self.u_base.copy()
         if self.free_gamma:
@@ -217,7 +217,7 @@ class _Problem:
             u[self.i_rud] = rud
         return self.state(alpha, beta, gamma), u, gamma
 
-    def residual(self, z: np.ndarray) -> np.ndarray:
+    def residual(self, z: np.ndarray | list[float]) -> np.ndarray:
         x, u, _ = self.unpack(z)
         return self.s.xdot(x, u)[_RESIDUAL_ROWS]
 
@@ -280,17 +280,19 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
         fresh = J is None
         if fresh:
             J = np.empty((len(rows), len(idx)))
-            for k, j in enumerate(idx):
-                zp, zm = z.copy(), z.copy()
-                zp[j] += h[j]
-                zm[j] -= h[j]
-                J[:, k] = (problem.residual(zp)[rows] - problem.residual(zm)[rows]) / (2 * h[j])
+            # On lists of floats (the same sums as numpy's), 12 residuals per Jacobian.
+            zl, hl = z.tolist(), h.tolist()
+            for k, j in enumerate(idx.tolist()):
+                zp, zm = zl.copy(), zl.copy()
+                zp[j] += hl[j]
+                zm[j] -= hl[j]
+                J[:, k] = (problem.residual(zp)[rows] - problem.residual(zm)[rows]) / (2 * hl[j])
         step, *_ = np.linalg.lstsq(J / scale_col, -r[rows] / scale_rows, rcond=None)
         full = np.zeros(6)
         full[idx] = step
         lam = 1.0
         while True:
-            zt = np.clip(z + lam * full, lo, hi)
+            zt = (z + lam * full).clip(lo, hi)
             rt = problem.residual(zt)
             new_merit = np.sum((rt[rows] / scale_rows) ** 2)
             if new_merit < merit or lam < 1e-3:
