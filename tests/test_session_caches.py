@@ -7,7 +7,6 @@ curvature computed here from JSBSim's axes.
 
 from __future__ import annotations
 
-
 import numpy as np
 import pytest
 
