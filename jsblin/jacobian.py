@@ -603,8 +603,8 @@ def _refined_level(v: dict, f0: np.ndarray, hk: float, points: int, fl: np.ndarr
     spread = np.abs(d - ref)
     sides = np.abs(r[2] - r[3])
     bend = np.maximum(np.abs(r[5] - r[4]), np.abs(r[7] - r[6]))
-    smooth = bool(np.all(spread <= np.maximum(SPREAD_REL_TOL * np.abs(d), fl))
-                  and np.all(sides <= np.maximum(SIDES_REL_TOL * np.abs(d), fl)))
+    smooth = bool((spread <= np.maximum(SPREAD_REL_TOL * np.abs(d), fl)).all()
+                  and (sides <= np.maximum(SIDES_REL_TOL * np.abs(d), fl)).all())
     return d, spread, r[2], r[3], sides, bend, smooth
 
 
@@ -665,7 +665,7 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
         else:
             first += [(j, float(c)) for c in base_offsets]
     out0 = run(first)
-    big = np.max(np.abs(out0), axis=0)
+    big = np.abs(out0).max(axis=0)
     row0 = {key: i for i, key in enumerate(first)}
     f0 = cache[(-1, 0.0)]
     n_out = f0.size
@@ -684,7 +684,7 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
     if central:
         v0 = {c: out0[[row0[(j, float(c))] for j in central]].T for c in base_offsets}
         base[:, central] = _central(v0, hc, points)
-    row_max = np.max(np.abs(base), axis=1)
+    row_max = np.abs(base).max(axis=1)
     row_floor = np.maximum(_ROW_FLOOR * row_max, _ABS_FLOOR)
     noise = _NOISE_ULPS * eps * big
 
@@ -703,8 +703,8 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
         spread = np.abs(d - r[1 if points == 5 else 0])
         fw, bw = r[2], r[3]
         sides = np.abs(fw - bw)
-        smooth = (np.all(spread <= np.maximum(SPREAD_REL_TOL * np.abs(d), fl0), axis=0)
-                  & np.all(sides <= np.maximum(SIDES_REL_TOL * np.abs(d), fl0), axis=0))
+        smooth = ((spread <= np.maximum(SPREAD_REL_TOL * np.abs(d), fl0)).all(axis=0)
+                  & (sides <= np.maximum(SIDES_REL_TOL * np.abs(d), fl0)).all(axis=0))
         kept = np.asarray(central)[smooth]
         value[:, kept], error[:, kept] = d[:, smooth], np.maximum(spread[:, smooth], sides[:, smooth])
         formula = f"central-{points}"
@@ -730,7 +730,7 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
         half = one_sided_derivative(f0, v(0.5), v(1.0), 0.5 * hk, dj)[0]
         two_step = np.abs(d3 - half)
         fl = np.maximum(row_floor, noise / (0.5 * hk))
-        done = bool(np.all(two_step <= np.maximum(SPREAD_REL_TOL * np.abs(d3), fl)))
+        done = bool((two_step <= np.maximum(SPREAD_REL_TOL * np.abs(d3), fl)).all())
         if done or k >= max_halvings:
             value[:, j], error[:, j] = d3, np.maximum(e1, two_step)
             side = "lower" if dj > 0 else "upper"
@@ -768,13 +768,13 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
         # SPREAD_REL_TOL: a V, the kink of a table or an abs() at the trim).
         tols = [np.maximum(SIDES_REL_TOL * np.abs(last[-1][which]), fl) for which in (0, 1)]
         size = np.minimum(np.abs(fw), np.abs(bw))
-        straight = bool(np.all(bend <= np.maximum(SPREAD_REL_TOL * size, fl)))
+        straight = bool((bend <= np.maximum(SPREAD_REL_TOL * size, fl)).all())
         if k >= 2 or straight:
             converged = True
             for which in (0, 1):
-                converged &= bool(np.all(np.abs(last[-1][which] - last[-2][which]) <= tols[which]))
+                converged &= bool((np.abs(last[-1][which] - last[-2][which]) <= tols[which]).all())
                 if not straight:
-                    converged &= bool(np.all(np.abs(last[-2][which] - last[-3][which]) <= tols[which]))
+                    converged &= bool((np.abs(last[-2][which] - last[-3][which]) <= tols[which]).all())
             if converged:
                 value[:, j] = 0.5 * (fw + bw)
                 error[:, j] = np.maximum(0.5 * sides, np.maximum(np.abs(fw - last[-2][0]), np.abs(bw - last[-2][1])))

@@ -273,9 +273,9 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
     J = None
     # The row selections of the loop, made once.
     tol_rows, scale_rows, scale_col = _TOL[rows] * 0.1, scale[rows], scale[rows, None]
-    merit = np.sum((r[rows] / scale_rows) ** 2)
+    merit = ((r[rows] / scale_rows) ** 2).sum()
     for it in range(1, _MAX_ITER + 1):
-        if np.all(np.abs(r[rows]) <= tol_rows):
+        if (np.abs(r[rows]) <= tol_rows).all():
             break
         fresh = J is None
         if fresh:
@@ -294,7 +294,7 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
         while True:
             zt = (z + lam * full).clip(lo, hi)
             rt = problem.residual(zt)
-            new_merit = np.sum((rt[rows] / scale_rows) ** 2)
+            new_merit = ((rt[rows] / scale_rows) ** 2).sum()
             if new_merit < merit or lam < 1e-3:
                 break
             lam *= 0.5
