@@ -48,6 +48,11 @@ _RESIDUAL_UNITS = ("m/s^2", "m/s^2", "rad/s^2", "m/s^2", "rad/s^2", "rad/s^2")
 _TOL = np.array([TRIM_TOL_LINEAR_M_S2, TRIM_TOL_LINEAR_M_S2, TRIM_TOL_ANGULAR_RAD_S2,
                  TRIM_TOL_LINEAR_M_S2, TRIM_TOL_ANGULAR_RAD_S2, TRIM_TOL_ANGULAR_RAD_S2])
 _MAX_ITER = 40
+# The throttle's bracket (see _unpin_throttle): stop at this u_dot, m/s^2, and Newton finishes.
+_BRACKET_TOL_M_S2 = 1e-3
+_BRACKET_MAX = 30
+_BUT_U_DOT = np.array([1, 2, 3, 4, 5])
+_THROTTLE_ONLY = np.array([0, 1, 0, 0, 0, 0], dtype=bool)
 
 
 @dataclass(frozen=True)
@@ -325,6 +330,75 @@ def _thrust_is_dead(problem: _Problem, z: np.ndarray) -> bool:
     return abs(thrusts[1] - thrusts[0]) <= 1e-6 * (1.0 + abs(thrusts[0]))
 
 
+def _held_throttle(problem: _Problem, z: np.ndarray, throttle: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """The five other balances solved with the throttle held at ``throttle``: (unknowns, residual, iterations)."""
+    zt = z.copy()
+    zt[1] = throttle
+    zs, rs, it, _ = _newton(problem, zt, rows=_BUT_U_DOT, fixed=_THROTTLE_ONLY)
+    return zs, rs, it
+
+
+def _unpin_throttle(problem: _Problem, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, int, np.ndarray] | None:
+    """A new start for Newton when it left the throttle at a bound the balance does not put it at.
+
+    A turbine's thrust in JSBSim's trim phase is idle + (mil - idle) N2norm^2 with N2norm the
+    throttle (FGTurbine::Trim): its slope is zero at idle, and an afterburner above military
+    thrust (augmethod 2) makes it much steeper there. A Newton step taken in the afterburner
+    range overshoots to idle, and at idle the throttle column of the Jacobian is zero, so
+    Newton stays there decelerating (the wheel's f16 at 5000 ft, 202 kt). A bound is the
+    answer only when u_dot there, with the other five balances solved, says to go further
+    out (full throttle and still decelerating: a thrust limit). Otherwise u_dot(throttle)
+    changes sign between the bounds and its root is bracketed (regula falsi, Illinois
+    variant, each point a solve of the other five balances), and Newton restarts there,
+    where the thrust has a slope. Thrust grows with the throttle, so u_dot does.
+
+    Returns
+    -------
+    tuple or None
+        Newton's result from the new start, ``(z, residual, iterations, pinned)`` with the
+        iterations of the bracketing included; from full throttle when u_dot is negative at
+        both bounds (a thrust limit, which the caller then trims as a descent); None when
+        the bound is the answer or the thrust does not change.
+    """
+    thr = problem.s.controls[problem.i_thr]
+    at = thr.min if z[1] <= thr.min else thr.max
+    other = thr.max if at == thr.min else thr.min
+    z_at, r_at, iters = _held_throttle(problem, z, at)
+    if (r_at[0] >= 0.0) if at == thr.min else (r_at[0] <= 0.0):
+        return None
+    z_o, r_o, more = _held_throttle(problem, z_at, other)
+    iters += more
+    if r_o[0] == r_at[0]:
+        return None
+    if (r_o[0] < 0.0) == (r_at[0] < 0.0):
+        # Decelerating at both ends: the thrust limit, start from full throttle; accelerating
+        # at both: more thrust than the balance wants even at idle, start from idle.
+        end = thr.max if r_o[0] < 0.0 else thr.min
+        start = z_o if other == end else z_at
+    else:
+        (a, ga, za), (b, gb, zb) = (at, r_at[0], z_at), (other, r_o[0], z_o)
+        start, side = zb, 0
+        for _ in range(_BRACKET_MAX):
+            t = b - gb * (b - a) / (gb - ga)
+            zt, rt, more = _held_throttle(problem, za if abs(t - a) < abs(t - b) else zb, t)
+            iters += more
+            start = zt
+            if abs(rt[0]) <= _BRACKET_TOL_M_S2 or abs(b - a) <= 1e-6 * thr.range:
+                break
+            if (rt[0] < 0.0) == (gb < 0.0):
+                b, gb, zb = t, rt[0], zt
+                if side == 1:
+                    ga *= 0.5  # Illinois: the end kept twice is halved, so the bracket shrinks from both sides
+                side = 1
+            else:
+                a, ga, za = t, rt[0], zt
+                if side == -1:
+                    gb *= 0.5
+                side = -1
+    z2, r2, more, pinned = _newton(problem, start)
+    return z2, r2, iters + more, pinned
+
+
 def _jsbsim_seed(session: Session, vt_m_s: float, gamma_rad: float,
                  problem: _Problem) -> tuple[np.ndarray | None, str]:
     """JSBSim's full trim as a starting point for the unknowns, or None with the reason it failed.
@@ -392,6 +466,14 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
             iters += more
             if np.max(np.abs(r2) / _TOL) < np.max(np.abs(r) / _TOL):
                 z, r, pinned = z2, r2, pinned2
+    if (not np.all(np.abs(r) <= _TOL) and problem.i_thr is not None and pinned[1]
+            and not _thrust_is_dead(problem, z)):
+        unpinned = _unpin_throttle(problem, z)
+        if unpinned is not None:
+            z2, r2, more, pinned2 = unpinned
+            iters += more
+            if np.max(np.abs(r2) / _TOL) < np.max(np.abs(r) / _TOL):
+                z, r, pinned = z2, r2, pinned2
     notes: list[str] = []
     how = "level" if gamma == 0.0 else "gamma"
     deficit = None
@@ -408,8 +490,13 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
                         f"{value:+.3g} {_RESIDUAL_UNITS[RESIDUAL_NAMES.index(axis)]}", axis, value)
     if not ok and thr_pinned_hi:
         # Level flight needs more thrust than the engines give: how much short is it?
-        zl, rl, _, _ = _newton(problem, z, rows=np.array([1, 2, 3, 4, 5]), fixed=np.array([0, 1, 0, 0, 0, 0], bool))
+        zl, rl, _, _ = _newton(problem, z, rows=_BUT_U_DOT, fixed=_THROTTLE_ONLY)
         deficit = float(rl[0])
+        # Accelerating at full throttle is no thrust limit (the error below names the throttle).
+        thr_pinned_hi = deficit < 0.0
+        if not thr_pinned_hi:
+            deficit = None
+    if not ok and thr_pinned_hi:
         message = (f"level flight at {cond.description or 'this condition'} needs more thrust than the engines give: "
                    f"at full throttle u_dot is still {deficit:+.3f} m/s^2")
         if strict:

@@ -247,3 +247,28 @@ def test_engine_that_does_not_run_is_not_trimmed_as_a_glide():
     assert thrusts[0] == pytest.approx(thrusts[1], abs=1e-6)
     with pytest.raises(TrimError, match="same thrust .* at every throttle"):
         trim(s)
+
+
+@pytest.mark.parametrize("altitude_ft, vc_kt", [(8000.0, 300.0), (5000.0, 280.0)])
+def test_turbine_with_zero_thrust_slope_at_idle_trims_level(test_root, plain_fdm, altitude_ft, vc_kt):
+    """The jsblin-afterburner test aircraft (the wheel's F100 turbine, throttle doubled into
+    the engine as in the f16): Newton's first step, taken in the afterburner's steep range,
+    lands at idle, where FGTurbine's trim thrust (idle + mil N2norm^2) has no slope. It must
+    still trim level, below the afterburner; independent check: JSBSim's own FGTrim at the
+    same Mach, alpha within 0.05 deg and throttle within 0.002 (the 737 test's bounds)."""
+    from jsblin.aircraft import resolve_config
+    from jsblin.conditions import explicit_condition
+    from jsblin.session import Session
+
+    config, root = resolve_config("jsblin-afterburner", test_root)
+    s = Session(config, root, explicit_condition(config.name, altitude_ft=altitude_ft, mach=None, vc_kt=vc_kt,
+                                                 gamma_deg=None), config.default_fcs)
+    tp = trim(s, strict=True)
+    assert tp.how == "level"
+    _check_residuals(s, tp)
+    assert 0.0 < tp.u[s.throttle_index] < 0.5
+    fdm = plain_fdm(s.runtime)
+    _start_engines(fdm, s.n_engines)
+    alpha_deg, throttle = _jsbsim_full_trim(fdm, altitude_ft, tp.mach)
+    assert tp.alpha_deg == pytest.approx(alpha_deg, abs=0.05)
+    assert tp.u[s.throttle_index] == pytest.approx(throttle, abs=0.002)
