@@ -304,6 +304,7 @@ class Session:
         self.fcs = fcs
         self._root, self._extra_functions = root, tuple(extra_functions)
         self.controls: tuple[Control, ...] = config.controls(fcs)
+        self._load_args = (config, root, fcs, extra_functions, dt_s)  # for a retarget that must reload
         self.runtime: RuntimeModel = build_runtime(config, root, condition, fcs, extra_functions)
         with _quiet_fds() as read:
             fdm = jsbsim.FGFDMExec(str(self.runtime.root))
@@ -426,6 +427,12 @@ class Session:
         Python binding exposes that runs ``FGInitialCondition::InitializeIC`` and
         re-initializes every model (FCS, engines, tanks).
 
+        That re-initialization loses one thing a model file can hold: FGAerodynamics::InitModel
+        drops the ``<aero_ref_pt_shift_x>`` function (``AeroRPShift = 0``), so the aerodynamic
+        reference point would stop moving with Mach (the Concorde's moves 50 ft aft at Mach
+        0.38, and its retargeted trim came out statically unstable). A model with one (see
+        :attr:`_reinit_drops`) is loaded again instead, at the cost of a load.
+
         Parameters
         ----------
         condition : FlightCondition
@@ -452,6 +459,11 @@ class Session:
                 raise UsageError(f"retarget: the condition leaves {what} at the model's default, which "
                                  f"the loaded session no longer has ({what}={getattr(old, what)!r}): "
                                  "load a new Session")
+        if self._reinit_drops:
+            # JSBSim's re-initialization would lose part of the model: load it again.
+            config, root, fcs, extra, dt_s = self._load_args
+            self.__init__(config, root, condition, fcs, extra, dt_s)
+            return
         fd, planet = tempfile.mkstemp(prefix="jsblin-planet-", suffix=".xml")
         try:
             with os.fdopen(fd, "w", encoding="utf-8") as fh:
@@ -491,6 +503,20 @@ class Session:
     def get_property(self, name: str) -> float:
         """Read an existing property; a name that does not exist raises PropertyError."""
         return self._node(name).get_double_value()
+
+    @functools.cached_property
+    def _reinit_drops(self) -> tuple[str, ...]:
+        """What JSBSim's model re-initialization (``FGFDMExec::InitializeModels``, run by
+        :meth:`retarget`'s planet load) would drop from this model: its aerodynamics'
+        ``aero_ref_pt_shift_x`` (FGAerodynamics::InitModel sets the shift function to null)."""
+        import xml.etree.ElementTree as ET
+
+        xml = self.runtime.root / "aircraft" / self.runtime.model / f"{self.runtime.model}.xml"
+        try:
+            top = ET.parse(xml).getroot()
+        except (OSError, ET.ParseError):
+            return ("an unreadable model file",)
+        return ("aero_ref_pt_shift_x",) if top.find("aerodynamics/aero_ref_pt_shift_x") is not None else ()
 
     @functools.cached_property
     def kinematic_outputs(self) -> tuple[str, ...]:

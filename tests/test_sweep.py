@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 
 from jsblin.aircraft import named_condition, resolve_config
+from jsblin.conditions import explicit_condition
 from jsblin.errors import UsageError
 from jsblin.linearize import linearize
 from jsblin.session import Session
@@ -385,3 +386,38 @@ def test_killed_sweep_resumes_with_nothing_lost_and_nothing_repeated(tmp_path):
     second_runs = {final[n][0] for n in final if n not in first}
     assert len(second_runs) == 1 and second_runs.isdisjoint({run for run, _, _ in first.values()})
     assert not list(out.glob("*/.*.json"))  # no temporary file left behind
+
+
+def _moment_arm_ft(session, x, u) -> tuple[float, float]:
+    """The x arm (ft) JSBSim transfers the aerodynamic force through at (x, u), and the Mach:
+    c.g., reference point and thrust line all at z = 0, so m_total - m_reference_point = -dx fz."""
+    session.xdot(x, u)
+    g = session.get_property
+    mrc = sum(g(f"aero/moment/{n}") for n in ("Cm0", "Cm_alpha", "Cm_de", "Cm_q"))
+    return -(g("moments/m-aero-lbsft") - mrc) / g("forces/fbz-aero-lbs"), g("velocities/mach")
+
+
+def test_retarget_keeps_the_aerodynamic_reference_point_shift(test_root):
+    """The jsblin-rpshift test aircraft (an <aero_ref_pt_shift_x>, which JSBSim's model
+    re-initialization drops): a session retargeted from 5000 ft 200 kt to 10000 ft 250 kt
+    gives exactly the trim, A and B of a fresh session there (reference: the fresh session),
+    and in both the force acts 0.05 to 0.15 chord aft of the reference point, at the arm the
+    model's table gives at the trim's Mach (hand computation: (cg - rp) - shift cbar, 1e-6 ft)."""
+    config, root = resolve_config("jsblin-rpshift", test_root)
+    there = explicit_condition(config.name, altitude_ft=10000.0, vc_kt=250.0, mach=None, gamma_deg=None)
+    fresh = Session(config, root, there, config.default_fcs)
+    tp_fresh = trim(fresh)
+    model_fresh = linearize(fresh, tp_fresh)
+    session = Session(config, root, explicit_condition(config.name, altitude_ft=5000.0, vc_kt=200.0, mach=None,
+                                                       gamma_deg=None), config.default_fcs)
+    trim(session)
+    session.retarget(there)
+    tp = trim(session)
+    model = linearize(session, tp)
+    assert np.array_equal(model.A, model_fresh.A)
+    assert np.array_equal(model.B, model_fresh.B)
+    assert model.trim == model_fresh.trim
+    for s in (fresh, session):
+        arm_ft, mach = _moment_arm_ft(s, tp.x, tp.u)
+        # CG and AERORP both at x = 600 in: the arm is the shift alone, aft (body x negative).
+        assert arm_ft == pytest.approx(-float(np.interp(mach, [0.2, 0.6], [0.05, 0.15])) * 11.3, abs=1e-6)
