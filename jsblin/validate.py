@@ -51,6 +51,13 @@ apply are given:
   its name or output) has a ``<hysteresis_width>``: inside it the surface holds what the
   command did before, which no derivative at the trim describes (the c172x's elevator
   actuator has 0.05 rad). The verdict is ``"not linearizable"``.
+- ``not linearizable at this point: an unstable mode ...``: A has a root growing by more
+  than e over the run, and after the input JSBSim's attitude (theta or phi) moves more than
+  0.25 rad from its unforced run (gravity's sin(phi) is 1 % off linear there): the flight
+  grows out of the linear range, as the XB-70's lateral divergence (+0.725 1/s) rolls it over
+  at 5000 ft, 172 kt. The mismatch is measured again up to that moment; when it is within
+  the bound there the verdict is ``"not linearizable"``, otherwise the divergence is named
+  and the axis fails.
 - JSBSim's flight does not respond (the judged states move less than 1e-6 of what the
   linear model predicts: the control acts in the zero-dt evaluations, not in flight), or
   the linear model runs away (JSBSim moves less than 1 % of it).
@@ -139,6 +146,10 @@ _RESOLVED_LAMBDA_H = 0.1
 _LONGITUDINAL = ("u", "w", "q", "theta")
 _LATERAL = ("v", "p", "r", "phi", "psi")
 _ERROR_ESTIMATE_FLAG = 0.01
+# The attitude's share of gravity goes with sin(phi), sin(theta): within 1 % of linear up to
+# 0.245 rad. A flight whose attitude moves further from the unforced run has left the linear range.
+_LINEAR_RANGE_RAD = 0.25
+_ATTITUDE = ("theta", "phi")
 _TINY_ENTRY = 1e-3
 # B column entries smaller than this share of the largest column's scaled effect count as
 # no effect: a control the model carries (a generic rudder command) that moves nothing.
@@ -542,6 +553,59 @@ def _kinked_columns(model: Any, axis_input: str, group: Sequence[str]) -> list[s
     return out
 
 
+def _divergence(run: Any, model: Any, plan: AxisPlan, group: Sequence[str]) -> tuple[str, bool] | None:
+    """An unstable mode that carries JSBSim's flight out of the linear range after the input.
+
+    When A has a root growing by more than e over the run and JSBSim's attitude (theta or phi)
+    moves more than 0.25 rad from its unforced run after the input has ended, no linear model
+    can follow the rest of the run: the motion grows until the nonlinear terms (gravity's
+    sin(phi), the tables' ends) stop it, while the linear one grows on. The mismatch is then
+    measured again up to the moment the range is left: within the bound, the model is the
+    local one and the point is not linearizable over the run.
+
+    Returns
+    -------
+    tuple or None
+        ``(reason, follows)``: the text, and whether the model follows until the range is
+        left; None when no unstable mode carries the flight out.
+    """
+    from jsblin.response import mismatch
+
+    A = np.asarray(model.A, dtype=float)
+    lam, vec = np.linalg.eig(A)
+    duration_s = float(run.t_s[-1] - run.t_s[0])
+    growing = [i for i in range(lam.size) if lam[i].real * duration_s > 1.0]
+    if not growing:
+        return None
+    rows = [i for i, st in enumerate(model.states) if st in group]
+    # The root of the axis's own motion (its eigenvector largest in a state of the group), or the fastest.
+    own = [i for i in growing if int(np.argmax(np.abs(vec[:, i]))) in rows]
+    root = max(own or growing, key=lambda i: lam[i].real)
+    att = [j for j, st in enumerate(run.states) if st in _ATTITUDE]
+    if not att:
+        return None
+    dev = np.abs(np.asarray(run.x_nonlinear)[:, att] - np.asarray(run.x_reference)[:, att])
+    input_end_s = plan.start_s + (plan.duration_s or 0.0)
+    out = np.flatnonzero(np.any(dev > _LINEAR_RANGE_RAD, axis=1) & (np.asarray(run.t_s) > input_end_s))
+    if out.size == 0 or np.any(dev[: out[0]] > _LINEAR_RANGE_RAD):
+        return None
+    k = int(out[0])
+    j = int(np.argmax(dev[k]))
+    name = run.states[att[j]]
+    t_out = float(run.t_s[k])
+    mm = mismatch(run.t_s[:k], run.x_nonlinear[:k], run.x_linear[:k], run.states, run.state_units,
+                  run.x_reference[:k])
+    judged = _judged(mm, plan.states)
+    follows = bool(judged) and not _fails(judged, plan.bound)
+    growth = float(lam[root].real)
+    within = ", ".join(f"{st} {_pct(v)}" for st, v in judged.items())
+    text = (f"an unstable mode (A's root {growth:+.3g} 1/s, doubling in {math.log(2.0) / growth:.3g} s) carries "
+            f"JSBSim's flight out of the linear range: {name} passes {_LINEAR_RANGE_RAD:g} rad from the unforced "
+            f"run at {t_out:.3g} s and reaches {float(np.max(dev[:, j])):.3g} rad; until then the model "
+            f"{'follows' if follows else 'misses'} ({within})")
+    return ("not linearizable at this point: " + text if follows else text), follows
+
+
 def _hysteresis(session: Any, axis: str) -> list[tuple[str, float]]:
     """(name, width) of the model's actuators with a hysteresis on ``axis`` (by name or output).
 
@@ -752,6 +816,11 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
         if kinks:
             verdict = "not linearizable"
             reasons.append(f"not linearizable at this point: kink exactly at the trim in {', '.join(kinks)}")
+        diverges = _divergence(run, model, plan, group)
+        if diverges is not None:
+            reasons.append(diverges[0])
+            if diverges[1]:
+                verdict = "not linearizable"
         still = []
         for j, m in enumerate(mm):
             lin = float(np.max(np.abs(run.dx_linear[:, j])))
@@ -801,7 +870,7 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                     reasons.append(f"the unforced flight drifts: {m.state} moves {drift[j]:.3g} {m.unit} in "
                                    f"{duration_s:g} s with no input, {100 * drift[j] / m.excursion:.0f} % of the "
                                    f"input's excursion")
-            if not step_limited and not kinks and not hysteresis:
+            if not step_limited and not kinks and not hysteresis and not (diverges and diverges[1]):
                 half_run = run_response(session, trim_point, model, [spec.scaled(0.5)], duration_s, dt_s,
                                         x_unforced=unforced)
                 half = _judged(run_mismatch(half_run), plan.states)

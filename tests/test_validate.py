@@ -296,3 +296,59 @@ def test_737_vi_rudder_follows_at_the_step_the_rule_chooses(vi):
     v = validate(flight, ftp, model, axes=("rudder",), step=step)
     assert v.dt_s == step.dt_s and v.to_dict()["step"]["dt_s"] == step.dt_s
     assert v.axis("rudder").verdict == "pass" and v.axis("rudder").normalized_rms("r") < 0.005
+
+
+def _diverging_case(growth_per_s: float, miss: float = 0.0):
+    """A run whose phi (and p) grow as exp(growth t) from the end of a 1 s doublet at 1 s:
+    linear exactly, JSBSim saturating at pi (pi tanh(x / pi), within 0.1 % of x below 0.25 rad),
+    times (1 + miss); A diagonal with the growth on phi and -1 elsewhere."""
+    from types import SimpleNamespace
+
+    from jsblin.validate import AxisPlan
+
+    states = ("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")
+    t = np.arange(0.0, 15.0 + 1e-9, 0.01)
+    grow = np.where(t > 2.0, 1e-3 * np.exp(abs(growth_per_s) * (t - 2.0)), 1e-3 * np.clip(t - 1.0, 0.0, 1.0))
+    x_lin = np.zeros((t.size, 9))
+    x_lin[:, 7] = grow
+    x_lin[:, 5] = abs(growth_per_s) * grow
+    x_nl = np.pi * np.tanh(x_lin / np.pi) * (1.0 + miss)
+    run = SimpleNamespace(t_s=t, states=states, state_units=("m/s",) * 2 + ("rad/s", "rad", "m/s") + ("rad/s",) * 2
+                          + ("rad", "rad"), x_reference=np.zeros_like(x_lin), x_linear=x_lin, x_nonlinear=x_nl)
+    A = -np.eye(9)
+    A[7, 7] = growth_per_s
+    model = SimpleNamespace(A=A, states=states)
+    plan = AxisPlan(axis="aileron", spec="aileron:doublet:0.05:1@1", shape="doublet", amplitude=0.05, unit="norm",
+                    duration_s=1.0, start_s=1.0, states=("p", "phi"), bound=0.02, why="")
+    return run, model, plan, t, x_nl
+
+
+def test_an_unstable_mode_that_leaves_the_linear_range_is_named():
+    """Analytic case: phi grows at +0.7 1/s after the doublet and JSBSim saturates it (pi tanh).
+    validate's divergence finder names the root (+0.7 1/s, doubling in ln 2 / 0.7 = 0.990 s), the
+    time JSBSim's phi passes 0.25 rad (closed form, within one 0.01 s sample) and, as the model
+    follows until then, says "not linearizable at this point"."""
+    from jsblin.validate import _LATERAL, _divergence
+
+    run, model, plan, t, x_nl = _diverging_case(0.7)
+    text, follows = _divergence(run, model, plan, _LATERAL)
+    assert follows
+    assert text.startswith("not linearizable at this point: an unstable mode (A's root +0.7 1/s, doubling in 0.99 s)")
+    # pi tanh(1e-3 exp(0.7 (t - 2)) / pi) = 0.25
+    t_cross = 2.0 + math.log(np.pi * math.atanh(0.25 / np.pi) / 1e-3) / 0.7
+    said = float(text.split("rad from the unforced run at ")[1].split(" s")[0])
+    assert said == pytest.approx(t_cross, abs=0.011)
+
+
+def test_a_stable_or_missed_run_is_not_called_a_divergence():
+    """Analytic cases: with the root at -0.7 1/s nothing is named (no growing mode); with JSBSim 10 %
+    off the model from the start the divergence is named, but not as "not linearizable" (the model
+    misses before the range is left: normalized RMS about 10 %, over the 2 % bound)."""
+    from jsblin.validate import _LATERAL, _divergence
+
+    run, model, plan, *_ = _diverging_case(-0.7)
+    assert _divergence(run, model, plan, _LATERAL) is None
+    run, model, plan, *_ = _diverging_case(0.7, miss=0.1)
+    text, follows = _divergence(run, model, plan, _LATERAL)
+    assert not follows
+    assert text.startswith("an unstable mode") and "misses" in text
