@@ -1070,6 +1070,42 @@ class Session:
             fdm.set_trim_status(True)
         return out
 
+    def simulate_recording(self, x0: np.ndarray, u: np.ndarray,
+                           properties: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`simulate`, also reading JSBSim properties at every sample.
+
+        For what validation must see inside the FCS (an actuator's command and output),
+        which no state holds.
+
+        Parameters
+        ----------
+        x0, u
+            As :meth:`simulate` (the session's step, fuel frozen).
+        properties : tuple of str
+            Existing JSBSim properties (a name that does not exist raises PropertyError).
+
+        Returns
+        -------
+        states : ndarray, shape (N, 9)
+            As :meth:`simulate`, SI.
+        values : ndarray, shape (N, len(properties))
+            The properties at each sample, in their own (JSBSim) units; row 0 at the start.
+        """
+        nodes = [self._node(p) for p in properties]
+        values: list[list[float]] = []
+        read = self.read_state
+
+        def read_and_record() -> np.ndarray:
+            values.append([n.get_double_value() for n in nodes])
+            return read()
+
+        self.read_state = read_and_record  # simulate reads every sample through it
+        try:
+            states = self.simulate(x0, u)
+        finally:
+            del self.read_state
+        return states, np.array(values, dtype=float).reshape(len(values), len(nodes))
+
     def control_index(self, name: str) -> int:
         """Position of the control ``name``; an unknown name raises UnknownNameError."""
         from jsblin.errors import UnknownNameError

@@ -51,6 +51,14 @@ apply are given:
   its name or output) has a ``<hysteresis_width>``: inside it the surface holds what the
   command did before, which no derivative at the trim describes (the c172x's elevator
   actuator has 0.05 rad). The verdict is ``"not linearizable"``.
+- ``not linearizable at this point: the kinematic ... is rate-limited ...``: a ``<kinematic>``
+  or an ``<actuator>`` with a ``<rate_limit>`` of the axis (by name or output) is read from the
+  runtime copy's files, the doublet flown again reading its command and output, and the share
+  of the command's excursion its output misses is over the axis's bound (the zero-dt
+  evaluations move it at once). A kinematic whose output property another component also
+  writes is named with it: FGKinemat starts each step from that property, so it moves at most
+  its rate times the step from the other's value (the f16's rudder: 5 per s, 0.0417 a step,
+  under its 0.05 doublet). The verdict is ``"not linearizable"``.
 - ``not linearizable at this point: an unstable mode ...``: A has a root growing by more
   than e over the run, and after the input JSBSim's attitude (theta or phi) moves more than
   0.25 rad from its unforced run (gravity's sin(phi) is 1 % off linear there): the flight
@@ -606,6 +614,114 @@ def _divergence(run: Any, model: Any, plan: AxisPlan, group: Sequence[str]) -> t
     return ("not linearizable at this point: " + text if follows else text), follows
 
 
+def _rate_limited_parts(session: Any, axis: str) -> list[dict]:
+    """The model's rate-limited FCS parts of ``axis`` (by name or output), from the runtime copy's XML.
+
+    A ``<kinematic>`` moves its output toward its input at the rates of its traverse
+    (position change over time between settings) once trim status is off; an
+    ``<actuator>`` with a numeric ``<rate_limit>`` at that rate. In the zero-dt evaluations
+    of the Jacobian both follow their input at once.
+
+    Returns
+    -------
+    list of dict
+        ``name`` (the component's own property, which holds its output), ``input`` (the
+        property it reads), ``sign`` (-1 for an input written ``-property``), ``rate`` (the
+        slowest rate, the output's units per s) and ``kind``.
+    """
+    import re
+    import xml.etree.ElementTree as ET
+    from pathlib import Path
+
+    runtime = getattr(session, "runtime", None)
+    if runtime is None:
+        return []
+    folder = Path(runtime.root) / "aircraft" / runtime.model
+    found = []
+    tops = []
+    for xml in sorted(folder.rglob("*.xml")) if folder.is_dir() else ():
+        try:
+            tops.append(ET.parse(xml).getroot())
+        except (ET.ParseError, OSError):
+            continue
+    writers: dict[str, list[str]] = {}
+    for top in tops:
+        for comp in top.iter():
+            out_text = (comp.findtext("output") or "").strip() if comp.get("name") else ""
+            if out_text:
+                writers.setdefault(out_text, []).append(comp.get("name", ""))
+    for top in tops:
+        for comp in [*top.iter("kinematic"), *top.iter("actuator")]:
+            name = comp.get("name", "")
+            label = f"{name} {comp.findtext('output') or ''}".lower()
+            text = (comp.findtext("input") or "").strip()
+            if axis not in label or not text or not name:
+                continue
+            rate = math.inf
+            if comp.tag == "kinematic":
+                settings = [(float(st.findtext("position") or "nan"), float(st.findtext("time") or "nan"))
+                            for st in comp.iter("setting")]
+                for (p0, _), (p1, t1) in zip(settings, settings[1:]):
+                    if t1 > 0.0:
+                        rate = min(rate, abs(p1 - p0) / t1)
+            else:
+                try:
+                    rate = float((comp.findtext("rate_limit") or "").strip())
+                except ValueError:
+                    continue
+            if not (0.0 < rate < math.inf):
+                continue
+            prop = name if "/" in name else "fcs/" + re.sub(r"\s+", "-", name.strip()).lower()
+            output = (comp.findtext("output") or "").strip()
+            # FGKinemat starts each step from the value in its output property: another
+            # component writing it moves that start every step.
+            others = [w for w in writers.get(output, []) if w != name] if comp.tag == "kinematic" else []
+            found.append({"name": prop, "input": text.lstrip("-"), "sign": -1.0 if text.startswith("-") else 1.0,
+                          "rate": rate, "kind": comp.tag, "output": output, "also_written_by": others})
+    return found
+
+
+def _rate_limit_hit(session: Any, trim_point: Any, run: Any, parts: list[dict],
+                    bound: float) -> list[str]:
+    """The rate-limited parts whose output trails its command in the axis's flight by more than ``bound``.
+
+    The input is flown again, reading each part's command and output at every sample. A
+    part trails when its output differs from its command after a step; the share of the
+    command's own excursion from the trim that it misses (sum |command - output| over sum
+    |command - trim command|) is about the share of the input the flight loses, so a share
+    above the axis's bound explains a mismatch above it.
+    """
+    props = []
+    for part in parts:
+        if not (session.has_property(part["name"]) and session.has_property(part["input"])):
+            continue
+        props.append(part)
+    if not props:
+        return []
+    u = np.asarray(trim_point.u, dtype=float) + np.asarray(run.du, dtype=float)
+    _, values = session.simulate_recording(np.asarray(trim_point.x, dtype=float), u,
+                                           tuple(p for part in props for p in (part["input"], part["name"])))
+    out = []
+    for k, part in enumerate(props):
+        command, output = part["sign"] * values[:, 2 * k], values[:, 2 * k + 1]
+        gap = np.abs(command - output)
+        excursion = float(np.sum(np.abs(command - command[0])))
+        share = float(np.sum(gap)) / excursion if excursion > 0.0 else 0.0
+        if share > bound:
+            trailing = int(np.count_nonzero(gap > 1e-9 * (1.0 + np.max(np.abs(command)))))
+            dt_s = float(run.t_s[1] - run.t_s[0])
+            text = (f"the {part['kind']} {part['name']} is rate-limited at {part['rate']:.3g} per s and the "
+                    f"input hits it: its output trails its command in {trailing} samples ({trailing * dt_s:.3g} "
+                    f"s), by up to {float(np.max(gap)):.3g}, {_pct(share)} of the command's excursion (the zero-dt "
+                    f"evaluations move it at once)")
+            if part["also_written_by"]:
+                text += (f"; its output {part['output']} is also written by {', '.join(part['also_written_by'])}, so "
+                         f"every step starts from that value and moves at most {part['rate'] * dt_s:.3g} (rate times "
+                         f"the {dt_s:.4g} s step)")
+            out.append(text)
+    return out
+
+
 def _hysteresis(session: Any, axis: str) -> list[tuple[str, float]]:
     """(name, width) of the model's actuators with a hysteresis on ``axis`` (by name or output).
 
@@ -837,6 +953,13 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                 reasons.append(f"the linear model runs away: {m.state} moves {lin:.2g} {m.unit} in it, {m.excursion:.2g} "
                                f"in JSBSim" + (f" (A has a root growing at {growth:.3g} 1/s that JSBSim's flight "
                                                f"does not show)" if growth * duration_s > 1.0 else ""))
+        rate_hits = []
+        parts = _rate_limited_parts(session, plan.axis) if plan.shape == "doublet" else []
+        if parts and hasattr(session, "simulate_recording"):
+            rate_hits = _rate_limit_hit(session, trim_point, run, parts, plan.bound)
+        if rate_hits:
+            verdict = "not linearizable"
+            reasons.extend("not linearizable at this point: " + r for r in rate_hits)
         hysteresis = _hysteresis(session, plan.axis)
         if hysteresis:
             verdict = "not linearizable"

@@ -352,3 +352,70 @@ def test_a_stable_or_missed_run_is_not_called_a_divergence():
     text, follows = _divergence(run, model, plan, _LATERAL)
     assert not follows
     assert text.startswith("an unstable mode") and "misses" in text
+
+
+def test_a_rate_limited_rudder_is_named_with_its_measured_share(test_root):
+    """The jsblin-ratelimit test aircraft (rudder through a kinematic of 1 norm per s) at 8000 ft,
+    300 kt: the rudder doublet is not linearizable, and the share of the command the output misses
+    is the hand count for a ramp of 1/120 norm per 1/120 s step after each of the doublet's steps
+    (a, 2a, a): sum over each step h of (h - k/120) for k below 120 h, over sum |command - trim|
+    (within 0.01 percentage points, the reason's rounding)."""
+    from jsblin.aircraft import resolve_config
+    from jsblin.conditions import explicit_condition
+    from jsblin.linearize import linearize
+    from jsblin.session import Session
+    from jsblin.trim import trim
+
+    config, root = resolve_config("jsblin-ratelimit", test_root)
+    s = Session(config, root, explicit_condition(config.name, altitude_ft=8000.0, vc_kt=300.0, mach=None,
+                                                 gamma_deg=None), config.default_fcs)
+    tp = trim(s)
+    v = validate(s, tp, linearize(s, tp), axes=["rudder"])
+    a = v.axis("rudder")
+    assert a.verdict == "not linearizable"
+    said = next(r for r in a.reasons if "rate-limited at 1 per s" in r)
+    assert said.startswith("not linearizable at this point: the kinematic fcs/rudder-position")
+    du = a.run.du[:, s.control_index("rudder")]
+    amp = float(np.max(np.abs(du)))
+    step = 1.0 / 120.0
+
+    def missed(h: float) -> float:
+        return sum(h - k * step for k in range(1, int(round(h / step))))
+
+    share = (2 * missed(amp) + missed(2 * amp)) / float(np.sum(np.abs(du)))
+    assert float(said.split("by up to ")[1].split(", ")[1].split(" %")[0]) == pytest.approx(100 * share, abs=0.01)
+
+
+def test_rate_limited_parts_are_read_from_the_model_files(tmp_path):
+    """_rate_limited_parts reads the model's files: a rudder kinematic of 0.4 s per half travel
+    (-1..0..1: 2.5 norm per s, the slowest of its settings) whose output a PID also writes, and an
+    actuator with a numeric rate_limit of 0.6; an actuator without one, and the elevator's
+    kinematic, are not listed for the rudder (hand-read from the toy file)."""
+    from types import SimpleNamespace
+
+    from jsblin.validate import _rate_limited_parts
+
+    folder = tmp_path / "aircraft" / "toy"
+    folder.mkdir(parents=True)
+    (folder / "toy.xml").write_text(
+        "<fdm_config><flight_control><channel name='Yaw'>"
+        "<pid name='fcs/yaw-pid'><input>fcs/yaw-error</input><kp>0.1</kp><output>fcs/rudder-pos-norm</output></pid>"
+        "<kinematic name='rudder position'><input>-fcs/yaw-sum</input><traverse>"
+        "<setting><position>-1</position><time>0</time></setting>"
+        "<setting><position>0</position><time>0.4</time></setting>"
+        "<setting><position>1</position><time>0.3</time></setting></traverse>"
+        "<output>fcs/rudder-pos-norm</output></kinematic>"
+        "<actuator name='fcs/rudder-actuator'><input>fcs/rudder-pos-norm</input><rate_limit>0.6</rate_limit>"
+        "</actuator><actuator name='fcs/rudder-lag'><input>x</input><lag>10</lag></actuator>"
+        "<kinematic name='fcs/elevator-position'><input>fcs/elevator-cmd-norm</input><traverse>"
+        "<setting><position>-1</position><time>0</time></setting><setting><position>1</position><time>1</time>"
+        "</setting></traverse></kinematic>"
+        "</channel></flight_control></fdm_config>", encoding="utf-8")
+    session = SimpleNamespace(runtime=SimpleNamespace(root=tmp_path, model="toy"))
+    parts = {p["name"]: p for p in _rate_limited_parts(session, "rudder")}
+    assert set(parts) == {"fcs/rudder-position", "fcs/rudder-actuator"}
+    kin = parts["fcs/rudder-position"]
+    assert kin["rate"] == pytest.approx(2.5) and kin["sign"] == -1.0 and kin["input"] == "fcs/yaw-sum"
+    assert kin["also_written_by"] == ["fcs/yaw-pid"]
+    assert parts["fcs/rudder-actuator"]["rate"] == pytest.approx(0.6)
+    assert parts["fcs/rudder-actuator"]["also_written_by"] == []
