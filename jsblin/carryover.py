@@ -39,7 +39,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["PassPlan", "plan_passes"]
+__all__ = ["PassPlan", "component_property", "plan_passes"]
 
 # Positions in JSBSim's pass (FGFDMExec's model order); FCS components and aero functions
 # get fractional positions in document order within their model.
@@ -104,6 +104,13 @@ def _mk(name: str) -> str:
     return re.sub(r"\s+", "-", name.strip()).lower()
 
 
+def component_property(name: str) -> str:
+    """The property holding an FCS component's output, from its ``name`` attribute (FGFCSComponent:
+    a name with a ``/`` is the property itself, any other lives under ``fcs/``, spaces to dashes,
+    lowercase)."""
+    return name if "/" in name else "fcs/" + _mk(name)
+
+
 def _tokens(elem: ET.Element, skip=_SKIP_TEXT) -> set:
     out: set = set()
     stack = [elem]
@@ -164,7 +171,7 @@ def _fcs_section(elem: ET.Element, graph: _Graph, counter: list) -> None:
             produces = [o.text.strip() for o in comp.findall("output") if o.text]
             name = comp.get("name")
             if name:
-                produces.append(name if "/" in name else "fcs/" + _mk(name))
+                produces.append(component_property(name))
             lagged = ("ACC_F", "ACC_M") if comp.tag == "accelerometer" else ()
             graph.add(f"fcs#{counter[0]}:{name or comp.tag}", _POS_FCS + 1e-6 * counter[0], _tokens(comp),
                       produces, lagged)

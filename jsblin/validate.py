@@ -629,9 +629,10 @@ def _rate_limited_parts(session: Any, axis: str) -> list[dict]:
         property it reads), ``sign`` (-1 for an input written ``-property``), ``rate`` (the
         slowest rate, the output's units per s) and ``kind``.
     """
-    import re
     import xml.etree.ElementTree as ET
     from pathlib import Path
+
+    from jsblin.carryover import component_property
 
     runtime = getattr(session, "runtime", None)
     if runtime is None:
@@ -671,7 +672,7 @@ def _rate_limited_parts(session: Any, axis: str) -> list[dict]:
                     continue
             if not (0.0 < rate < math.inf):
                 continue
-            prop = name if "/" in name else "fcs/" + re.sub(r"\s+", "-", name.strip()).lower()
+            prop = component_property(name)
             output = (comp.findtext("output") or "").strip()
             # FGKinemat starts each step from the value in its output property: another
             # component writing it moves that start every step.
