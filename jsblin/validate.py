@@ -47,6 +47,12 @@ apply are given:
   record has both slopes, in a row of that motion (the 737's abs(beta) drag kinks the v
   column in u_dot, w_dot and q_dot only, which the lateral axes do not see); the verdict is
   then ``"not linearizable"``.
+- ``not linearizable at this point: kink exactly at the trim in the v column, in u_dot ...``:
+  a column of the axis's own motion is kinked at the trim only in rows outside it (the f15's
+  drag with abs(beta): u_dot's slope in v is +0.82 on one side, -0.82 on the other), and the
+  mismatch shrinks with the amplitude (the half-amplitude run below): the input moves that
+  row at first order in its size whichever way it goes, and it comes back at second order.
+  The verdict is ``"not linearizable"``.
 - ``not linearizable at this point: hysteresis in ...``: an actuator of the axis (by
   its name or output) has a ``<hysteresis_width>``: inside it the surface holds what the
   command did before, which no derivative at the trim describes (the c172x's elevator
@@ -614,6 +620,40 @@ def _divergence(run: Any, model: Any, plan: AxisPlan, group: Sequence[str]) -> t
     return ("not linearizable at this point: " + text if follows else text), follows
 
 
+def _kinks_outside(model: Any, group: Sequence[str]) -> list[tuple[str, str, float, float]]:
+    """Columns of the axis's own motion (``group``) kinked at the trim only in rows outside it.
+
+    :func:`_kinked_columns` leaves these out: to first order the axis's motion does not see
+    them. But a V at the trim (a drag with abs(beta)) moves its row at first order in the
+    input's size whichever way the input goes, which no slope does, and that motion comes
+    back into the axis's own at second order, so the mismatch shrinks with the amplitude.
+
+    Returns
+    -------
+    list of (column, row, left slope, right slope)
+        The row whose slopes differ most (relative to the row's largest entry), per column.
+    """
+    columns = (getattr(model, "provenance", None) or {}).get("columns")
+    if not isinstance(columns, dict):
+        return []
+    row_max = np.max(np.abs(np.hstack([np.asarray(model.A), np.asarray(model.B)])), axis=1)
+    out = []
+    for col in (st for st in model.states if st in group):
+        rec = columns.get(col)
+        if not (isinstance(rec, dict) and rec.get("kink_at_trim")):
+            continue
+        left, right = rec.get("left_slopes"), rec.get("right_slopes")
+        if left is None or right is None or len(left) != len(model.states):
+            continue
+        differ = [i for i in range(len(model.states))
+                  if abs(right[i] - left[i]) > max(0.01 * max(abs(left[i]), abs(right[i])), 1e-6 * row_max[i])]
+        if not differ or any(model.states[i] in group for i in differ):
+            continue
+        i = max(differ, key=lambda i: abs(right[i] - left[i]) / max(row_max[i], 1e-300))
+        out.append((col, model.states[i], float(left[i]), float(right[i])))
+    return out
+
+
 def _rate_limited_parts(session: Any, axis: str) -> list[dict]:
     """The model's rate-limited FCS parts of ``axis`` (by name or output), from the runtime copy's XML.
 
@@ -1006,6 +1046,13 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                         reasons.append(f"the mismatch shrinks with the amplitude ({s}: {_pct(v_half)} at half the "
                                        f"input, {_pct(v_full)} at the full one): JSBSim leaves its linear range "
                                        f"even at this amplitude")
+                        for col, row, left, right in _kinks_outside(model, group):
+                            verdict = "not linearizable"
+                            reasons.append(f"not linearizable at this point: kink exactly at the trim in the {col} "
+                                           f"column, in {row}_dot (slopes {left:+.3g} and {right:+.3g} on either side), "
+                                           f"outside the {plan.axis}'s own motion: the input moves {row} at first "
+                                           f"order in its size whichever way {col} goes, and {row} comes back into "
+                                           f"the {plan.axis}'s motion at second order")
                     elif plan.shape == "step":
                         reasons.append(f"the mismatch does not shrink with the amplitude ({s}: {_pct(v_half)} at half "
                                        f"the input, {_pct(v_full)} at the full one): the engine's own dynamics "

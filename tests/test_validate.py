@@ -419,3 +419,30 @@ def test_rate_limited_parts_are_read_from_the_model_files(tmp_path):
     assert kin["also_written_by"] == ["fcs/yaw-pid"]
     assert parts["fcs/rudder-actuator"]["rate"] == pytest.approx(0.6)
     assert parts["fcs/rudder-actuator"]["also_written_by"] == []
+
+
+def test_kinks_outside_the_axis_motion_are_found_from_the_column_records():
+    """_kinks_outside on hand-made column records: a V in u_dot of the v column (slopes +0.82 and
+    -0.82, the f15's abs(beta) drag) is found for the lateral axes' motion; a kink that is also in a
+    lateral row (p_dot), one under 1 % of its slopes, and a longitudinal column are not."""
+    from types import SimpleNamespace
+
+    from jsblin.validate import _LATERAL, _kinks_outside
+
+    states = ("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")
+    A = np.eye(9)
+    B = np.zeros((9, 1))
+
+    def rec(diff_rows, left=0.82, right=-0.82):
+        lo, hi = [0.5] * 9, [0.5] * 9
+        for i in diff_rows:
+            lo[i], hi[i] = left, right
+        return {"kink_at_trim": True, "left_slopes": lo, "right_slopes": hi}
+
+    def model(columns):
+        return SimpleNamespace(states=states, A=A, B=B, provenance={"columns": columns})
+
+    assert _kinks_outside(model({"v": rec([0])}), _LATERAL) == [("v", "u", 0.82, -0.82)]
+    assert _kinks_outside(model({"v": rec([0, 5])}), _LATERAL) == []
+    assert _kinks_outside(model({"v": rec([0], 0.82, 0.8201)}), _LATERAL) == []
+    assert _kinks_outside(model({"w": rec([4])}), _LATERAL) == []
