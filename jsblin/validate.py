@@ -72,6 +72,9 @@ apply are given:
   at 5000 ft, 172 kt. The mismatch is measured again up to that moment; when it is within
   the bound there the verdict is ``"not linearizable"``, otherwise the divergence is named
   and the axis fails.
+- An unstable mode of the axis's motion that grows more than e after the input, when the
+  model follows up to one doubling time after it: the failure is that growth of a small
+  difference (the XB-70's +0.193 1/s with the elevator); the verdict stays ``"fail"``.
 - JSBSim's flight does not respond (the judged states move less than 1e-6 of what the
   linear model predicts: the control acts in the zero-dt evaluations, not in flight), or
   the linear model runs away (JSBSim moves less than 1 % of it).
@@ -620,6 +623,44 @@ def _divergence(run: Any, model: Any, plan: AxisPlan, group: Sequence[str]) -> t
     return ("not linearizable at this point: " + text if follows else text), follows
 
 
+def _amplified(run: Any, model: Any, plan: AxisPlan, group: Sequence[str]) -> str | None:
+    """An unstable mode of the axis's motion that grows a small difference into the failure.
+
+    When A has a root of the axis's own motion growing by more than e between the end of the
+    input and the end of the run, whatever small difference the model and JSBSim have in that
+    mode grows with it. The mismatch is measured up to one doubling time after the input: within
+    the bound there, the failure is that growth (the XB-70's +0.193 1/s with the elevator).
+
+    Returns
+    -------
+    str or None
+        The reason, or None when no such root, or when the model misses already by then.
+    """
+    from jsblin.response import mismatch
+
+    lam, vec = np.linalg.eig(np.asarray(model.A, dtype=float))
+    t = np.asarray(run.t_s)
+    input_end_s = plan.start_s + (plan.duration_s or 0.0)
+    rows = [i for i, st in enumerate(model.states) if st in group]
+    own = [i for i in range(lam.size) if lam[i].real * (t[-1] - input_end_s) > 1.0
+           and int(np.argmax(np.abs(vec[:, i]))) in rows]
+    if not own:
+        return None
+    growth = float(max(lam[i].real for i in own))
+    until_s = input_end_s + math.log(2.0) / growth
+    k = int(np.searchsorted(t, until_s, side="right"))
+    if k >= t.size or k < 2:
+        return None
+    mm = mismatch(t[:k], run.x_nonlinear[:k], run.x_linear[:k], run.states, run.state_units, run.x_reference[:k])
+    judged = _judged(mm, plan.states)
+    if not judged or _fails(judged, plan.bound):
+        return None
+    return (f"an unstable mode of the {plan.axis}'s motion (A's root {growth:+.3g} 1/s, doubling in "
+            f"{math.log(2.0) / growth:.3g} s) grows {math.exp(growth * (t[-1] - input_end_s)):.3g} times after the "
+            f"input, and the mismatch with it: up to one doubling after the input ({until_s:.3g} s) the model "
+            f"follows ({', '.join(f'{st} {_pct(v)}' for st, v in judged.items())})")
+
+
 def _kinks_outside(model: Any, group: Sequence[str]) -> list[tuple[str, str, float, float]]:
     """Columns of the axis's own motion (``group``) kinked at the trim only in rows outside it.
 
@@ -978,6 +1019,10 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
             reasons.append(diverges[0])
             if diverges[1]:
                 verdict = "not linearizable"
+        else:
+            grows = _amplified(run, model, plan, group)
+            if grows:
+                reasons.append(grows)
         still = []
         for j, m in enumerate(mm):
             lin = float(np.max(np.abs(run.dx_linear[:, j])))

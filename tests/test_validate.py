@@ -446,3 +446,20 @@ def test_kinks_outside_the_axis_motion_are_found_from_the_column_records():
     assert _kinks_outside(model({"v": rec([0, 5])}), _LATERAL) == []
     assert _kinks_outside(model({"v": rec([0], 0.82, 0.8201)}), _LATERAL) == []
     assert _kinks_outside(model({"w": rec([4])}), _LATERAL) == []
+
+
+def test_an_unstable_mode_that_grows_a_small_difference_is_named():
+    """Analytic case: phi grows at +0.2 1/s after a doublet ending at 2 s and stays far inside the
+    linear range; JSBSim 0.5 % off the model throughout. The reason names the root, its doubling
+    time ln 2 / 0.2 = 3.47 s, its growth over the 13 s after the input (e^2.6 = 13.5) and the window
+    to 2 + 3.47 s; JSBSim 10 % off is a miss before that, and nothing is named."""
+    from jsblin.validate import _LATERAL, _amplified, _divergence
+
+    run, model, plan, *_ = _diverging_case(0.2, miss=0.005)
+    assert _divergence(run, model, plan, _LATERAL) is None
+    text = _amplified(run, model, plan, _LATERAL)
+    assert text.startswith("an unstable mode of the aileron's motion (A's root +0.2 1/s, doubling in 3.47 s) "
+                           "grows 13.5 times after the input")
+    assert "up to one doubling after the input (5.47 s)" in text
+    run, model, plan, *_ = _diverging_case(0.2, miss=0.1)
+    assert _amplified(run, model, plan, _LATERAL) is None
