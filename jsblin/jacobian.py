@@ -523,6 +523,14 @@ class ColumnRecord:
     slope_floor : ndarray, shape (n_out,), or None
         At a kink at the trim: per row, the size below which a slope is rounding or
         negligible (the floors of the tests), for :meth:`left_right_max_rel_diff`.
+    rough_left_slope, rough_right_slope : ndarray, shape (n_out,), or None
+        For a central column whose base stencil was not smooth and that is not a kink at
+        the trim: the backward and forward slopes of the last stencil that was not smooth
+        (step ``rough_step``). Rows where they differ are the rows a kink near the trim
+        touches. Else None.
+    rough_step : float or None
+        The step of that stencil: it reaches ``2 rough_step`` from ``x0``, so a kink
+        lies within that distance (and beyond ``2 step`` when the column was resolved).
     """
 
     base_step: float
@@ -535,6 +543,9 @@ class ColumnRecord:
     halvings: int
     evaluations: int
     slope_floor: np.ndarray | None = None
+    rough_left_slope: np.ndarray | None = None
+    rough_right_slope: np.ndarray | None = None
+    rough_step: float | None = None
 
     def left_right_max_rel_diff(self, rows: slice | Sequence[int] = slice(None),
                                 floor: np.ndarray | float = 0.0) -> float | None:
@@ -756,11 +767,13 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
         st["values"].append(d)
         if smooth:
             value[:, j], error[:, j] = d, np.maximum(spread, sides)
+            rough_fw, rough_bw = st["sides"][-2]
             records[j] = ColumnRecord(
                 float(h[j]), float(hk), f"central-{q}",
                 f"not smooth inside the base stencil (forward and backward slopes {st['first'][0]:.3g} % apart, "
                 f"same-stencil spread {st['first'][1]:.3g} %): step h/{2 ** k}, where the stencil is smooth",
-                False, None, None, k, int(spent[j]))
+                False, None, None, k, int(spent[j]), rough_left_slope=rough_bw.copy(),
+                rough_right_slope=rough_fw.copy(), rough_step=float(2.0 * hk))
             return True
         last = st["sides"][-3:]
         # Each side's slope agrees (within SIDES_REL_TOL, the test that found the kink) over
@@ -791,7 +804,8 @@ def adaptive_jacobian(f: Callable[[np.ndarray], np.ndarray], x0: Sequence[float]
             records[j] = ColumnRecord(
                 float(h[j]), float(hk), f"central-{q}",
                 f"not smooth down to h/{2 ** k} (forward and backward slopes {_rel(sides, d, fl):.3g} % apart "
-                f"there): value at the smallest step", False, None, None, k, int(spent[j]))
+                f"there): value at the smallest step", False, None, None, k, int(spent[j]),
+                rough_left_slope=bw.copy(), rough_right_slope=fw.copy(), rough_step=float(hk))
             return True
         return False
 

@@ -230,12 +230,20 @@ def _column_records(records, names: tuple[str, ...], n: int, throttle: int | Non
             per = dT
         left = None if rec.left_slope is None else (np.asarray(rec.left_slope)[:n] / per).tolist()
         right = None if rec.right_slope is None else (np.asarray(rec.right_slope)[:n] / per).tolist()
+        rough = getattr(rec, "rough_step", None)
+        rough_left = None if rough is None else (np.asarray(rec.rough_left_slope)[:n] / per).tolist()
+        rough_right = None if rough is None else (np.asarray(rec.rough_right_slope)[:n] / per).tolist()
         out[name] = {"base_step": float(rec.base_step * abs(per)), "step": float(rec.step * abs(per)),
                      "formula": rec.formula, "reason": rec.reason, "kink_at_trim": bool(rec.kink_at_trim),
                      "left_slope_max_rel_diff": rec.left_right_max_rel_diff(slice(0, n), floor=(
                          0.0 if rec.slope_floor is None else rec.slope_floor)),
                      "left_slopes": left, "right_slopes": right, "halvings": int(rec.halvings),
-                     "evaluations": int(rec.evaluations)}
+                     "evaluations": int(rec.evaluations),
+                     # a kink near (not at) the trim: smooth within smooth_within, not within kink_within
+                     "smooth_within": (None if rough is None else
+                                       float(2.0 * rec.step * abs(per)) if rec.rough_step > rec.step else 0.0),
+                     "kink_within": None if rough is None else float(2.0 * rough * abs(per)),
+                     "rough_left_slopes": rough_left, "rough_right_slopes": rough_right}
     return out
 
 

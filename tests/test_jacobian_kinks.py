@@ -194,3 +194,30 @@ def test_batched_evaluation_gives_the_same_result():
     np.testing.assert_array_equal(a.error, b.error)
     assert [(r.step, r.formula) for r in a.columns] == [(r.step, r.formula) for r in b.columns]
     assert a.columns[0].halvings >= 1 and a.columns[2].formula == "forward-3"
+
+
+@settings(max_examples=60, deadline=None)
+@given(c_over_h=st.floats(0.05, 1.95) | st.floats(-1.95, -0.05), jump=st.floats(0.2, 3.0),
+       a=st.floats(-2.0, 2.0))
+def test_a_kink_near_the_trim_is_bounded_by_the_rough_stencil(c_over_h, jump, a):
+    """A kink at c inside the base stencil (+-2 h) but off the centre, in the first of two rows
+    (the second is smooth): the last stencil that was not smooth reaches it and the accepted
+    one does not (|c| <= 2 rough_step exactly; |c| >= 2 step within 1 %, as the smoothness
+    test lets a kink that close to the stencil's end pass; an unresolved column has
+    rough_step = step), and its backward and forward slopes differ in the kinked row (by more
+    than 1e-6 of the slope) and not in the smooth one (within 1e-9 of its slope)."""
+    h = 0.1
+    c = c_over_h * h
+
+    def f(x):
+        return np.array([a * x[0] + jump * max(x[0] - c, 0.0), 0.7 * x[0]])
+
+    rec = adaptive_jacobian(f, [0.0], [h], points=5).columns[0]
+    assume(not rec.kink_at_trim)
+    assert rec.halvings > 0 and rec.rough_step is not None
+    if rec.rough_step > rec.step:
+        assert 2.0 * rec.step * 0.99 <= abs(c)
+    assert abs(c) <= 2.0 * rec.rough_step * (1 + 1e-12)
+    left, right = rec.rough_left_slope, rec.rough_right_slope
+    assert abs(right[0] - left[0]) > 1e-6 * max(abs(left[0]), abs(right[0]))
+    assert abs(right[1] - left[1]) <= 1e-9 * 0.7
