@@ -603,6 +603,10 @@ class Session:
             return 0.0
         return sum([get() for get in self._get_thrust]) * N_PER_LBF
 
+    def propeller_rpms(self) -> list[float]:
+        """RPM of each engine's propeller now, in engine order (engines without one left out)."""
+        return [self.get_property(f"propulsion/engine[{i}]/propeller-rpm") for i in self._propeller_engines]
+
     def engine_thrusts_n(self) -> list[float]:
         """Thrust of each engine of the throttle control, N."""
         if self.throttle_index is None:

@@ -53,6 +53,13 @@ apply are given:
   mismatch shrinks with the amplitude (the half-amplitude run below): the input moves that
   row at first order in its size whichever way it goes, and it comes back at second order.
   The verdict is ``"not linearizable"``.
+- ``not linearizable at this point: kink near the trim in ...``: a column whose base
+  stencil was not smooth (the record's ``rough_left_slopes``/``rough_right_slopes``
+  differ in a row of the axis's motion other than u_dot) has its kink located from four
+  evaluations; when the slope changes there by 10 % or more and JSBSim's flight moves the
+  state (or the control) past it, the verdict is ``"not linearizable"``: the linear range
+  is narrower than the input (the DHC6's dihedral, a V in beta 0.03 deg from the trim; the
+  J3Cub's Cm breakpoint 0.04 deg of alpha above it; the c172r's aileron neutral).
 - ``not linearizable at this point: hysteresis in ...``: an actuator of the axis (by
   its name or output) has a ``<hysteresis_width>``: inside it the surface holds what the
   command did before, which no derivative at the trim describes (the c172x's elevator
@@ -84,17 +91,31 @@ apply are given:
   error; the fastest mode is named when ``|lambda| h`` passes 0.1 (a step longer than a
   tenth of its time constant).
 - The unforced flight drifts in a judged state by more than a tenth of the input's
-  excursion.
+  excursion. Then, after every axis is flown, the trim is evaluated once more: when its
+  thrust is no longer the trim's (by 1 %), the engines do not hold the trim's steady state:
+  JSBSim's steady-state solve left an engine state (the C130's propeller RPM: 50.9 kN at
+  the trim, 0.2 kN after the flights) where the last flight put it.
 - The amplitude test: the input flown again at half the amplitude. A mismatch that
   halves is JSBSim's nonlinearity at this amplitude; one that does not shrink means the
   model's slopes are not the local ones.
+  When the half input follows, the axis's own states are scanned out to where the flight
+  took them (:func:`_kink_in_the_flight`): a kink beyond the Jacobian's stencil that the
+  full input crosses is placed and named (the c172x's abs(beta) drag, a V at beta = 0,
+  0.30 m/s of v from its trim).
+- The other motion: the rows of the axis's own motion are flown again in the linear model,
+  fed JSBSim's own flight of the other motion (:func:`_other_motion_fed`). When that
+  follows, the mismatch comes through the other motion; when a column of the axis's motion
+  is also kinked, at the trim or near it where the flight crosses, in the other motion's
+  rows (the J3Cub's drag with abs(beta): v kinks u_dot, w_dot, q_dot, and the
+  longitudinal motion it drives couples back into phi), the verdict is
+  ``"not linearizable"``.
 - The model's own error estimate passes 1 % in the axis's column of B.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Sequence
 
 import numpy as np
@@ -167,6 +188,13 @@ _ERROR_ESTIMATE_FLAG = 0.01
 # 0.245 rad. A flight whose attitude moves further from the unforced run has left the linear range.
 _LINEAR_RANGE_RAD = 0.25
 _ATTITUDE = ("theta", "phi")
+# The engines hold the trim when the trim's thrust, evaluated again after the flights, stays
+# within this share of what the trim found (the C130: 50.9 kN, then 0.2 kN).
+_ENGINE_HOLD_SHARE = 0.01
+# A kink near the trim explains a failure when the slope of a row changes there by at least
+# this share of its size (the DHC6's dihedral V in beta: 200 %; the J3Cub's Cm breakpoint in
+# alpha: 69 %; the c172r's aileron travel at neutral: 33 %).
+_NEAR_KINK_CHANGE = 0.1
 _TINY_ENTRY = 1e-3
 # B column entries smaller than this share of the largest column's scaled effect count as
 # no effect: a control the model carries (a generic rudder command) that moves nothing.
@@ -804,6 +832,259 @@ def _rate_limit_hit(session: Any, trim_point: Any, run: Any, parts: list[dict],
     return out
 
 
+def _kinks_near_trim(session: Any, trim_point: Any, model: Any, run: Any, axis_input: str, axis: str,
+                     group: Sequence[str], row_states: Sequence[str] | None = None
+                     ) -> list[tuple[str, float, float, str]]:
+    """Columns with a kink near (not at) the trim that the flight of the axis crosses.
+
+    The kink-aware Jacobian records, for a column whose base stencil was not smooth, the
+    slopes on each side of the last stencil that was not (``rough_left_slopes``,
+    ``rough_right_slopes``) and the distance within which it is not smooth
+    (``kink_within``). A column is a candidate when those slopes differ by more than 1 % of
+    the larger side and 1e-6 of the row's largest entry in a row of the axis's own motion
+    other than u_dot (the 737's drag breakpoint in w kinks u_dot, which its elevator
+    doublet does not feel). The kink is then located by :func:`_locate_kink` from four
+    evaluations, and counts when the slope changes there by at least
+    :data:`_NEAR_KINK_CHANGE` of its size and JSBSim's flight moves that state (or the
+    control) past it.
+
+    ``row_states`` replaces the rows looked at (the other motion's, for
+    :func:`_kinks_in_the_other_motion`).
+
+    Returns (name, distance of the kink from the trim, signed, flown excursion on that
+    side, unit) per column that counts.
+    """
+    columns = (getattr(model, "provenance", None) or {}).get("columns")
+    if not isinstance(columns, dict):
+        return []
+    if row_states is None:
+        row_states = [s for s in group if s != "u"]
+    rows = [i for i, s in enumerate(model.states) if s in row_states]
+    row_max = np.max(np.abs(np.hstack([np.asarray(model.A), np.asarray(model.B)])), axis=1)
+    names = [s for s in model.states if s in group] + [axis_input]
+    out = []
+    for n in names:
+        rec = columns.get(n)
+        if not isinstance(rec, dict) or rec.get("kink_at_trim") or not rec.get("kink_within"):
+            continue
+        left, right = rec.get("rough_left_slopes"), rec.get("rough_right_slopes")
+        if left is None or right is None or len(left) != len(model.states):
+            continue
+        kinked = [i for i in rows if abs(right[i] - left[i]) > max(0.01 * max(abs(left[i]), abs(right[i])),
+                                                                    1e-6 * row_max[i])]
+        if not kinked:
+            continue
+        if n in model.states:
+            j = list(model.states).index(n)
+            moved = run.x_nonlinear[:, j] - run.x_nonlinear[0, j]
+            unit, slope = model.state_units[j], np.asarray(model.A)[:, j]
+        elif n == axis and axis in run.controls:
+            # the control's own column, in its unit (the throttle's is per newton: not here)
+            k = list(run.controls).index(axis)
+            moved = run.du[:, k]
+            unit, slope = run.control_units[k], np.asarray(model.B)[:, list(model.inputs).index(n)]
+        else:
+            continue
+        where = _locate_kink(session, trim_point, n, slope, float(rec["kink_within"]), kinked)
+        if where is None:
+            continue
+        where, change = where
+        if change < _NEAR_KINK_CHANGE:
+            continue
+        flown = float(np.max(np.sign(where) * moved))
+        if flown > abs(where):
+            out.append((n, where, flown, unit))
+    return out
+
+
+def _other_motion_fed(model: Any, run: Any, du_model: np.ndarray, group: Sequence[str],
+                      judged: Sequence[str]) -> dict:
+    """Judged states' mismatch of the axis's own motion in the linear model, driven by the
+    input and by JSBSim's own flight of the other motion.
+
+    The rows of ``group`` are integrated exactly (zero-order hold on the input, the other
+    motion's perturbation from JSBSim's unforced run held at each step's mean), so what is
+    left is the axis's own motion: when this follows and the whole model does not, the
+    mismatch comes through the other motion, which the input drives and the linear model
+    misses.
+    """
+    from scipy.linalg import expm
+
+    from jsblin.response import mismatch
+
+    own = [i for i, s in enumerate(model.states) if s in group]
+    other = [i for i in range(len(model.states)) if i not in own]
+    A, B = np.asarray(model.A, dtype=float), np.asarray(model.B, dtype=float)
+    d_other = run.x_nonlinear[:, other] - run.x_reference[:, other]
+    h = float(run.t_s[1] - run.t_s[0])
+    n, m = len(own), B.shape[1]
+    big = np.zeros((n + m + len(other),) * 2)
+    big[:n, :n] = A[np.ix_(own, own)]
+    big[:n, n:n + m] = B[own]
+    big[:n, n + m:] = A[np.ix_(own, other)]
+    e = expm(big * h)
+    phi, gamma = e[:n, :n], e[:n, n:]
+    forcing = np.hstack([du_model[:-1], 0.5 * (d_other[:-1] + d_other[1:])]) @ gamma.T
+    dx = np.zeros((run.t_s.size, n))
+    for k in range(run.t_s.size - 1):
+        dx[k + 1] = phi @ dx[k] + forcing[k]
+    x_lin = np.array(run.x_nonlinear, dtype=float)
+    x_lin[:, own] = run.x_reference[:, own] + dx
+    return _judged(mismatch(run.t_s, run.x_nonlinear, x_lin, run.states, run.state_units, run.x_reference), judged)
+
+
+def _kinks_in_the_other_motion(session: Any, trim_point: Any, model: Any, run: Any, axis_input: str,
+                               axis: str, group: Sequence[str]) -> list[tuple[str, str]]:
+    """Columns of the axis's own motion kinked, at the trim or near it where the flight crosses,
+    in the other motion's rows (the 737's, J3Cub's drag with abs(beta): v kinks u_dot, w_dot,
+    q_dot): (name, where) per column, ``where`` as the reason says it."""
+    other = [s for s in model.states if s not in group]
+    columns = (getattr(model, "provenance", None) or {}).get("columns")
+    out = []
+    if isinstance(columns, dict):
+        rows = [i for i, s in enumerate(model.states) if s in other]
+        row_max = np.max(np.abs(np.hstack([np.asarray(model.A), np.asarray(model.B)])), axis=1)
+        for n in [s for s in model.states if s in group] + [axis_input]:
+            rec = columns.get(n)
+            if not (isinstance(rec, dict) and rec.get("kink_at_trim")):
+                continue
+            left, right = rec.get("left_slopes"), rec.get("right_slopes")
+            if left is None or right is None or len(left) != len(model.states):
+                continue
+            kinked = [model.states[i] for i in rows
+                      if abs(right[i] - left[i]) > max(0.01 * max(abs(left[i]), abs(right[i])), 1e-6 * row_max[i])]
+            if kinked:
+                out.append((n, f"exactly at the trim in {n} (in {', '.join(k + '_dot' for k in kinked)})"))
+    for n, d, flown, unit in _kinks_near_trim(session, trim_point, model, run, axis_input, axis, group,
+                                              row_states=other):
+        out.append((n, f"near the trim in {n} at {d:+.3g} {unit} from it, which the flight crosses "
+                       f"({n} moves {flown:.3g} {unit} that way)"))
+    return out
+
+
+def _kink_in_the_flight(session: Any, trim_point: Any, model: Any, run: Any, group: Sequence[str],
+                        points: int = 8) -> list[tuple[str, float, tuple[str, ...], str]]:
+    """Kinks beyond the Jacobian's stencil that the flight crosses, in the columns of the axis's
+    own motion (an abs(beta) drag when the trim has some sideslip: the c172x's V at beta = 0
+    lies 0.30 m/s of v from its trim).
+
+    Each state of ``group`` (the angles of the motion's kinematics left out) is scanned at
+    ``points`` equal steps from the trim to the farthest the flight took it; a row's secant
+    slopes that stay on one value up to a segment and on another from the next one on, the
+    jump more than :data:`_NEAR_KINK_CHANGE` of the larger and four times the spread on
+    either side, are a kink in that segment, placed where the two lines meet.
+
+    Returns (name, signed distance from the trim, rows, unit) per column.
+    """
+    x0, u0 = np.asarray(trim_point.x, dtype=float), np.asarray(trim_point.u, dtype=float)
+    states = list(model.states)
+    out = []
+    for n in [s for s in states if s in group and s not in ("theta", "phi", "psi")]:
+        j = states.index(n)
+        moved = run.x_nonlinear[:, j] - run.x_nonlinear[0, j]
+        reach = float(moved[np.argmax(np.abs(moved))])
+        if reach == 0.0:
+            continue
+        t = np.linspace(0.0, reach, points + 1)
+        f = []
+        try:
+            for tk in t:
+                x = x0.copy()
+                x[j] += tk
+                f.append(np.asarray(session.xdot(x, u0), dtype=float))
+        finally:
+            session.xdot(x0, u0)
+        f = np.array(f)
+        slopes = np.diff(f, axis=0) / np.diff(t)[:, None]
+        rows, where = [], []
+        for i in range(f.shape[1]):
+            si = slopes[:, i]
+            for k in range(1, points - 1):
+                before, after = si[:k], si[k + 1:]
+                jump = float(np.mean(after) - np.mean(before))
+                spread = max(float(np.ptp(before)), float(np.ptp(after)))
+                size = max(abs(float(np.mean(before))), abs(float(np.mean(after))))
+                if abs(jump) > _NEAR_KINK_CHANGE * size and abs(jump) > 4.0 * spread and size > 0.0:
+                    # the segment's secant is the mean of the lines over it: where they meet
+                    share = (si[k] - np.mean(before)) / jump
+                    rows.append(states[i] if i < len(states) else str(i))
+                    where.append(t[k + 1] - share * (t[k + 1] - t[k]))
+                    break
+        if rows:
+            out.append((n, float(np.median(where)), tuple(r + "_dot" for r in rows), model.state_units[j]))
+    return out
+
+
+def _locate_kink(session: Any, trim_point: Any, name: str, slope: np.ndarray, within: float,
+                 rows: Sequence[int]) -> float | None:
+    """Signed distance from the trim of the kink in column ``name`` (a state or a control),
+    known to lie within ``within`` of it on one side; None when not found there.
+
+    On each side, f at ``within`` and ``2 within`` against the trim's slope ``slope``:
+    beyond a kink at ``d`` with a slope change ``D`` (JSBSim interpolates its tables
+    linearly) the deviation is ``D (t - d)``, so two points give both. The side is the one
+    where the deviation (scaled by the row's slope) is larger.
+    """
+    x0, u0 = np.asarray(trim_point.x, dtype=float), np.asarray(trim_point.u, dtype=float)
+    states = ("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")
+
+    def f(t: float) -> np.ndarray:
+        x, u = x0.copy(), u0.copy()
+        if name in states:
+            x[states.index(name)] += t
+        else:
+            u[session.control_index(name)] += t
+        return np.asarray(session.xdot(x, u), dtype=float)
+
+    try:
+        f0 = f(0.0)
+        best = None
+        for side in (+1.0, -1.0):
+            t1, t2 = side * within, side * 2.0 * within
+            dev1 = f(t1) - f0 - slope[: f0.size] * t1
+            dev2 = f(t2) - f0 - slope[: f0.size] * t2
+            for i in rows:
+                size = max(abs(slope[i]), 1e-300)
+                score = abs(dev1[i]) / (size * within)
+                change = (dev2[i] - dev1[i]) / (t2 - t1)
+                if change == 0.0:
+                    continue
+                d = t1 - dev1[i] / change
+                if side * d > 0.0 and abs(d) <= within * (1.0 + 1e-9) and (best is None or score > best[0]):
+                    best = (score, d, abs(change) / size)
+    finally:
+        # leave JSBSim at the trim, as every evaluation of the Jacobian does
+        session.xdot(x0, u0)
+    # a deviation of under 1 % of the slope over the stencil is curvature or rounding
+    return None if best is None or best[0] < 0.01 else (float(best[1]), float(best[2]))
+
+
+def _engine_history(session: Any, trim_point: Any) -> str:
+    """The reason when the engines' state at the trim depends on the flights before ('' if not).
+
+    Every zero-dt evaluation puts the engines at FGPropulsion's steady-state solve, and the
+    linear model is about the thrust the trim found there (``trim_point.thrust_n``). After
+    the validation's flights the trim is evaluated again: when its thrust has moved by more
+    than :data:`_ENGINE_HOLD_SHARE`, the solve did not settle an engine state (a propeller's
+    RPM) but left it where the last flight put it, so the trim was not an equilibrium of
+    the flight (the C130: 50.9 kN at the trim, 0.2 kN after its flights).
+    """
+    trim_thrust = getattr(trim_point, "thrust_n", None)
+    if not trim_thrust:
+        return ""
+    x0, u0 = np.asarray(trim_point.x, dtype=float), np.asarray(trim_point.u, dtype=float)
+    session.xdot(x0, u0)
+    t0, t1 = float(sum(trim_thrust)), float(session.thrust_n())
+    if not abs(t1 - t0) > _ENGINE_HOLD_SHARE * max(abs(t0), 1.0):
+        return ""
+    rpm = session.propeller_rpms()
+    state = (f"the propeller's RPM, a state of its own, now {max(rpm):.4g} rpm," if rpm else "an engine state")
+    return (f"the engines do not hold the trim's steady state: the trim evaluated after the validation's flights "
+            f"gives {t1 / 1000.0:.4g} kN of thrust, the trim itself had {t0 / 1000.0:.4g} kN; JSBSim's "
+            f"steady-state solve leaves {state} where the last flight put it, so the trim is not an "
+            f"equilibrium of the flight and each run starts from the engine state the one before left")
+
+
 def _hysteresis(session: Any, axis: str) -> list[tuple[str, float]]:
     """(name, width) of the model's actuators with a hysteresis on ``axis`` (by name or output).
 
@@ -987,6 +1268,7 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
         if j is not None and model.input_units[j] == "N":
             newton[entry.get("control", inp)] = float(entry.get("per_control_unit", 0.0))
     unforced = None
+    drifting_axes: list[int] = []  # the engines are checked once, after every axis is flown
     results = []
     for plan in plans:
         if plan.skip:
@@ -1023,6 +1305,12 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
             grows = _amplified(run, model, plan, group)
             if grows:
                 reasons.append(grows)
+        near = _kinks_near_trim(session, trim_point, model, run, axis_input, plan.axis, group)
+        if near:
+            verdict = "not linearizable"
+            reasons.append("not linearizable at this point: kink near the trim in " + "; ".join(
+                f"{n} at {d:+.3g} {unit} from it, which the flight crosses ({n} moves {flown:.3g} {unit} that way)"
+                for n, d, flown, unit in near))
         still = []
         for j, m in enumerate(mm):
             lin = float(np.max(np.abs(run.dx_linear[:, j])))
@@ -1074,12 +1362,17 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                 reasons.append(f"the doublet crosses the {plan.axis}'s neutral (trim {u_trim:.3g} {plan.unit}, "
                                f"+-{abs(plan.amplitude):.3g}), where JSBSim models often change slope")
             drift = np.max(np.abs(run.x_reference - run.x_reference[0]), axis=0)
+            drifting = False
             for j, m in enumerate(mm):
                 if m.state in plan.states and m.excursion > 0.0 and drift[j] > _DRIFT_SHARE * m.excursion:
+                    drifting = True
                     reasons.append(f"the unforced flight drifts: {m.state} moves {drift[j]:.3g} {m.unit} in "
                                    f"{duration_s:g} s with no input, {100 * drift[j] / m.excursion:.0f} % of the "
                                    f"input's excursion")
-            if not step_limited and not kinks and not hysteresis and not (diverges and diverges[1]):
+            if drifting:
+                drifting_axes.append(len(results))
+            outside = False
+            if not step_limited and not kinks and not near and not hysteresis and not (diverges and diverges[1]):
                 half_run = run_response(session, trim_point, model, [spec.scaled(0.5)], duration_s, dt_s,
                                         x_unforced=unforced)
                 half = _judged(run_mismatch(half_run), plan.states)
@@ -1092,6 +1385,7 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                                        f"input, {_pct(v_full)} at the full one): JSBSim leaves its linear range "
                                        f"even at this amplitude")
                         for col, row, left, right in _kinks_outside(model, group):
+                            outside = True
                             verdict = "not linearizable"
                             reasons.append(f"not linearizable at this point: kink exactly at the trim in the {col} "
                                            f"column, in {row}_dot (slopes {left:+.3g} and {right:+.3g} on either side), "
@@ -1107,6 +1401,26 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                         reasons.append(f"the mismatch does not shrink with the amplitude ({s}: {_pct(v_half)} at half "
                                        f"the input, {_pct(v_full)} at the full one): the model's slopes are not the "
                                        f"local ones at the trim")
+            if not kinks and not near and not hysteresis and not step_limited and not outside:
+                fed = _other_motion_fed(model, run, du_model, group, plan.states)
+                if not _fails(fed, plan.bound):
+                    s_fed, v_fed = _worst(fed)
+                    own = "longitudinal" if group is _LONGITUDINAL else "lateral"
+                    other_motion = "lateral" if group is _LONGITUDINAL else "longitudinal"
+                    other_mm = ", ".join(f"{m.state} {_pct(m.normalized_rms)}" for m in mm
+                                         if m.state not in group and math.isfinite(m.normalized_rms))
+                    crossing = _kinks_in_the_other_motion(session, trim_point, model, run, axis_input, plan.axis,
+                                                          group)
+                    if crossing:
+                        verdict = "not linearizable"
+                        reasons.append("not linearizable at this point: kink " + "; ".join(w for _, w in crossing)
+                                       + f", in the {other_motion} motion the {plan.axis} drives ({other_mm}); "
+                                       f"fed JSBSim's own {other_motion} motion, the {own} model follows within "
+                                       f"{_pct(v_fed)} on {s_fed}")
+                    else:
+                        reasons.append(f"the {own} model follows within {_pct(v_fed)} on {s_fed} when fed JSBSim's "
+                                       f"own {other_motion} motion: the mismatch comes through the {other_motion} "
+                                       f"motion the {plan.axis} drives ({other_mm}), which the linear model misses")
             if axis_input in model.inputs:
                 col = list(model.inputs).index(axis_input)
                 B, E = np.asarray(model.B), np.asarray(model.B_error)
@@ -1120,9 +1434,22 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                 if flagged:
                     reasons.append("the model's own error estimate passes 1 % in " + ", ".join(
                         f"B[{s}_dot, {axis_input}] ({100 * r:.1f} %)" for s, r in flagged))
+            if half and not _fails(half, plan.bound) and not kinks and not near and not outside:
+                # the half input follows: look for what the full one crosses
+                for n, d, rows, unit in _kink_in_the_flight(session, trim_point, model, run, group):
+                    s_half, v_half = _worst(half)
+                    reasons.append(f"the flight crosses a kink in {n} at {d:+.3g} {unit} from the trim (in "
+                                   f"{', '.join(rows)}), beyond the Jacobian's stencil: the half input, which "
+                                   f"goes half as far, follows within {_pct(v_half)} on {s_half}")
         results.append(AxisValidation(plan=plan, mismatch=mm, verdict=verdict, reasons=tuple(reasons),
                                       worst_state=worst[0], worst_normalized_rms=worst[1],
                                       euler_normalized_rms=euler, half_amplitude_normalized_rms=half, run=run))
+    if drifting_axes:
+        # After every flight: what they left in the engines is the evidence.
+        departure = _engine_history(session, trim_point)
+        if departure:
+            for i in drifting_axes:
+                results[i] = replace(results[i], reasons=results[i].reasons + (departure,))
     flown = [r for r in results if r.verdict != "not flown"]
     if all(r.verdict == "pass" for r in flown):
         verdict = "pass"

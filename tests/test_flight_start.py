@@ -153,3 +153,18 @@ def test_given_or_unreachable_step_warns():
     assert given.product == pytest.approx(0.4, rel=1e-12) and f"{0.1 / 48:.3g}" in given.message
     fast = choose_time_step(np.diag([-1000.0, -1.0]))
     assert not fast.ok and fast.capped and fast.dt_s == pytest.approx(1.0 / 3840.0, rel=1e-15)
+
+
+def test_a_turboprop_that_holds_its_steady_state_is_not_named(test_root):
+    """jsblin-turboprop's propellers hold the trim's steady state in flight (the N1 reset is
+    removed): after 10 s of unforced flight the trim evaluated again gives the trim's thrust
+    within the 1 % share, so validate's engine check says nothing; propeller_rpms reads
+    each engine's propeller-rpm property (two engines, exactly)."""
+    from jsblin.trim import trim
+    from jsblin.validate import _engine_history
+
+    s = _session(test_root, "jsblin-turboprop", altitude_ft=5000.0, vc_kt=100.0)
+    tp = trim(s)
+    s.simulate(tp.x, np.tile(tp.u, (1201, 1)))
+    assert _engine_history(s, tp) == ""
+    assert s.propeller_rpms() == [s.get_property(f"propulsion/engine[{i}]/propeller-rpm") for i in range(2)]

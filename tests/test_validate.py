@@ -463,3 +463,161 @@ def test_an_unstable_mode_that_grows_a_small_difference_is_named():
     assert "up to one doubling after the input (5.47 s)" in text
     run, model, plan, *_ = _diverging_case(0.2, miss=0.1)
     assert _amplified(run, model, plan, _LATERAL) is None
+
+
+def test_a_kink_near_the_trim_that_the_flight_crosses_is_named_not_linearizable(test_root):
+    """jsblin-kinks (tests/data) trims 0.08 deg of alpha above its CL breakpoint at
+    alpha = 0.0175 rad: the elevator doublet crosses it, and validate names it not
+    linearizable, locating the kink in w at u tan(0.0175) - w_trim from the trim (within 2 %:
+    the tables are piecewise linear, qbar's change with w is the rest)."""
+    from jsblin.aircraft import resolve_config
+    from jsblin.conditions import explicit_condition
+    from jsblin.linearize import linearize
+    from jsblin.session import Session
+    from jsblin.trim import trim
+
+    config, root = resolve_config("jsblin-kinks", test_root)
+    cond = explicit_condition(config.name, altitude_ft=10000.0, mach=None, vc_kt=250.0, gamma_deg=None)
+    session = Session(config, root, cond, "on")
+    tp = trim(session)
+    model = linearize(session, tp)
+    v = validate(session, tp, model, axes=("elevator",), diagnose=False)
+    axis = v.axis("elevator")
+    assert axis.verdict == "not linearizable"
+    found = [r for r in axis.reasons if r.startswith("not linearizable at this point: kink near the trim in w at ")]
+    assert found, axis.reasons
+    d_m_s = float(found[0].split(" at ")[2].split(" m/s")[0])
+    u, w = float(tp.x[0]), float(tp.x[1])
+    assert d_m_s == pytest.approx(u * math.tan(0.0175) - w, rel=0.02)
+
+
+class _EngineStub:
+    """A session whose trim evaluation gives ``thrust_n`` now, with one propeller at ``rpm``."""
+
+    def __init__(self, thrust_n: float, rpm: float):
+        self._thrust_n, self._rpm = thrust_n, rpm
+
+    def xdot(self, x, u):
+        return np.zeros(9)
+
+    def thrust_n(self):
+        return self._thrust_n
+
+    def propeller_rpms(self):
+        return [self._rpm]
+
+
+@pytest.mark.parametrize("now_n, named", [(198.8, True), (50920.0 * 1.005, False)])
+def test_engines_that_do_not_hold_the_trim_are_named_with_both_thrusts(now_n, named):
+    """The C130's case (its flights leave the propellers at 390 rpm, 0.2 kN against the trim's
+    50.92 kN): the reason gives both thrusts and the RPM to 4 digits; a trim thrust that moved
+    0.5 %, inside the 1 % share, is not named."""
+    from types import SimpleNamespace
+
+    from jsblin.validate import _engine_history
+
+    tp = SimpleNamespace(x=np.zeros(9), u=np.zeros(4), thrust_n=(12730.0,) * 4)
+    text = _engine_history(_EngineStub(now_n, 390.3), tp)
+    if named:
+        assert "gives 0.1988 kN of thrust, the trim itself had 50.92 kN" in text
+        assert "the propeller's RPM, a state of its own, now 390.3 rpm" in text
+    else:
+        assert text == ""
+
+
+def test_the_own_motion_fed_the_other_motion_follows_where_the_whole_model_does_not():
+    """A 9-state toy (stable, lateral rows coupled to u): the "flight" is that linear system
+    solved exactly (block matrix exponential, zero-order hold) with an extra push on u_dot that
+    the model lacks. Fed the flight's own longitudinal motion, the lateral model follows it on
+    p and phi within 0.5 % (only the held mean of the fed states differs), while the whole
+    model, which misses the push, is off by more than 10 %."""
+    from types import SimpleNamespace
+
+    from scipy.linalg import expm
+
+    from jsblin.response import mismatch
+    from jsblin.validate import _LATERAL, _other_motion_fed
+
+    states = ("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")
+    A = -np.eye(9) * np.array([0.3, 1.0, 2.0, 0.5, 0.4, 3.0, 1.0, 0.6, 0.2])
+    A[5, 0] = 0.8  # p_dot from u: the coupling the push travels through
+    A[7, 5] = 1.0  # phi_dot = p
+    B = np.zeros((9, 1))
+    B[5, 0] = 2.0
+    h, n = 0.01, 1500
+    t = np.arange(n) * h
+    du = np.where((t >= 1.0) & (t < 2.0), 0.1, np.where((t >= 2.0) & (t < 3.0), -0.1, 0.0))[:, None]
+    push = np.where(t >= 1.0, 0.2 * np.sin(2.0 * (t - 1.0)), 0.0)[:, None]  # on u_dot only
+
+    def solve(with_push: bool) -> np.ndarray:
+        Bx = np.hstack([B, np.eye(9)[:, :1] * (1.0 if with_push else 0.0)])
+        big = np.zeros((11, 11))
+        big[:9, :9], big[:9, 9:] = A, Bx
+        e = expm(big * h)
+        x = np.zeros((n, 9))
+        w = np.hstack([du, push])
+        for k in range(n - 1):
+            x[k + 1] = e[:9, :9] @ x[k] + e[:9, 9:] @ w[k]
+        return x
+
+    x_nl, x_model = solve(True), solve(False)
+    ref = np.zeros((n, 9))
+    run = SimpleNamespace(t_s=t, states=states, state_units=("",) * 9, x_nonlinear=x_nl, x_reference=ref)
+    model = SimpleNamespace(states=states, A=A, B=B)
+    fed = _other_motion_fed(model, run, du, _LATERAL, ("p", "phi"))
+    whole = {m.state: m.normalized_rms for m in mismatch(t, x_nl, x_model, states, None, ref)}
+    assert max(fed.values()) < 0.005, fed
+    assert whole["phi"] > 0.10, whole
+
+
+def test_a_kink_at_the_trim_in_the_other_motions_rows_is_found_for_the_lateral_axes(vi):
+    """A record of v kinked at the trim whose left and right slopes differ only in u_dot (a
+    drag with abs(beta), as on the J3Cub and the 737) is a kink in the other motion's rows for
+    the rudder; one differing only in p_dot is not (that is the axis's own motion, which
+    _kinked_columns covers)."""
+    from jsblin.validate import _LATERAL, _kinks_in_the_other_motion
+
+    session, tp, model, v = vi
+    run = v.axis("rudder").run
+    slopes = list(np.asarray(model.A)[:, model.states.index("v")])
+
+    def record(row: str) -> dict:
+        right = list(slopes)
+        right[model.states.index(row)] += 1.0
+        return {"kink_at_trim": True, "left_slopes": slopes, "right_slopes": right}
+
+    drag = replace(model, provenance=dict(model.provenance, columns={"v": record("u")}))
+    assert _kinks_in_the_other_motion(session, tp, drag, run, "rudder", "rudder", _LATERAL) == [
+        ("v", "exactly at the trim in v (in u_dot)")]
+    roll = replace(model, provenance=dict(model.provenance, columns={"v": record("p")}))
+    assert _kinks_in_the_other_motion(session, tp, roll, run, "rudder", "rudder", _LATERAL) == []
+
+
+def test_a_kink_beyond_the_stencil_is_placed_where_the_flight_crosses_it():
+    """A stub aircraft f(x) = A x plus a V in v at v = -0.3 m/s (0.17 |v + 0.3| on u_dot, as the
+    c172x's abs(beta) drag with 0.33 deg of trim sideslip), flown to v = -0.52: the scan finds
+    it in v on u_dot only, at -0.3 within 1e-9 (the tables are piecewise linear, so the two
+    lines meet exactly there); a flight to -0.25 does not reach it and finds nothing."""
+    from types import SimpleNamespace
+
+    from jsblin.validate import _LATERAL, _kink_in_the_flight
+
+    states = ("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")
+    A = -np.eye(9) * 0.5
+    A[5, 4] = -0.2
+
+    class Stub:
+        def xdot(self, x, u):
+            out = A @ x
+            out[0] += 0.17 * abs(x[4] + 0.3)
+            return out
+
+    model = SimpleNamespace(states=states, state_units=("m/s",) * 9, A=A)
+    tp = SimpleNamespace(x=np.zeros(9), u=np.zeros(4))
+    for reach, expected in ((-0.52, [("v", -0.3, ("u_dot",), "m/s")]), (-0.25, [])):
+        x_nl = np.zeros((50, 9))
+        x_nl[:, 4] = np.linspace(0.0, reach, 50)
+        found = _kink_in_the_flight(Stub(), tp, model, SimpleNamespace(x_nonlinear=x_nl), _LATERAL)
+        assert [(n, rows, unit) for n, _, rows, unit in found] == [(n, rows, unit) for n, _, rows, unit in expected]
+        for (_, d, _, _), (_, want, _, _) in zip(found, expected):
+            assert d == pytest.approx(want, abs=1e-9)
