@@ -101,7 +101,10 @@ apply are given:
   When the half input follows, the axis's own states are scanned out to where the flight
   took them (:func:`_kink_in_the_flight`): a kink beyond the Jacobian's stencil that the
   full input crosses is placed and named (the c172x's abs(beta) drag, a V at beta = 0,
-  0.30 m/s of v from its trim).
+  0.30 m/s of v from its trim). A doublet is then flown again at 90 % of the share of its
+  amplitude that reaches the kink (if that keeps a third of it), as a doublet is kept off a
+  control's neutral; when that flight follows, the axis passes with the cut in its plan's
+  ``why``.
 - The other motion: the rows of the axis's own motion are flown again in the linear model,
   fed JSBSim's own flight of the other motion (:func:`_other_motion_fed`). When that
   follows, the mismatch comes through the other motion; when a column of the axis's motion
@@ -1015,6 +1018,35 @@ def _kink_in_the_flight(session: Any, trim_point: Any, model: Any, run: Any, gro
     return out
 
 
+def _farthest(run: Any, model: Any, name: str) -> float:
+    """How far from the trim JSBSim's flight took state ``name`` (absolute, its unit)."""
+    j = list(model.states).index(name)
+    return float(np.max(np.abs(run.x_nonlinear[:, j] - run.x_nonlinear[0, j])))
+
+
+def _recut(session: Any, trim_point: Any, model: Any, plan: AxisPlan, spec: Any, share: float,
+           duration_s: float, dt_s: float, unforced: Any, crossed: Sequence[tuple], worst: tuple):
+    """The axis flown again at ``share`` of its amplitude, which keeps the flight on the trim's
+    side of the kinks it crossed: an AxisValidation that passes (with the cut in its plan's
+    ``why``), or None when it does not."""
+    from jsblin.response import run_mismatch, run_response
+
+    run = run_response(session, trim_point, model, [spec.scaled(share)], duration_s, dt_s, x_unforced=unforced)
+    mm = run_mismatch(run)
+    judged = _judged(mm, plan.states)
+    if _fails(judged, plan.bound):
+        return None
+    amp = plan.amplitude * share
+    head, _, tail = plan.spec.partition(":doublet:")
+    spec_text = f"{head}:doublet:{amp:.10g}:{tail.split(':', 1)[1]}"
+    kinks = "; ".join(f"{n} at {d:+.3g} {unit}" for n, d, _, unit in crossed)
+    why = (f"{plan.why}; cut to {100 * share:.0f} % so that the flight stays on the trim's side of the kink in "
+           f"{kinks} from the trim (the full doublet crossed it: {worst[0]} {_pct(worst[1])})")
+    s, v = _worst(judged)
+    return AxisValidation(plan=replace(plan, spec=spec_text, amplitude=amp, why=why), mismatch=mm, verdict="pass",
+                          reasons=(), worst_state=s, worst_normalized_rms=v, run=run)
+
+
 def _locate_kink(session: Any, trim_point: Any, name: str, slope: np.ndarray, within: float,
                  rows: Sequence[int]) -> float | None:
     """Signed distance from the trim of the kink in column ``name`` (a state or a control),
@@ -1436,11 +1468,22 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                         f"B[{s}_dot, {axis_input}] ({100 * r:.1f} %)" for s, r in flagged))
             if half and not _fails(half, plan.bound) and not kinks and not near and not outside:
                 # the half input follows: look for what the full one crosses
-                for n, d, rows, unit in _kink_in_the_flight(session, trim_point, model, run, group):
+                crossed = _kink_in_the_flight(session, trim_point, model, run, group)
+                for n, d, rows, unit in crossed:
                     s_half, v_half = _worst(half)
                     reasons.append(f"the flight crosses a kink in {n} at {d:+.3g} {unit} from the trim (in "
                                    f"{', '.join(rows)}), beyond the Jacobian's stencil: the half input, which "
                                    f"goes half as far, follows within {_pct(v_half)} on {s_half}")
+                if crossed and plan.shape == "doublet":
+                    # As a doublet is kept off a control's neutral, keep it on the trim's side of the
+                    # state's kink: flown again at the share of the amplitude that stops short of it.
+                    share = min(_NEUTRAL_SHARE * abs(d) / _farthest(run, model, n) for n, d, _, _ in crossed)
+                    if _MIN_AMPLITUDE_SHARE <= share < 1.0:
+                        recut = _recut(session, trim_point, model, plan, spec, share, duration_s, dt_s, unforced,
+                                       crossed, worst)
+                        if recut is not None:
+                            results.append(recut)
+                            continue
         results.append(AxisValidation(plan=plan, mismatch=mm, verdict=verdict, reasons=tuple(reasons),
                                       worst_state=worst[0], worst_normalized_rms=worst[1],
                                       euler_normalized_rms=euler, half_amplitude_normalized_rms=half, run=run))

@@ -621,3 +621,37 @@ def test_a_kink_beyond_the_stencil_is_placed_where_the_flight_crosses_it():
         assert [(n, rows, unit) for n, _, rows, unit in found] == [(n, rows, unit) for n, _, rows, unit in expected]
         for (_, d, _, _), (_, want, _, _) in zip(found, expected):
             assert d == pytest.approx(want, abs=1e-9)
+
+
+def test_a_doublet_that_crosses_a_kink_beyond_the_stencil_is_cut_to_stay_on_the_trims_side(test_root):
+    """jsblin-sideslip (tests/data) trims with 0.50 deg of sideslip, off the V of its roll moment
+    with abs(beta) at beta = 0, beyond the Jacobian's stencil. The planned rudder doublet crosses
+    it (phi over 2 %); validate places the kink at -v_trim (within 1 %: the V is exact, the scan's
+    segments are straight on each side) and flies the doublet again at 90 % of the share that
+    reaches it: that flight stays on the trim's side, follows within the 2 % bound, and its plan
+    says so."""
+    from jsblin.aircraft import resolve_config
+    from jsblin.conditions import explicit_condition
+    from jsblin.linearize import linearize
+    from jsblin.session import Session
+    from jsblin.trim import trim
+    from jsblin.validate import validation_session
+
+    config, root = resolve_config("jsblin-sideslip", test_root)
+    cond = explicit_condition(config.name, altitude_ft=10000.0, mach=None, vc_kt=250.0, gamma_deg=None)
+    session = Session(config, root, cond, "on")
+    tp = trim(session)
+    model = linearize(session, tp)
+    flight, ftp, step = validation_session(session, tp, model)
+    axis = validate(flight, ftp, model, axes=("rudder",), step=step).axis("rudder")
+    v_trim = float(tp.x[4])
+    assert v_trim > 2 * model.provenance["columns"]["v"]["base_step"]  # the V is beyond the stencil
+    assert axis.verdict == "pass" and axis.worst_normalized_rms <= 0.02
+    why = axis.plan.why
+    assert "so that the flight stays on the trim's side of the kink in v at " in why
+    d = float(why.split("kink in v at ")[1].split(" m/s")[0])
+    assert d == pytest.approx(-v_trim, rel=0.01)
+    first = float(why.split("the full doublet crossed it: ")[1].split(" ")[1])
+    assert first > 2.0
+    moved = axis.run.x_nonlinear[:, 4] - axis.run.x_nonlinear[0, 4]
+    assert np.min(moved) > d
