@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from jsblin._json import jsonable
 from jsblin._io import write_atomic, write_json_atomic
 from jsblin.errors import UsageError
 
@@ -146,8 +147,8 @@ class LinearModel:
         doc: dict[str, Any] = {
             "schema": SCHEMA,
             "aircraft": str(self.aircraft),
-            "condition": _jsonable(self.condition),
-            "trim": _jsonable(self.trim),
+            "condition": jsonable(self.condition),
+            "trim": jsonable(self.trim),
             "axes": str(self.axes),
             "states": [str(s) for s in self.states],
             "state_units": [str(s) for s in self.state_units],
@@ -160,10 +161,10 @@ class LinearModel:
             "B": _matrix_list(self.B),
             "A_error": _matrix_list(self.A_error),
             "B_error": _matrix_list(self.B_error),
-            "jacobian": {"points": int(self.points), "steps": _jsonable(dict(self.steps))},
-            "provenance": _jsonable(self.provenance),
+            "jacobian": {"points": int(self.points), "steps": jsonable(dict(self.steps))},
+            "provenance": jsonable(self.provenance),
         }
-        doc.update(_jsonable(extra))
+        doc.update(jsonable(extra))
         return doc
 
 
@@ -376,28 +377,8 @@ _REQUIRED = ("aircraft", "states", "state_units", "inputs", "input_units",
 _MODEL_KEYS = frozenset(_REQUIRED) | {"schema", "condition", "trim", "A_error", "B_error", "provenance"}
 
 
-def _jsonable(obj: Any) -> Any:
-    """Plain JSON types: numpy scalars and arrays to Python ones, non-finite floats to None."""
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, np.ndarray):
-        return _jsonable(obj.tolist())
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        x = float(obj)
-        return x if math.isfinite(x) else None  # strict JSON has no NaN or Infinity
-    if isinstance(obj, (os.PathLike,)):
-        return os.fspath(obj)
-    return obj
-
-
 def _matrix_list(a: np.ndarray) -> list:
-    return _jsonable(np.asarray(a, dtype=float))
+    return jsonable(np.asarray(a, dtype=float))
 
 
 def _array(doc: dict, key: str, shape: tuple[int, ...], source: str) -> np.ndarray:
@@ -497,9 +478,9 @@ def load_json(path: str | os.PathLike) -> LinearModel:
 def _metadata(model: LinearModel) -> str:
     return json.dumps({
         "schema": SCHEMA, "aircraft": str(model.aircraft), "axes": str(model.axes),
-        "jacobian": {"points": int(model.points), "steps": _jsonable(dict(model.steps))},
-        "condition": _jsonable(model.condition), "trim": _jsonable(model.trim),
-        "provenance": _jsonable(model.provenance),
+        "jacobian": {"points": int(model.points), "steps": jsonable(dict(model.steps))},
+        "condition": jsonable(model.condition), "trim": jsonable(model.trim),
+        "provenance": jsonable(model.provenance),
     })
 
 

@@ -85,8 +85,9 @@ apply are given:
 - JSBSim's flight does not respond (the judged states move less than 1e-6 of what the
   linear model predicts: the control acts in the zero-dt evaluations, not in flight), or
   the linear model runs away (JSBSim moves less than 1 % of it).
-- JSBSim's own step: the linear model stepped by rectangular Euler at the run's step
-  (JSBSim integrates the body rates that way) is compared with JSBSim; when it
+- JSBSim's own step: the linear model stepped at the run's step as JSBSim integrates
+  (:func:`jsblin.timestep.jsbsim_scheme_response`: rectangular Euler for the rates and the
+  attitude, Adams-Bashforth 2 for the velocities) is compared with JSBSim; when it
   follows and the exact solution does not, the mismatch is JSBSim's integration
   error; the fastest mode is named when ``|lambda| h`` passes 0.1 (a step longer than a
   tenth of its time constant).
@@ -136,7 +137,6 @@ __all__ = [
     "validate",
     "validation_excitations",
     "validation_session",
-    "euler_linear_response",
 ]
 
 DURATION_S = 15.0
@@ -265,9 +265,9 @@ class AxisValidation:
         The judged state with the largest normalized RMS ('' when not flown).
     worst_normalized_rms : float
         Its normalized RMS mismatch (NaN when not flown).
-    euler_normalized_rms : dict of str to float
-        Judged states: the mismatch of the linear model stepped by rectangular Euler at
-        the run's step against JSBSim (computed when the axis fails).
+    jsbsim_scheme_normalized_rms : dict of str to float
+        Judged states: the mismatch against JSBSim of the linear model stepped as JSBSim
+        integrates, at the run's step (computed when the axis fails).
     half_amplitude_normalized_rms : dict of str to float
         Judged states: the mismatch at half the amplitude (computed when the axis fails
         for no reason found before).
@@ -281,7 +281,7 @@ class AxisValidation:
     reasons: tuple[str, ...]
     worst_state: str
     worst_normalized_rms: float
-    euler_normalized_rms: dict = field(default_factory=dict)
+    jsbsim_scheme_normalized_rms: dict = field(default_factory=dict)
     half_amplitude_normalized_rms: dict = field(default_factory=dict)
     run: Any = field(default=None, repr=False)
 
@@ -304,7 +304,7 @@ class AxisValidation:
                           "excursion": _num(m.excursion), "normalized_rms": _num(m.normalized_rms),
                           "normalized_peak": _num(m.normalized_peak), "judged": m.state in p.states}
                          for m in self.mismatch],
-            "euler_normalized_rms": {k: _num(v) for k, v in self.euler_normalized_rms.items()},
+            "jsbsim_scheme_normalized_rms": {k: _num(v) for k, v in self.jsbsim_scheme_normalized_rms.items()},
             "half_amplitude_normalized_rms": {k: _num(v) for k, v in self.half_amplitude_normalized_rms.items()},
         }
 
@@ -362,15 +362,15 @@ class Validation:
 
     def to_dict(self) -> dict:
         """The ``validation`` document (``validation.json``, and ``linear_model.json``'s key)."""
-        from jsblin.linear import _jsonable
+        from jsblin._json import jsonable
 
         return {
-            "aircraft": self.aircraft, "condition": _jsonable(self.condition), "duration_s": self.duration_s,
+            "aircraft": self.aircraft, "condition": jsonable(self.condition), "duration_s": self.duration_s,
             "dt_s": self.dt_s, "metric": "normalized RMS: rms(linear - JSBSim) / max|JSBSim - JSBSim unforced|",
             "verdict": self.verdict, "states": list(self.states), "state_units": list(self.state_units),
             "drift": {k: _num(v) for k, v in self.drift.items()},
             "fastest_mode_per_s": _num(self.fastest_mode_per_s),
-            "step": None if self.step is None else _jsonable(self.step.to_dict()),
+            "step": None if self.step is None else jsonable(self.step.to_dict()),
             "axes": [a.to_dict() for a in self.axes],
         }
 
@@ -543,33 +543,6 @@ def plan_inputs(controls: Sequence[Any], u0: Sequence[float], model: Any,
 
 
 # ---------------------------------------------------------------- diagnosis
-
-
-def euler_linear_response(model: Any, du_model_inputs: np.ndarray, dt_s: float) -> np.ndarray:
-    """The linear perturbation stepped by rectangular Euler, as JSBSim steps its body rates.
-
-    ``dx[k+1] = dx[k] + h (A dx[k] + B du[k])``, ``dx[0] = 0``.
-
-    Parameters
-    ----------
-    model : LinearModel
-    du_model_inputs : ndarray, shape (N, m)
-        Input perturbations, model input units.
-    dt_s : float
-        Step h, s.
-
-    Returns
-    -------
-    ndarray, shape (N, n)
-        ``dx``, SI.
-    """
-    A = np.asarray(model.A, dtype=float)
-    forcing = np.asarray(du_model_inputs, dtype=float) @ np.asarray(model.B, dtype=float).T * dt_s
-    step = np.eye(A.shape[0]) + dt_s * A
-    dx = np.zeros((forcing.shape[0], A.shape[0]))
-    for k in range(forcing.shape[0] - 1):
-        dx[k + 1] = step @ dx[k] + forcing[k]
-    return dx
 
 
 def _kinked_columns(model: Any, axis_input: str, group: Sequence[str]) -> list[str]:
@@ -1279,6 +1252,7 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
     if dt_s is None:
         dt_s = float(getattr(session, "dt_s", 1.0 / 120.0))  # the step the session's FCS was loaded for
     from jsblin.response import mismatch, parse_input_spec, run_mismatch, run_response, to_model_inputs
+    from jsblin.timestep import jsbsim_scheme_response
 
     if model.axes != "body":
         raise UsageError(f"validate needs the model in body axes, got {model.axes!r}")
@@ -1374,15 +1348,16 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
         euler, half = {}, {}
         if diagnose:
             du_model = to_model_inputs(model, session.controls, run.du)
-            x_euler = run.x_reference + euler_linear_response(model, du_model, dt_s)
-            euler = _judged(mismatch(run.t_s, run.x_nonlinear, x_euler, run.states, run.state_units,
+            x_scheme = run.x_reference + jsbsim_scheme_response(model, du_model, dt_s)
+            euler = _judged(mismatch(run.t_s, run.x_nonlinear, x_scheme, run.states, run.state_units,
                                      run.x_reference), plan.states)
             step_limited = not _fails(euler, plan.bound)
             if step_limited:
                 s, v = _worst(euler)
-                reasons.append(f"JSBSim's own {1.0 / dt_s:.4g} Hz step accounts for it: the linear model stepped by "
-                               f"rectangular Euler at {dt_s:.4g} s (as JSBSim integrates the body rates) follows "
-                               f"within {_pct(v)} on {s}; a smaller step resolves it")
+                reasons.append(f"JSBSim's own {1.0 / dt_s:.4g} Hz step accounts for it: the linear model stepped at "
+                               f"{dt_s:.4g} s as JSBSim integrates (rectangular Euler for rates and attitude, "
+                               f"Adams-Bashforth 2 for velocities) follows within {_pct(v)} on {s}; a smaller step "
+                               f"resolves it")
             if fastest * dt_s > _RESOLVED_LAMBDA_H:
                 reasons.append(f"the fastest mode ({-fastest:.3g} 1/s) is not resolved by the {1.0 / dt_s:.4g} Hz "
                                f"step (|lambda| h = {fastest * dt_s:.2f})")
@@ -1486,7 +1461,7 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                             continue
         results.append(AxisValidation(plan=plan, mismatch=mm, verdict=verdict, reasons=tuple(reasons),
                                       worst_state=worst[0], worst_normalized_rms=worst[1],
-                                      euler_normalized_rms=euler, half_amplitude_normalized_rms=half, run=run))
+                                      jsbsim_scheme_normalized_rms=euler, half_amplitude_normalized_rms=half, run=run))
     if drifting_axes:
         # After every flight: what they left in the engines is the evidence.
         departure = _engine_history(session, trim_point)

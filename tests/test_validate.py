@@ -15,11 +15,9 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from jsblin.response import mismatch, parse_input_spec, run_mismatch, run_response
-from jsblin.validate import AXES, euler_linear_response, plan_inputs, validate
+from jsblin.validate import AXES, plan_inputs, validate
 
 _ELEVATOR_RAD = 0.3  # 737.xml: elevator command +-1 -> +-0.3 rad
 _SURFACE_RAD = 0.35  # aileron and rudder +-1 -> +-0.35 rad
@@ -156,25 +154,13 @@ def test_a_control_without_effect_is_not_flown(vi):
     assert v.axis("rudder").verdict == "not flown" and v.verdict == "pass"
 
 
-@settings(max_examples=40, deadline=None)
-@given(a=st.floats(-20.0, 5.0).filter(lambda x: abs(x) > 1e-3), b=st.floats(-3.0, 3.0),
-       h=st.sampled_from([1 / 60, 1 / 120, 1 / 240]))
-def test_euler_linear_response_is_the_geometric_sum(a, b, h):
-    """Rectangular Euler on dx' = a dx + b du with a unit step: dx[k] = b ((1 + a h)^k - 1) / a,
-    the closed form of the geometric sum, to 1e-9 relative (plus 1e-12 absolute)."""
-    class _M:
-        A = np.array([[a]])
-        B = np.array([[b]])
+def test_step_diagnosis_flies_the_model_as_jsbsim_integrates(vi):
+    """The step comparison of a failing axis is the linear model stepped by JSBSim's own schemes
+    (timestep.jsbsim_scheme_response, itself checked against independent Euler and AB2 loops in
+    test_timestep) about the same unforced run, within 1e-12 (the mismatch is response.mismatch)."""
+    from jsblin.response import to_model_inputs
+    from jsblin.timestep import jsbsim_scheme_response
 
-    k = np.arange(200)
-    got = euler_linear_response(_M, np.ones((200, 1)), h)[:, 0]
-    want = b * ((1 + a * h) ** k - 1) / a
-    np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12)
-
-
-def test_euler_diagnosis_matches_an_independent_euler_loop(vi):
-    """The Euler comparison of a failing axis equals a plain loop of x += h (A x + B du) about the
-    same unforced run, within 1e-12 (the mismatch is the project's, response.mismatch)."""
     session, tp, model, _ = vi
     i = model.states.index("q")
     A = model.A.copy()
@@ -182,13 +168,11 @@ def test_euler_diagnosis_matches_an_independent_euler_loop(vi):
     wrong = replace(model, A=A)
     v = validate(session, tp, wrong, axes=("elevator",))
     run = v.axis("elevator").run
-    j = model.inputs.index("elevator")
-    dx = np.zeros((run.t_s.size, len(model.states)))
-    for k in range(run.t_s.size - 1):
-        dx[k + 1] = dx[k] + run.dt_s * (A @ dx[k] + wrong.B[:, j] * run.du[k, session.control_index("elevator")])
+    dx = jsbsim_scheme_response(wrong, to_model_inputs(wrong, session.controls, run.du), run.dt_s)
     mm = {m.state: m.normalized_rms for m in mismatch(run.t_s, run.x_nonlinear, run.x_reference + dx, run.states,
                                                         x_ref=run.x_reference)}
-    for s, value in v.axis("elevator").euler_normalized_rms.items():
+    assert v.axis("elevator").jsbsim_scheme_normalized_rms
+    for s, value in v.axis("elevator").jsbsim_scheme_normalized_rms.items():
         assert value == pytest.approx(mm[s], rel=1e-12)
 
 
