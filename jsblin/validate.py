@@ -79,9 +79,15 @@ apply are given:
   at 5000 ft, 172 kt. The mismatch is measured again up to that moment; when it is within
   the bound there the verdict is ``"not linearizable"``, otherwise the divergence is named
   and the axis fails.
-- An unstable mode of the axis's motion that grows more than e after the input, when the
-  model follows up to one doubling time after it: the failure is that growth of a small
-  difference (the XB-70's +0.193 1/s with the elevator); the verdict stays ``"fail"``.
+- An unstable mode of the axis's own motion that grows more than e after the input (and
+  stays in the linear range): whatever small difference the model has in that mode grows
+  with it, so over the fixed run an unstable axis is judged on e^(lambda T) times the
+  difference a stable one is. The axis is then judged, as a divergence is rated by its time
+  to double amplitude, over the input and one doubling time after it, in which the mode has
+  grown at most twofold; when it follows there it passes, with that window and the whole
+  run's numbers in its plan's ``why`` (the XB-70's elevator at 5000 ft, 172 kt: +0.193 1/s,
+  judged up to 7.9 s, q 0.27 %, 2.07 % over 15 s). It stays a real check: a model whose
+  root is 50 % too fast is 41 % off by then.
 - JSBSim's flight does not respond (the judged states move less than 1e-6 of what the
   linear model predicts: the control acts in the zero-dt evaluations, not in flight), or
   the linear model runs away (JSBSim moves less than 1 % of it).
@@ -106,6 +112,16 @@ apply are given:
   amplitude that reaches the kink (if that keeps a third of it), as a doublet is kept off a
   control's neutral; when that flight follows, the axis passes with the cut in its plan's
   ``why``.
+- A state beyond the nine: when the mismatch does not shrink with the amplitude, the input is
+  flown again reading JSBSim's accelerations, and the zero-dt evaluation is taken at the
+  flown states and controls (:func:`_beyond_the_states`). The model is the local slope of
+  that evaluation; their difference is what the state and controls do not fix. When the
+  model fed that difference follows, the failure is a state the 9-state model has not (the
+  verdict stays ``"fail"``), named with the propellers' RPM (held at their steady value by
+  the zero-dt evaluations) and the altitude and the share of the difference each explains:
+  the Short_S23's rudder at 5000 ft, 98 kt (r 2.13 %): the outer propellers' inflow changes
+  with r, their RPM trails its steady value by up to 1.1 rpm, r_dot differs by 2.3 % of its
+  excursion, and fed that the model follows within 0.25 %.
 - The other motion: the rows of the axis's own motion are flown again in the linear model,
   fed JSBSim's own flight of the other motion (:func:`_other_motion_fed`). When that
   follows, the mismatch comes through the other motion; when a column of the axis's motion
@@ -198,6 +214,15 @@ _ENGINE_HOLD_SHARE = 0.01
 # this share of its size (the DHC6's dihedral V in beta: 200 %; the J3Cub's Cm breakpoint in
 # alpha: 69 %; the c172r's aileron travel at neutral: 33 %).
 _NEAR_KINK_CHANGE = 0.1
+# An axis with an unstable mode of its own motion is judged until that mode has grown by this
+# factor after the input: one doubling time, the measure a divergence is rated by.
+_UNSTABLE_WINDOW_GROWTH = 2.0
+# The rate rows of the state derivative as JSBSim's flight reads them (state, property, unit).
+_ACCELERATIONS = (("u", "accelerations/udot-ft_sec2", "ft"), ("w", "accelerations/wdot-ft_sec2", "ft"),
+                  ("q", "accelerations/qdot-rad_sec2", "rad"), ("v", "accelerations/vdot-ft_sec2", "ft"),
+                  ("p", "accelerations/pdot-rad_sec2", "rad"), ("r", "accelerations/rdot-rad_sec2", "rad"))
+# Spacing of the zero-dt evaluations along a flight (linearly interpolated between), s.
+_HIDDEN_SAMPLE_S = 0.05
 _TINY_ENTRY = 1e-3
 # B column entries smaller than this share of the largest column's scaled effect count as
 # no effect: a control the model carries (a generic rudder command) that moves nothing.
@@ -627,18 +652,22 @@ def _divergence(run: Any, model: Any, plan: AxisPlan, group: Sequence[str]) -> t
     return ("not linearizable at this point: " + text if follows else text), follows
 
 
-def _amplified(run: Any, model: Any, plan: AxisPlan, group: Sequence[str]) -> str | None:
-    """An unstable mode of the axis's motion that grows a small difference into the failure.
+def _amplified(run: Any, model: Any, plan: AxisPlan, group: Sequence[str]) -> tuple[str, tuple, float] | None:
+    """The axis judged over the window in which an unstable mode of its own motion has at most doubled.
 
     When A has a root of the axis's own motion growing by more than e between the end of the
     input and the end of the run, whatever small difference the model and JSBSim have in that
-    mode grows with it. The mismatch is measured up to one doubling time after the input: within
-    the bound there, the failure is that growth (the XB-70's +0.193 1/s with the elevator).
+    mode grows with it: over a fixed run an unstable axis is judged on e^(lambda T) times the
+    difference a stable one is. A flight-test engineer judges it, as a divergence is rated
+    (its time to double amplitude), over the time in which the mode has grown by at most a
+    factor 2 after the input: the input and one doubling time after it. A wrong model still
+    misses there (a root 50 % too fast puts the linear run 2^0.5 - 1 = 41 % off by then).
 
     Returns
     -------
-    str or None
-        The reason, or None when no such root, or when the model misses already by then.
+    tuple or None
+        ``(why, mismatch over the window, end of the window s)`` when the model follows in the
+        window; None when no such root, or when the model misses already by then.
     """
     from jsblin.response import mismatch
 
@@ -651,7 +680,7 @@ def _amplified(run: Any, model: Any, plan: AxisPlan, group: Sequence[str]) -> st
     if not own:
         return None
     growth = float(max(lam[i].real for i in own))
-    until_s = input_end_s + math.log(2.0) / growth
+    until_s = input_end_s + math.log(_UNSTABLE_WINDOW_GROWTH) / growth
     k = int(np.searchsorted(t, until_s, side="right"))
     if k >= t.size or k < 2:
         return None
@@ -659,10 +688,13 @@ def _amplified(run: Any, model: Any, plan: AxisPlan, group: Sequence[str]) -> st
     judged = _judged(mm, plan.states)
     if not judged or _fails(judged, plan.bound):
         return None
-    return (f"an unstable mode of the {plan.axis}'s motion (A's root {growth:+.3g} 1/s, doubling in "
-            f"{math.log(2.0) / growth:.3g} s) grows {math.exp(growth * (t[-1] - input_end_s)):.3g} times after the "
-            f"input, and the mismatch with it: up to one doubling after the input ({until_s:.3g} s) the model "
-            f"follows ({', '.join(f'{st} {_pct(v)}' for st, v in judged.items())})")
+    whole = _judged(mismatch(t, run.x_nonlinear, run.x_linear, run.states, run.state_units, run.x_reference),
+                    plan.states)
+    why = (f"judged up to {until_s:.3g} s, one doubling time after the input: an unstable mode of the "
+           f"{plan.axis}'s motion (A's root {growth:+.3g} 1/s, doubling in {math.log(2.0) / growth:.3g} s) grows "
+           f"{math.exp(growth * (t[-1] - input_end_s)):.3g} times over the {t[-1] - t[0]:g} s run, and any "
+           f"difference with it ({', '.join(f'{st} {_pct(v)}' for st, v in whole.items())} over the whole run)")
+    return why, tuple(mm), float(t[k - 1])
 
 
 def _kinks_outside(model: Any, group: Sequence[str]) -> list[tuple[str, str, float, float]]:
@@ -871,6 +903,113 @@ def _kinks_near_trim(session: Any, trim_point: Any, model: Any, run: Any, axis_i
         if flown > abs(where):
             out.append((n, where, flown, unit))
     return out
+
+
+def _beyond_the_states(session: Any, trim_point: Any, model: Any, run: Any, du_model: np.ndarray,
+                       plan: AxisPlan) -> str | None:
+    """A state of JSBSim's flight the nine states do not hold, named from the flight's own accelerations.
+
+    The input is flown again, reading JSBSim's accelerations (u, w, q, v, p, r rows), the
+    propellers' RPM and the altitude at every sample; the zero-dt evaluation
+    (``session.xdot``) is taken at the flown states and controls every 0.05 s. The linear
+    model is the local slope of that evaluation, so what it cannot describe is their
+    difference d(t): the share of the accelerations that the state and controls do not fix
+    (an RPM that the zero-dt evaluations hold at its steady value and that trails it in
+    flight, the altitude the evaluations hold at the trim's, a lag in the FCS). The linear
+    model is flown again with d added to its state derivative (zero-order hold, as the
+    input); when it then follows within the bound, the failure is that state, a limitation
+    of the 9-state model, and the RPM and altitude moves are given with the share of d's
+    worst judged row their deviation explains (least squares, R^2).
+
+    Returns
+    -------
+    str or None
+        The reason, or None when the session cannot record or the fed model still misses.
+    """
+    from types import SimpleNamespace
+
+    from jsblin.response import mismatch, simulate_linear
+    from jsblin.units import M_PER_FT
+
+    if not hasattr(session, "simulate_recording"):
+        return None
+    states = list(model.states)
+    rows = [(states.index(s), prop, si) for s, prop, si in _ACCELERATIONS if s in states]
+    engines = [i for i in range(int(getattr(session, "n_engines", 0)))
+               if session.has_property(f"propulsion/engine[{i}]/propeller-rpm")]
+    props = tuple(p for _, p, _ in rows) + tuple(f"propulsion/engine[{i}]/propeller-rpm" for i in engines) \
+        + ("position/h-sl-ft",)
+    x0, u0 = np.asarray(trim_point.x, dtype=float), np.asarray(trim_point.u, dtype=float)
+    u = u0 + np.asarray(run.du, dtype=float)
+    flown_x, values = session.simulate_recording(x0, u, props)
+    t = np.asarray(run.t_s)
+    every = max(1, int(round(_HIDDEN_SAMPLE_S / float(t[1] - t[0]))))
+    picks = sorted(set(range(0, t.size, every)) | {t.size - 1})
+    zero_dt = np.empty((len(picks), len(rows)))
+    steady_rpm = np.empty((len(picks), len(engines)))
+    try:
+        for n, k in enumerate(picks):
+            f = np.asarray(session.xdot(flown_x[k], u[k]), dtype=float)
+            zero_dt[n] = [f[i] for i, _, _ in rows]
+            if engines:
+                steady_rpm[n] = session.propeller_rpms()[: len(engines)]
+    finally:
+        session.xdot(x0, u0)
+    flown = values[:, : len(rows)] * np.array([M_PER_FT if si == "ft" else 1.0 for _, _, si in rows])
+    d_picks = flown[picks] - zero_dt
+    d = np.column_stack([np.interp(t, t[picks], d_picks[:, c]) for c in range(len(rows))])
+    B = np.asarray(model.B, dtype=float)
+    feed = np.zeros((B.shape[0], len(rows)))
+    for c, (i, _, _) in enumerate(rows):
+        feed[i, c] = 1.0
+    fed_model = SimpleNamespace(A=model.A, B=np.hstack([B, feed]), x0=model.x0, xdot0=None)
+    dx = simulate_linear(fed_model, np.hstack([du_model, d]), float(t[1] - t[0]), drift=False) \
+        - np.asarray(model.x0, dtype=float)
+    x_fed = run.x_reference + dx
+    fed = _judged(mismatch(t, run.x_nonlinear, x_fed, run.states, run.state_units, run.x_reference), plan.states)
+    if not fed or _fails(fed, plan.bound):
+        return None
+    # the judged rate whose difference is the largest share of its flown excursion
+    share = []
+    for c, (i, _, _) in enumerate(rows):
+        if states[i] not in plan.states:
+            continue
+        excursion = float(np.max(np.abs(flown[:, c] - flown[0, c])))
+        if excursion > 0.0:
+            share.append((float(np.max(np.abs(d[:, c]))) / excursion, c))
+    if not share:
+        return None
+    worst_share, c = max(share)
+    name = states[rows[c][0]]
+    s_fed, v_fed = _worst(fed)
+    text = (f"a state the 9-state model has not shapes the flight: along it JSBSim's {name}_dot differs from the "
+            f"zero-dt evaluation at the same state and controls by up to {float(np.max(np.abs(d[:, c]))):.3g} "
+            f"({_pct(worst_share)} of its excursion); fed that difference, the linear model follows within "
+            f"{_pct(v_fed)} on {s_fed}")
+    found = []
+    target = d_picks[:, c]
+    if engines:
+        lag = values[picks, len(rows): len(rows) + len(engines)] - steady_rpm
+        spread = float(np.max(np.abs(lag)))
+        if spread > 0.0:
+            found.append(f"the propellers' RPM, held at its steady value by the zero-dt evaluations, trails it "
+                         f"in the flight by up to {spread:.3g} rpm (a fit of the difference on it: R^2 "
+                         f"{_r_squared(lag, target):.3f})")
+    climb = values[picks, -1:] - values[0, -1]
+    if float(np.max(np.abs(climb))) > 0.0:
+        found.append(f"the altitude, held at the trim's, moves {float(np.max(np.abs(climb))) * M_PER_FT:.3g} m "
+                     f"(R^2 {_r_squared(climb, target):.3f})")
+    if found:
+        text += ": " + "; ".join(found)
+    return text + "; a limitation of the 9-state model (issue 14 adds such states)"
+
+
+def _r_squared(columns: np.ndarray, target: np.ndarray) -> float:
+    """R^2 of the least-squares fit of ``target`` on ``columns`` and a constant (0 for a constant target)."""
+    fit = np.column_stack([np.asarray(columns, dtype=float), np.ones(target.size)])
+    coef, *_ = np.linalg.lstsq(fit, target, rcond=None)
+    total = float(np.sum((target - np.mean(target)) ** 2))
+    return max(0.0, 1.0 - float(np.sum((target - fit @ coef) ** 2)) / total) if total > 0.0 else 0.0
 
 
 def _other_motion_fed(model: Any, run: Any, du_model: np.ndarray, group: Sequence[str],
@@ -1310,7 +1449,12 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
         else:
             grows = _amplified(run, model, plan, group)
             if grows:
-                reasons.append(grows)
+                why, mm_window, until_s = grows
+                worst_window = _worst(_judged(mm_window, plan.states))
+                results.append(AxisValidation(plan=replace(plan, why=f"{plan.why}; {why}"), mismatch=mm_window,
+                                              verdict="pass", reasons=(), worst_state=worst_window[0],
+                                              worst_normalized_rms=worst_window[1], run=run))
+                continue
         near = _kinks_near_trim(session, trim_point, model, run, axis_input, plan.axis, group)
         if near:
             verdict = "not linearizable"
@@ -1408,6 +1552,10 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                         reasons.append(f"the mismatch does not shrink with the amplitude ({s}: {_pct(v_half)} at half "
                                        f"the input, {_pct(v_full)} at the full one): the model's slopes are not the "
                                        f"local ones at the trim")
+                    if ratio >= 0.7:
+                        beyond = _beyond_the_states(session, trim_point, model, run, du_model, plan)
+                        if beyond:
+                            reasons.append(beyond)
             if not kinks and not near and not hysteresis and not step_limited and not outside:
                 fed = _other_motion_fed(model, run, du_model, group, plan.states)
                 if not _fails(fed, plan.bound):

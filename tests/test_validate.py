@@ -432,21 +432,40 @@ def test_kinks_outside_the_axis_motion_are_found_from_the_column_records():
     assert _kinks_outside(model({"w": rec([4])}), _LATERAL) == []
 
 
-def test_an_unstable_mode_that_grows_a_small_difference_is_named():
+def test_an_unstable_mode_is_judged_over_one_doubling_after_the_input():
     """Analytic case: phi grows at +0.2 1/s after a doublet ending at 2 s and stays far inside the
-    linear range; JSBSim 0.5 % off the model throughout. The reason names the root, its doubling
-    time ln 2 / 0.2 = 3.47 s, its growth over the 13 s after the input (e^2.6 = 13.5) and the window
-    to 2 + 3.47 s; JSBSim 10 % off is a miss before that, and nothing is named."""
-    from jsblin.validate import _LATERAL, _amplified, _divergence
+    linear range; JSBSim 0.5 % off the model throughout. The axis is judged up to one doubling
+    after the input, 2 + ln 2 / 0.2 = 5.47 s (within one 0.01 s sample), where the mismatch is the
+    0.5 % difference's normalized RMS, 0.005 rms(phi) / max|phi| there (within 2 %), and the reason names the root, its doubling time (3.47 s) and its growth
+    over the 13 s after the input (e^2.6 = 13.5); JSBSim 10 % off is a miss, and nothing is named."""
+    from jsblin.validate import _LATERAL, _amplified, _divergence, _judged
 
     run, model, plan, *_ = _diverging_case(0.2, miss=0.005)
     assert _divergence(run, model, plan, _LATERAL) is None
-    text = _amplified(run, model, plan, _LATERAL)
-    assert text.startswith("an unstable mode of the aileron's motion (A's root +0.2 1/s, doubling in 3.47 s) "
-                           "grows 13.5 times after the input")
-    assert "up to one doubling after the input (5.47 s)" in text
+    why, mm, until_s = _amplified(run, model, plan, _LATERAL)
+    assert why.startswith("judged up to 5.47 s, one doubling time after the input: an unstable mode of the "
+                          "aileron's motion (A's root +0.2 1/s, doubling in 3.47 s) grows 13.5 times")
+    assert until_s == pytest.approx(2.0 + math.log(2.0) / 0.2, abs=0.011)
+    # a 0.5 % difference of a signal x over the window: 0.005 rms(x) / max|x| (tanh is linear there)
+    x = run.x_linear[run.t_s <= until_s + 1e-9, 7]
+    assert _judged(mm, plan.states)["phi"] == pytest.approx(0.005 * np.sqrt(np.mean(x**2)) / np.max(np.abs(x)),
+                                                            rel=0.02)
     run, model, plan, *_ = _diverging_case(0.2, miss=0.1)
     assert _amplified(run, model, plan, _LATERAL) is None
+
+
+def test_a_wrong_unstable_root_still_fails_in_the_doubling_window():
+    """Analytic case: JSBSim's phi grows at +0.2 1/s; a model whose A puts the root at +0.3 1/s
+    (50 % too fast) is judged up to its own doubling after the input (2 + ln 2 / 0.3 = 4.31 s),
+    where it is 2 / e^(0.2 * 2.31) - 1 = 26 % off its peak: no window pass; the same model with
+    the right root follows there."""
+    from jsblin.validate import _LATERAL, _amplified
+
+    true_run, *_ = _diverging_case(0.2)
+    run, model, plan, *_ = _diverging_case(0.3)
+    run.x_nonlinear = true_run.x_nonlinear
+    assert _amplified(run, model, plan, _LATERAL) is None
+    assert _amplified(true_run, _diverging_case(0.2)[1], plan, _LATERAL) is not None
 
 
 def test_a_kink_near_the_trim_that_the_flight_crosses_is_named_not_linearizable(test_root):
@@ -639,3 +658,141 @@ def test_a_doublet_that_crosses_a_kink_beyond_the_stencil_is_cut_to_stay_on_the_
     assert first > 2.0
     moved = axis.run.x_nonlinear[:, 4] - axis.run.x_nonlinear[0, 4]
     assert np.min(moved) > d
+
+
+class _LagSession:
+    """A 9-state linear toy with a slow state z the zero-dt evaluations hold at its steady value.
+
+    f(x, u) = A x + B u is what a zero-dt evaluation gives (z at its steady value k r); the
+    flight has r_dot += z - k r with z' = (k r - z) / tau, as a propeller's RPM trails the inflow
+    r gives it (``propulsion/engine[0]/propeller-rpm`` reads 1000 + 100 z). ``lag=False`` flies
+    z = k r exactly (no state beyond the nine). The flight is solved exactly (zero-order hold).
+    """
+
+    states = ("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")
+    n_engines = 1
+
+    def __init__(self, A, B, k=0.2, tau_s=2.0, dt_s=0.01, lag=True):
+        self.A, self.B, self.k, self.tau_s, self.dt_s, self.lag = A, B, k, tau_s, dt_s, lag
+        self._r = 0.0
+
+    def has_property(self, name):
+        return True
+
+    def xdot(self, x, u):
+        self._r = float(x[6])
+        return self.A @ x + self.B @ u
+
+    def propeller_rpms(self):
+        return [1000.0 + 100.0 * self.k * self._r]
+
+    def augmented(self):
+        n, m = 9, self.B.shape[1]
+        big = np.zeros((n + 1 + m,) * 2)
+        big[:n, :n] = self.A
+        big[:n, n + 1:] = self.B
+        if self.lag:
+            big[6, 6] -= self.k
+            big[6, n] = 1.0
+            big[n, 6] = self.k / self.tau_s
+            big[n, n] = -1.0 / self.tau_s
+        return big
+
+    def fly(self, u):
+        from scipy.linalg import expm
+
+        big = self.augmented()
+        e = expm(big * self.dt_s)
+        z = np.zeros((u.shape[0], 10))
+        for k in range(u.shape[0] - 1):
+            z[k + 1] = e[:10, :10] @ z[k] + e[:10, 10:] @ u[k]
+        zdot = z @ big[:10, :10].T + u @ big[:10, 10:].T
+        if not self.lag:
+            z[:, 9] = self.k * z[:, 6]
+        return z, zdot
+
+    def simulate_recording(self, x0, u, props):
+        from jsblin.units import M_PER_FT
+
+        z, zdot = self.fly(u)
+        per = {"u": M_PER_FT, "w": M_PER_FT, "v": M_PER_FT}
+        cols = []
+        for p in props:
+            if p.startswith("accelerations/"):
+                s = p.split("/")[1][0]
+                cols.append(zdot[:, self.states.index(s)] / per.get(s, 1.0))
+            elif "propeller-rpm" in p:
+                cols.append(1000.0 + 100.0 * z[:, 9])
+            else:
+                cols.append(np.full(u.shape[0], 5000.0))
+        return z[:, :9], np.column_stack(cols)
+
+
+def _lag_case(lag=True, wrong=1.0):
+    from types import SimpleNamespace
+
+    from jsblin.response import simulate_linear
+    from jsblin.validate import AxisPlan
+
+    A = -np.eye(9)
+    # The Short_S23's lateral block at 5000 ft, 98 kt (v, p, r, phi), rounded.
+    A[4:8, 4:8] = [[-0.148, 1.41, -54.2, 9.77], [-0.042, -2.05, 1.07, 0.0], [0.0141, -0.392, -0.558, 0.0],
+                   [0.0, 1.0, 0.0395, 0.0]]
+    A[8, 8] = 0.0
+    B = np.zeros((9, 1))
+    B[5, 0], B[6, 0] = -0.00107, -0.255
+    dt = 0.01
+    t = np.arange(0.0, 15.0 + 1e-9, dt)
+    du = np.where((t >= 1.0) & (t < 2.95), 0.05, np.where((t >= 2.95) & (t < 4.9), -0.05, 0.0))[:, None]
+    session = _LagSession(A, B, dt_s=dt, lag=lag)
+    z, _ = session.fly(du)
+    A_model = A.copy()
+    A_model[6, 6] *= wrong
+    model = SimpleNamespace(A=A_model, B=B, x0=np.zeros(9), xdot0=None, states=session.states)
+    x_lin = simulate_linear(model, du, dt, drift=False)
+    units = ("m/s", "m/s", "rad/s", "rad", "m/s", "rad/s", "rad/s", "rad", "rad")
+    run = SimpleNamespace(t_s=t, du=du, states=session.states, state_units=units, x_nonlinear=z[:, :9],
+                          x_reference=np.zeros((t.size, 9)), x_linear=x_lin)
+    plan = AxisPlan(axis="rudder", spec="rudder:doublet:0.05:3.9@1", shape="doublet", amplitude=0.05, unit="norm",
+                    duration_s=3.9, start_s=1.0, states=("r", "phi"), bound=0.02, why="")
+    tp = SimpleNamespace(x=np.zeros(9), u=np.zeros(1))
+    return session, tp, model, run, plan, z
+
+
+def test_a_slow_state_beyond_the_nine_is_named_from_the_flights_accelerations():
+    """Analytic toy (_LagSession: the Short_S23's lateral block, and an RPM-like lag of 2 s that
+    the zero-dt evaluations hold at its steady value): the whole model misses r by more than the
+    2 % bound; fed the flight's accelerations minus the zero-dt ones, it follows within it. The
+    difference named is max |z - k r| of the exact solution (within 1 %, plus the 0.05 s sampling),
+    and the RPM's trail is 100 max |z - k r| (within 1 %) with R^2 above 0.99."""
+    import re
+
+    from jsblin.validate import _beyond_the_states, _judged
+
+    session, tp, model, run, plan, z = _lag_case()
+    whole = _judged(mismatch(run.t_s, run.x_nonlinear, run.x_linear, run.states, run.state_units,
+                             run.x_reference), plan.states)
+    assert whole["r"] > 0.02
+    text = _beyond_the_states(session, tp, model, run, run.du, plan)
+    assert text.startswith("a state the 9-state model has not shapes the flight: along it JSBSim's r_dot differs")
+    trail = np.abs(z[:, 9] - 0.2 * z[:, 6])
+    said = float(re.search(r"by up to ([0-9.e+-]+) \(", text).group(1))
+    assert said == pytest.approx(float(np.max(trail)), rel=0.01)
+    fed = float(re.search(r"follows within ([0-9.]+) %", text).group(1)) / 100.0
+    assert fed < 0.02 < whole["r"]
+    rpm = float(re.search(r"trails it in the flight by up to ([0-9.e+-]+) rpm", text).group(1))
+    assert rpm == pytest.approx(100.0 * float(np.max(trail)), rel=0.01)
+    assert float(re.search(r"R\^2 ([0-9.]+)\)", text).group(1)) > 0.99
+
+
+def test_a_wrong_slope_is_not_called_a_state_beyond_the_nine():
+    """The same toy with no lag (z = k r at every instant) and a model whose N_r is 30 % off:
+    the flight's accelerations are the zero-dt evaluations', so feeding their difference leaves
+    the model as wrong as it was, and nothing is named."""
+    from jsblin.validate import _beyond_the_states, _judged
+
+    session, tp, model, run, plan, _ = _lag_case(lag=False, wrong=1.3)
+    whole = _judged(mismatch(run.t_s, run.x_nonlinear, run.x_linear, run.states, run.state_units,
+                             run.x_reference), plan.states)
+    assert whole["r"] > 0.02
+    assert _beyond_the_states(session, tp, model, run, run.du, plan) is None
