@@ -1110,6 +1110,51 @@ class Session:
             del self.read_state
         return states, np.array(values, dtype=float).reshape(len(values), len(nodes))
 
+    def simulate_derivatives(self, x0: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                                          np.ndarray]:
+        """:meth:`simulate`, also reading the state derivative, the propellers' RPM and the altitude.
+
+        For what validation compares with the zero-dt evaluations at the flown states: the
+        accelerations JSBSim's flight integrates, and the quantities outside the nine states
+        that shape them.
+
+        Parameters
+        ----------
+        x0, u
+            As :meth:`simulate` (the session's step, fuel frozen).
+
+        Returns
+        -------
+        states : ndarray, shape (N, 9)
+            As :meth:`simulate`, SI.
+        xdot : ndarray, shape (N, 9)
+            The state derivative JSBSim computed at each sample (:meth:`read_xdot`, SI: the
+            Euler-angle rates relative to the Earth); row k is that of ``states[k]`` and ``u[k]``.
+        rpm : ndarray, shape (N, number of propellers)
+            :meth:`propeller_rpms` at each sample.
+        alt_m : ndarray, shape (N,)
+            Altitude above sea level, m.
+        """
+        altitude = self._node("position/h-sl-ft")
+        xdot: list[np.ndarray] = []
+        rpm: list[list[float]] = []
+        alt: list[float] = []
+        read = self.read_state
+
+        def read_and_record() -> np.ndarray:
+            xdot.append(self.read_xdot())
+            rpm.append(self.propeller_rpms())
+            alt.append(altitude.get_double_value() * M_PER_FT)
+            return read()
+
+        self.read_state = read_and_record  # simulate reads every sample through it
+        try:
+            states = self.simulate(x0, u)
+        finally:
+            del self.read_state
+        return (states, np.array(xdot), np.array(rpm, dtype=float).reshape(len(rpm), len(self._propeller_engines)),
+                np.array(alt))
+
     def control_index(self, name: str) -> int:
         """Position of the control ``name``; an unknown name raises UnknownNameError."""
         from jsblin.errors import UnknownNameError

@@ -217,10 +217,8 @@ _NEAR_KINK_CHANGE = 0.1
 # An axis with an unstable mode of its own motion is judged until that mode has grown by this
 # factor after the input: one doubling time, the measure a divergence is rated by.
 _UNSTABLE_WINDOW_GROWTH = 2.0
-# The rate rows of the state derivative as JSBSim's flight reads them (state, property, unit).
-_ACCELERATIONS = (("u", "accelerations/udot-ft_sec2", "ft"), ("w", "accelerations/wdot-ft_sec2", "ft"),
-                  ("q", "accelerations/qdot-rad_sec2", "rad"), ("v", "accelerations/vdot-ft_sec2", "ft"),
-                  ("p", "accelerations/pdot-rad_sec2", "rad"), ("r", "accelerations/rdot-rad_sec2", "rad"))
+# The rate rows of the state derivative: the kinematic ones are fixed by the state alone.
+_RATES = ("u", "w", "q", "v", "p", "r")
 # Spacing of the zero-dt evaluations along a flight (linearly interpolated between), s.
 _HIDDEN_SAMPLE_S = 0.05
 _TINY_ENTRY = 1e-3
@@ -909,8 +907,9 @@ def _beyond_the_states(session: Any, trim_point: Any, model: Any, run: Any, du_m
                        plan: AxisPlan) -> str | None:
     """A state of JSBSim's flight the nine states do not hold, named from the flight's own accelerations.
 
-    The input is flown again, reading JSBSim's accelerations (u, w, q, v, p, r rows), the
-    propellers' RPM and the altitude at every sample; the zero-dt evaluation
+    The input is flown again (``session.simulate_derivatives``), reading JSBSim's state
+    derivative (its u, w, q, v, p, r rows), the propellers' RPM and the altitude at every
+    sample; the zero-dt evaluation
     (``session.xdot``) is taken at the flown states and controls every 0.05 s. The linear
     model is the local slope of that evaluation, so what it cannot describe is their
     difference d(t): the share of the accelerations that the state and controls do not fix
@@ -929,38 +928,32 @@ def _beyond_the_states(session: Any, trim_point: Any, model: Any, run: Any, du_m
     from types import SimpleNamespace
 
     from jsblin.response import mismatch, simulate_linear
-    from jsblin.units import M_PER_FT
 
-    if not hasattr(session, "simulate_recording"):
+    if not hasattr(session, "simulate_derivatives"):
         return None
     states = list(model.states)
-    rows = [(states.index(s), prop, si) for s, prop, si in _ACCELERATIONS if s in states]
-    engines = [i for i in range(int(getattr(session, "n_engines", 0)))
-               if session.has_property(f"propulsion/engine[{i}]/propeller-rpm")]
-    props = tuple(p for _, p, _ in rows) + tuple(f"propulsion/engine[{i}]/propeller-rpm" for i in engines) \
-        + ("position/h-sl-ft",)
+    rows = [states.index(st) for st in _RATES if st in states]
     x0, u0 = np.asarray(trim_point.x, dtype=float), np.asarray(trim_point.u, dtype=float)
     u = u0 + np.asarray(run.du, dtype=float)
-    flown_x, values = session.simulate_recording(x0, u, props)
+    flown_x, flown_xdot, rpm, alt_m = session.simulate_derivatives(x0, u)
+    flown = np.asarray(flown_xdot, dtype=float)[:, rows]
     t = np.asarray(run.t_s)
     every = max(1, int(round(_HIDDEN_SAMPLE_S / float(t[1] - t[0]))))
     picks = sorted(set(range(0, t.size, every)) | {t.size - 1})
     zero_dt = np.empty((len(picks), len(rows)))
-    steady_rpm = np.empty((len(picks), len(engines)))
+    steady_rpm = np.empty((len(picks), rpm.shape[1]))
     try:
         for n, k in enumerate(picks):
-            f = np.asarray(session.xdot(flown_x[k], u[k]), dtype=float)
-            zero_dt[n] = [f[i] for i, _, _ in rows]
-            if engines:
-                steady_rpm[n] = session.propeller_rpms()[: len(engines)]
+            zero_dt[n] = np.asarray(session.xdot(flown_x[k], u[k]), dtype=float)[rows]
+            if rpm.shape[1]:
+                steady_rpm[n] = session.propeller_rpms()
     finally:
         session.xdot(x0, u0)
-    flown = values[:, : len(rows)] * np.array([M_PER_FT if si == "ft" else 1.0 for _, _, si in rows])
     d_picks = flown[picks] - zero_dt
     d = np.column_stack([np.interp(t, t[picks], d_picks[:, c]) for c in range(len(rows))])
     B = np.asarray(model.B, dtype=float)
     feed = np.zeros((B.shape[0], len(rows)))
-    for c, (i, _, _) in enumerate(rows):
+    for c, i in enumerate(rows):
         feed[i, c] = 1.0
     fed_model = SimpleNamespace(A=model.A, B=np.hstack([B, feed]), x0=model.x0, xdot0=None)
     dx = simulate_linear(fed_model, np.hstack([du_model, d]), float(t[1] - t[0]), drift=False) \
@@ -971,7 +964,7 @@ def _beyond_the_states(session: Any, trim_point: Any, model: Any, run: Any, du_m
         return None
     # the judged rate whose difference is the largest share of its flown excursion
     share = []
-    for c, (i, _, _) in enumerate(rows):
+    for c, i in enumerate(rows):
         if states[i] not in plan.states:
             continue
         excursion = float(np.max(np.abs(flown[:, c] - flown[0, c])))
@@ -980,7 +973,7 @@ def _beyond_the_states(session: Any, trim_point: Any, model: Any, run: Any, du_m
     if not share:
         return None
     worst_share, c = max(share)
-    name = states[rows[c][0]]
+    name = states[rows[c]]
     s_fed, v_fed = _worst(fed)
     text = (f"a state the 9-state model has not shapes the flight: along it JSBSim's {name}_dot differs from the "
             f"zero-dt evaluation at the same state and controls by up to {float(np.max(np.abs(d[:, c]))):.3g} "
@@ -988,16 +981,16 @@ def _beyond_the_states(session: Any, trim_point: Any, model: Any, run: Any, du_m
             f"{_pct(v_fed)} on {s_fed}")
     found = []
     target = d_picks[:, c]
-    if engines:
-        lag = values[picks, len(rows): len(rows) + len(engines)] - steady_rpm
+    if rpm.shape[1]:
+        lag = rpm[picks] - steady_rpm
         spread = float(np.max(np.abs(lag)))
         if spread > 0.0:
             found.append(f"the propellers' RPM, held at its steady value by the zero-dt evaluations, trails it "
                          f"in the flight by up to {spread:.3g} rpm (a fit of the difference on it: R^2 "
                          f"{_r_squared(lag, target):.3f})")
-    climb = values[picks, -1:] - values[0, -1]
+    climb = np.asarray(alt_m, dtype=float)[picks, None] - float(alt_m[0])
     if float(np.max(np.abs(climb))) > 0.0:
-        found.append(f"the altitude, held at the trim's, moves {float(np.max(np.abs(climb))) * M_PER_FT:.3g} m "
+        found.append(f"the altitude, held at the trim's, moves {float(np.max(np.abs(climb))):.3g} m "
                      f"(R^2 {_r_squared(climb, target):.3f})")
     if found:
         text += ": " + "; ".join(found)

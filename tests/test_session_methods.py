@@ -118,3 +118,27 @@ def test_a_failed_jsbsim_trim_says_so_and_leaves_the_controls():
     assert seed.status.startswith("failed (") and len(seed.status) > len("failed ()")
     assert [s.get_property(c.properties[0]) * c.per_property for c in s.controls] == u_start.tolist()
     assert s.get_property("fcs/pitch-trim-cmd-norm") == 0.0
+
+
+def test_simulate_derivatives_reads_what_the_flight_integrates():
+    """The wheel's c172p at 5000 ft, 80 kt, an elevator step of 0.02 after 20 steps: the states
+    are simulate's within 1e-12 relative (a second flight from the same trim); JSBSim steps the
+    body rates by rectangular Euler, so (x[k+1] - x[k]) / h is the recorded p, q, r derivative
+    within 1e-6 of its scale (the Earth-relative rates of the integrated inertial ones); row 0 is
+    the zero-dt evaluation at the trim (within 1e-12 on the rates); one propeller, from 1524 m."""
+    from jsblin.conditions import explicit_condition
+    from jsblin.trim import trim
+
+    config, root = resolve_config("c172p", None)
+    s = Session(config, root, explicit_condition(config.name, altitude_ft=5000.0, mach=None, vc_kt=80.0,
+                                                 gamma_deg=None), config.default_fcs)
+    tp = trim(s)
+    u = np.tile(tp.u, (241, 1))
+    u[20:, s.control_index("elevator")] += 0.02
+    x = s.simulate(tp.x, u)
+    x2, xdot, rpm, alt_m = s.simulate_derivatives(tp.x, u)
+    assert np.all(np.abs(x - x2) <= 1e-12 * (1.0 + np.abs(x)))
+    for i in (2, 5, 6):
+        assert np.max(np.abs((x2[1:, i] - x2[:-1, i]) / s.dt_s - xdot[:-1, i])) <= 1e-6 * np.max(np.abs(xdot[:, i]))
+    assert np.max(np.abs(xdot[0, [0, 1, 2, 4, 5, 6]] - s.xdot(tp.x, tp.u)[[0, 1, 2, 4, 5, 6]])) < 1e-12
+    assert rpm.shape == (241, 1) and alt_m[0] == pytest.approx(1524.0, abs=1e-6)

@@ -436,8 +436,9 @@ def test_an_unstable_mode_is_judged_over_one_doubling_after_the_input():
     """Analytic case: phi grows at +0.2 1/s after a doublet ending at 2 s and stays far inside the
     linear range; JSBSim 0.5 % off the model throughout. The axis is judged up to one doubling
     after the input, 2 + ln 2 / 0.2 = 5.47 s (within one 0.01 s sample), where the mismatch is the
-    0.5 % difference's normalized RMS, 0.005 rms(phi) / max|phi| there (within 2 %), and the reason names the root, its doubling time (3.47 s) and its growth
-    over the 13 s after the input (e^2.6 = 13.5); JSBSim 10 % off is a miss, and nothing is named."""
+    0.5 % difference's normalized RMS, 0.005 rms(phi) / max|phi| there (within 2 %), and the reason
+    names the root, its doubling time (3.47 s) and its growth over the 13 s after the input
+    (e^2.6 = 13.5); JSBSim 10 % off is a miss, and nothing is named."""
     from jsblin.validate import _LATERAL, _amplified, _divergence, _judged
 
     run, model, plan, *_ = _diverging_case(0.2, miss=0.005)
@@ -665,19 +666,15 @@ class _LagSession:
 
     f(x, u) = A x + B u is what a zero-dt evaluation gives (z at its steady value k r); the
     flight has r_dot += z - k r with z' = (k r - z) / tau, as a propeller's RPM trails the inflow
-    r gives it (``propulsion/engine[0]/propeller-rpm`` reads 1000 + 100 z). ``lag=False`` flies
+    r gives it (its propeller reads 1000 + 100 z rpm). ``lag=False`` flies
     z = k r exactly (no state beyond the nine). The flight is solved exactly (zero-order hold).
     """
 
     states = ("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")
-    n_engines = 1
 
     def __init__(self, A, B, k=0.2, tau_s=2.0, dt_s=0.01, lag=True):
         self.A, self.B, self.k, self.tau_s, self.dt_s, self.lag = A, B, k, tau_s, dt_s, lag
         self._r = 0.0
-
-    def has_property(self, name):
-        return True
 
     def xdot(self, x, u):
         self._r = float(x[6])
@@ -711,21 +708,9 @@ class _LagSession:
             z[:, 9] = self.k * z[:, 6]
         return z, zdot
 
-    def simulate_recording(self, x0, u, props):
-        from jsblin.units import M_PER_FT
-
+    def simulate_derivatives(self, x0, u):
         z, zdot = self.fly(u)
-        per = {"u": M_PER_FT, "w": M_PER_FT, "v": M_PER_FT}
-        cols = []
-        for p in props:
-            if p.startswith("accelerations/"):
-                s = p.split("/")[1][0]
-                cols.append(zdot[:, self.states.index(s)] / per.get(s, 1.0))
-            elif "propeller-rpm" in p:
-                cols.append(1000.0 + 100.0 * z[:, 9])
-            else:
-                cols.append(np.full(u.shape[0], 5000.0))
-        return z[:, :9], np.column_stack(cols)
+        return z[:, :9], zdot[:, :9], 1000.0 + 100.0 * z[:, 9:10], np.full(u.shape[0], 1524.0)
 
 
 def _lag_case(lag=True, wrong=1.0):
@@ -796,3 +781,35 @@ def test_a_wrong_slope_is_not_called_a_state_beyond_the_nine():
                              run.x_reference), plan.states)
     assert whole["r"] > 0.02
     assert _beyond_the_states(session, tp, model, run, run.du, plan) is None
+
+
+def test_the_xb70_elevator_is_judged_over_its_doubling_window_and_a_wrong_model_still_fails():
+    """The wheel's XB-70 at 5000 ft, 172 kt (its pitch motion has a root near +0.19 1/s): the
+    elevator doublet is judged up to one doubling after the input, input end + ln 2 / root
+    (within one sample), and passes there on the 2 % bound; the same model with M_w (A[q_dot, w])
+    3 % off, which moves that root about 4 %, fails on the same bound."""
+    from jsblin.aircraft import resolve_config
+    from jsblin.conditions import explicit_condition
+    from jsblin.linearize import linearize
+    from jsblin.session import Session
+    from jsblin.trim import trim
+    from jsblin.validate import validation_session
+
+    config, root = resolve_config("XB-70", None)
+    cond = explicit_condition(config.name, altitude_ft=5000.0, vc_kt=172.0, mach=None, gamma_deg=None)
+    session = Session(config, root, cond, config.default_fcs)
+    tp = trim(session, strict=True)
+    model = linearize(session, tp)
+    session, tp, step = validation_session(session, tp, model, strict=True)
+    axis = validate(session, tp, model, step=step, axes=["elevator"]).axis("elevator")
+    lam = np.linalg.eigvals(np.asarray(model.A))
+    root_per_s = float(max(v.real for v in lam if 0.1 < v.real < 0.3))
+    until_s = axis.plan.start_s + axis.plan.duration_s + math.log(2.0) / root_per_s
+    assert axis.verdict == "pass"
+    said = float(axis.plan.why.split("judged up to ")[1].split(" s")[0])
+    assert said == pytest.approx(until_s, abs=max(step.dt_s, 0.005 * until_s))
+    assert axis.worst_normalized_rms <= 0.02
+    A = np.array(model.A)
+    A[2, 1] *= 1.03
+    wrong = validate(session, tp, replace(model, A=A), step=step, axes=["elevator"], diagnose=False).axis("elevator")
+    assert wrong.verdict == "fail" and wrong.worst_normalized_rms > 0.02
