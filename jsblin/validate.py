@@ -115,7 +115,8 @@ apply are given:
 - A state beyond the nine: when the mismatch does not shrink with the amplitude, the input is
   flown again reading JSBSim's accelerations, and the zero-dt evaluation is taken at the
   flown states and controls (:func:`_beyond_the_states`). The model is the local slope of
-  that evaluation; their difference is what the state and controls do not fix. When the
+  that evaluation; their difference (less the unforced flight's, about which the mismatch is
+  measured) is what the state and controls do not fix. When the
   model fed that difference follows, the failure is a state the 9-state model has not (the
   verdict stays ``"fail"``), named with the propellers' RPM (held at their steady value by
   the zero-dt evaluations) and the altitude and the share of the difference each explains:
@@ -903,22 +904,47 @@ def _kinks_near_trim(session: Any, trim_point: Any, model: Any, run: Any, axis_i
     return out
 
 
+def _acceleration_gap(session: Any, x0: np.ndarray, u: np.ndarray, t: np.ndarray, rows: Sequence[int]) -> dict:
+    """JSBSim's flight of the control history ``u`` against the zero-dt evaluations along it.
+
+    Returns ``picks`` (the samples evaluated, every :data:`_HIDDEN_SAMPLE_S`), ``flown`` (the
+    flight's derivative rows ``rows`` at every sample), ``gap`` (flown minus zero-dt at the
+    picks), ``rpm_lag`` (flown RPM minus the zero-dt's steady RPM at the picks) and ``alt_m``
+    (the flight's altitude at the picks).
+    """
+    flown_x, flown_xdot, rpm, alt_m = session.simulate_derivatives(x0, u)
+    every = max(1, int(round(_HIDDEN_SAMPLE_S / float(t[1] - t[0]))))
+    picks = sorted(set(range(0, t.size, every)) | {t.size - 1})
+    zero_dt = np.empty((len(picks), len(rows)))
+    steady_rpm = np.empty((len(picks), rpm.shape[1]))
+    for n, k in enumerate(picks):
+        zero_dt[n] = np.asarray(session.xdot(flown_x[k], u[k]), dtype=float)[list(rows)]
+        if rpm.shape[1]:
+            steady_rpm[n] = session.propeller_rpms()
+    flown = np.asarray(flown_xdot, dtype=float)[:, list(rows)]
+    return {"picks": picks, "flown": flown, "gap": flown[picks] - zero_dt, "rpm_lag": rpm[picks] - steady_rpm,
+            "alt_m": np.asarray(alt_m, dtype=float)[picks]}
+
+
 def _beyond_the_states(session: Any, trim_point: Any, model: Any, run: Any, du_model: np.ndarray,
-                       plan: AxisPlan) -> str | None:
+                       plan: AxisPlan, unforced: dict | None = None) -> str | None:
     """A state of JSBSim's flight the nine states do not hold, named from the flight's own accelerations.
 
     The input is flown again (``session.simulate_derivatives``), reading JSBSim's state
     derivative (its u, w, q, v, p, r rows), the propellers' RPM and the altitude at every
-    sample; the zero-dt evaluation
-    (``session.xdot``) is taken at the flown states and controls every 0.05 s. The linear
-    model is the local slope of that evaluation, so what it cannot describe is their
-    difference d(t): the share of the accelerations that the state and controls do not fix
-    (an RPM that the zero-dt evaluations hold at its steady value and that trails it in
-    flight, the altitude the evaluations hold at the trim's, a lag in the FCS). The linear
-    model is flown again with d added to its state derivative (zero-order hold, as the
-    input); when it then follows within the bound, the failure is that state, a limitation
-    of the 9-state model, and the RPM and altitude moves are given with the share of d's
-    worst judged row their deviation explains (least squares, R^2).
+    sample; the zero-dt evaluation (``session.xdot``) is taken at the flown states and
+    controls every 0.05 s. The linear model is the local slope of that evaluation, so what
+    it cannot describe is their difference: the share of the accelerations that the state
+    and controls do not fix (an RPM that the zero-dt evaluations hold at its steady value and
+    that trails it in flight, the altitude the evaluations hold at the trim's, a lag in the
+    FCS). The same is done for the unforced flight, about which the mismatch is measured, and
+    its difference taken off: d(t). The linear model is flown again with d added to its state
+    derivative (zero-order hold, as the input); when it then follows within the bound, the
+    failure is that state, a limitation of the 9-state model, and the RPM and altitude moves
+    are given with the share of d's worst judged row their deviation explains (least
+    squares, R^2).
+
+    ``unforced`` caches the unforced flight's record between the axes (filled on first use).
 
     Returns
     -------
@@ -934,22 +960,19 @@ def _beyond_the_states(session: Any, trim_point: Any, model: Any, run: Any, du_m
     states = list(model.states)
     rows = [states.index(st) for st in _RATES if st in states]
     x0, u0 = np.asarray(trim_point.x, dtype=float), np.asarray(trim_point.u, dtype=float)
-    u = u0 + np.asarray(run.du, dtype=float)
-    flown_x, flown_xdot, rpm, alt_m = session.simulate_derivatives(x0, u)
-    flown = np.asarray(flown_xdot, dtype=float)[:, rows]
     t = np.asarray(run.t_s)
-    every = max(1, int(round(_HIDDEN_SAMPLE_S / float(t[1] - t[0]))))
-    picks = sorted(set(range(0, t.size, every)) | {t.size - 1})
-    zero_dt = np.empty((len(picks), len(rows)))
-    steady_rpm = np.empty((len(picks), rpm.shape[1]))
     try:
-        for n, k in enumerate(picks):
-            zero_dt[n] = np.asarray(session.xdot(flown_x[k], u[k]), dtype=float)[rows]
-            if rpm.shape[1]:
-                steady_rpm[n] = session.propeller_rpms()
+        forced = _acceleration_gap(session, x0, u0 + np.asarray(run.du, dtype=float), t, rows)
+        if unforced is None:
+            unforced = {}
+        if unforced.get("t_size") != t.size:
+            unforced.clear()
+            unforced.update(_acceleration_gap(session, x0, np.tile(u0, (t.size, 1)), t, rows), t_size=t.size)
     finally:
         session.xdot(x0, u0)
-    d_picks = flown[picks] - zero_dt
+    picks = forced["picks"]
+    flown = forced["flown"]
+    d_picks = forced["gap"] - unforced["gap"]
     d = np.column_stack([np.interp(t, t[picks], d_picks[:, c]) for c in range(len(rows))])
     B = np.asarray(model.B, dtype=float)
     feed = np.zeros((B.shape[0], len(rows)))
@@ -967,7 +990,7 @@ def _beyond_the_states(session: Any, trim_point: Any, model: Any, run: Any, du_m
     for c, i in enumerate(rows):
         if states[i] not in plan.states:
             continue
-        excursion = float(np.max(np.abs(flown[:, c] - flown[0, c])))
+        excursion = float(np.max(np.abs(flown[:, c] - unforced["flown"][:, c])))
         if excursion > 0.0:
             share.append((float(np.max(np.abs(d[:, c]))) / excursion, c))
     if not share:
@@ -977,18 +1000,16 @@ def _beyond_the_states(session: Any, trim_point: Any, model: Any, run: Any, du_m
     s_fed, v_fed = _worst(fed)
     text = (f"a state the 9-state model has not shapes the flight: along it JSBSim's {name}_dot differs from the "
             f"zero-dt evaluation at the same state and controls by up to {float(np.max(np.abs(d[:, c]))):.3g} "
-            f"({_pct(worst_share)} of its excursion); fed that difference, the linear model follows within "
-            f"{_pct(v_fed)} on {s_fed}")
+            f"more than in the unforced flight ({_pct(worst_share)} of its excursion); fed that difference, the "
+            f"linear model follows within {_pct(v_fed)} on {s_fed}")
     found = []
     target = d_picks[:, c]
-    if rpm.shape[1]:
-        lag = rpm[picks] - steady_rpm
-        spread = float(np.max(np.abs(lag)))
-        if spread > 0.0:
-            found.append(f"the propellers' RPM, held at its steady value by the zero-dt evaluations, trails it "
-                         f"in the flight by up to {spread:.3g} rpm (a fit of the difference on it: R^2 "
-                         f"{_r_squared(lag, target):.3f})")
-    climb = np.asarray(alt_m, dtype=float)[picks, None] - float(alt_m[0])
+    lag = forced["rpm_lag"] - unforced["rpm_lag"]
+    if lag.size and float(np.max(np.abs(lag))) > 0.0:
+        found.append(f"the propellers' RPM, held at its steady value by the zero-dt evaluations, trails it "
+                     f"in the flight by up to {float(np.max(np.abs(lag))):.3g} rpm (a fit of the difference on "
+                     f"it: R^2 {_r_squared(lag, target):.3f})")
+    climb = (forced["alt_m"] - unforced["alt_m"])[:, None]
     if float(np.max(np.abs(climb))) > 0.0:
         found.append(f"the altitude, held at the trim's, moves {float(np.max(np.abs(climb))):.3g} m "
                      f"(R^2 {_r_squared(climb, target):.3f})")
@@ -1406,6 +1427,7 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
         if j is not None and model.input_units[j] == "N":
             newton[entry.get("control", inp)] = float(entry.get("per_control_unit", 0.0))
     unforced = None
+    unforced_gap: dict = {}  # the unforced flight against the zero-dt evaluations, for _beyond_the_states
     drifting_axes: list[int] = []  # the engines are checked once, after every axis is flown
     results = []
     for plan in plans:
@@ -1546,7 +1568,8 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                                        f"the input, {_pct(v_full)} at the full one): the model's slopes are not the "
                                        f"local ones at the trim")
                     if ratio >= 0.7:
-                        beyond = _beyond_the_states(session, trim_point, model, run, du_model, plan)
+                        beyond = _beyond_the_states(session, trim_point, model, run, du_model, plan,
+                                                    unforced_gap)
                         if beyond:
                             reasons.append(beyond)
             if not kinks and not near and not hysteresis and not step_limited and not outside:

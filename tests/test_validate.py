@@ -761,7 +761,7 @@ def test_a_slow_state_beyond_the_nine_is_named_from_the_flights_accelerations():
     text = _beyond_the_states(session, tp, model, run, run.du, plan)
     assert text.startswith("a state the 9-state model has not shapes the flight: along it JSBSim's r_dot differs")
     trail = np.abs(z[:, 9] - 0.2 * z[:, 6])
-    said = float(re.search(r"by up to ([0-9.e+-]+) \(", text).group(1))
+    said = float(re.search(r"by up to ([0-9.e+-]+) more", text).group(1))
     assert said == pytest.approx(float(np.max(trail)), rel=0.01)
     fed = float(re.search(r"follows within ([0-9.]+) %", text).group(1)) / 100.0
     assert fed < 0.02 < whole["r"]
