@@ -65,7 +65,8 @@ class TrimError(JsblinError, RuntimeError):
     ----------
     axis : str
         The body axis (``"u_dot"``, ``"w_dot"``, ``"q_dot"``, ``"v_dot"``, ``"p_dot"``,
-        ``"r_dot"``) whose residual is the largest, or ``""`` when unknown.
+        ``"r_dot"``) whose residual is the largest, ``"rpm_dot"`` for a propeller whose RPM
+        is not steady at the trim (residual in rad/s^2 of the propeller), or ``""`` when unknown.
     residual : float
         That residual in SI (m/s^2 or rad/s^2).
     """

@@ -86,6 +86,10 @@ _STATE = ("velocities/u-fps", "velocities/w-fps", "velocities/q-rad_sec", "attit
           "attitude/psi-rad")
 _GROUND_CLEARANCE_FT = 5000.0
 _STEADY_SOLVES_MAX = 8
+# How long a copy flies to measure the propellers' RPM rate at a trim (s): long enough
+# to average a constant-speed governor's first corrections, short enough that the
+# airframe leaves a steady flight only at second order.
+RPM_CHECK_S = 0.5
 # Zero-dt passes repeated for a model whose files read quantities of the previous pass:
 # stop when xdot moves less than this (relative to 1 + |xdot|) and, at the contraction
 # rate seen, would move less than that in all the passes to come.
@@ -244,6 +248,41 @@ def _last_error_line(text: str) -> str:
     import re
 
     return re.sub(r"\x1b\[[0-9;]*m", "", pick)
+
+
+@dataclass(frozen=True)
+class PropellerRpmFlight:
+    """One propeller's RPM flown from a state (:meth:`Session.propeller_rpm_flight`).
+
+    Attributes
+    ----------
+    engine : int
+        JSBSim's engine index.
+    rpm_evaluated : float
+        The RPM the session's zero-dt evaluations had (rpm).
+    rpm_start, rpm_end : float
+        The RPM at the start of the flight and after ``flown_s`` (rpm).
+    flown_s : float
+        How long it was flown (s).
+    """
+
+    engine: int
+    rpm_evaluated: float
+    rpm_start: float
+    rpm_end: float
+    flown_s: float
+
+    @property
+    def rate_rpm_s(self) -> float:
+        """Mean RPM rate over the flight (rpm/s)."""
+        return (self.rpm_end - self.rpm_start) / self.flown_s
+
+    @property
+    def relative_rate_per_s(self) -> float:
+        """The flight's RPM rate over the largest of its RPMs and the evaluations' (1/s; 0 for
+        a propeller that stays stopped)."""
+        scale = max(abs(self.rpm_evaluated), abs(self.rpm_start), abs(self.rpm_end))
+        return 0.0 if scale == 0.0 else abs(self.rate_rpm_s) / scale
 
 
 class Session:
@@ -606,6 +645,40 @@ class Session:
     def propeller_rpms(self) -> list[float]:
         """RPM of each engine's propeller now, in engine order (engines without one left out)."""
         return [self.get_property(f"propulsion/engine[{i}]/propeller-rpm") for i in self._propeller_engines]
+
+    def propeller_rpm_flight(self, x: np.ndarray, u: np.ndarray,
+                             duration_s: float = RPM_CHECK_S) -> list["PropellerRpmFlight"]:
+        """Each propeller's RPM when JSBSim flies from ``x, u`` for ``duration_s`` (s).
+
+        A zero-dt evaluation never moves the RPM (FGPropeller integrates its excess torque
+        over ``TotalDeltaT``) and FGPropulsion's steady-state solve, which marches it in
+        0.5-s steps, can end anywhere when that step is too long for the propeller (the
+        C130's t56 turbine_engine hands FGPropeller its thrust, 1080 lbf, as 1080 ft lbf/s
+        of power, which a propeller absorbing 1.2e6 ft lbf/s cannot keep turning: the solve
+        alternates between 0 and 1361 rpm). So the RPM's own rate is measured where it is
+        defined, in flight: a copy of this session (same condition and step, loaded
+        afresh so that nothing of this one moves) flies from the state as
+        :meth:`simulate` does and the RPMs are read at the start and after ``duration_s``.
+        From a steady flight the airframe moves only at second order in that time.
+
+        Returns
+        -------
+        list of PropellerRpmFlight
+            In engine order, engines without a propeller left out (empty: none, and nothing
+            is flown).
+        """
+        if not self._propeller_engines:
+            return []
+        at_trim = self.propeller_rpms()
+        copy = self.at_step(self.dt_s)
+        n = max(2, int(round(duration_s / self.dt_s)) + 1)
+        names = tuple(f"propulsion/engine[{i}]/propeller-rpm" for i in self._propeller_engines)
+        _, rpm = copy.simulate_recording(np.asarray(x, dtype=float), np.tile(np.asarray(u, dtype=float), (n, 1)),
+                                         names)
+        flown_s = (n - 1) * self.dt_s
+        return [PropellerRpmFlight(engine=i, rpm_evaluated=float(r), rpm_start=float(rpm[0, k]),
+                                   rpm_end=float(rpm[-1, k]), flown_s=flown_s)
+                for k, (i, r) in enumerate(zip(self._propeller_engines, at_trim))]
 
     def engine_thrusts_n(self) -> list[float]:
         """Thrust of each engine of the throttle control, N."""
