@@ -68,6 +68,7 @@ from jsblin.units import (
     M_PER_FT,
 
     N_PER_LBF,
+    W_PER_FT_LBF_S,
 
 )
 
@@ -86,10 +87,7 @@ _STATE = ("velocities/u-fps", "velocities/w-fps", "velocities/q-rad_sec", "attit
           "attitude/psi-rad")
 _GROUND_CLEARANCE_FT = 5000.0
 _STEADY_SOLVES_MAX = 8
-# How long a copy flies to measure the propellers' RPM rate at a trim (s): long enough
-# to average a constant-speed governor's first corrections, short enough that the
-# airframe leaves a steady flight only at second order.
-RPM_CHECK_S = 0.5
+_STEADY_STEP_S = 0.5  # FGPropulsion::GetSteadyState's time step
 # Zero-dt passes repeated for a model whose files read quantities of the previous pass:
 # stop when xdot moves less than this (relative to 1 + |xdot|) and, at the contraction
 # rate seen, would move less than that in all the passes to come.
@@ -251,38 +249,69 @@ def _last_error_line(text: str) -> str:
 
 
 @dataclass(frozen=True)
-class PropellerRpmFlight:
-    """One propeller's RPM flown from a state (:meth:`Session.propeller_rpm_flight`).
+class PropellerRpmRate:
+    """One propeller's RPM rate at the state last evaluated (:meth:`Session.propeller_rpm_rates`).
 
     Attributes
     ----------
     engine : int
         JSBSim's engine index.
-    rpm_evaluated : float
-        The RPM the session's zero-dt evaluations had (rpm).
-    rpm_start, rpm_end : float
-        The RPM at the start of the flight and after ``flown_s`` (rpm).
-    flown_s : float
-        How long it was flown (s).
+    rpm : float
+        The propeller's RPM (rpm).
+    rate_rpm_s : float
+        Its rate in flight, FGPropeller's excess torque over its polar inertia (rpm/s).
+    engine_power_w, absorbed_power_w : float
+        The shaft power the engine gives the propeller and the power the propeller
+        absorbs at this RPM and airspeed (W).
+    pass_step_s : float
+        The time step of the propeller's last pass, s: 0 (a zero-dt pass, whose RPM is
+        ``rpm``) or FGPropulsion's steady-state solve's 0.5 (FGTurboProp: its last step
+        ended at ``rpm`` from ``rpm - rate_rpm_s * pass_step_s``).
     """
 
     engine: int
-    rpm_evaluated: float
-    rpm_start: float
-    rpm_end: float
-    flown_s: float
-
-    @property
-    def rate_rpm_s(self) -> float:
-        """Mean RPM rate over the flight (rpm/s)."""
-        return (self.rpm_end - self.rpm_start) / self.flown_s
+    rpm: float
+    rate_rpm_s: float
+    engine_power_w: float
+    absorbed_power_w: float
+    pass_step_s: float
 
     @property
     def relative_rate_per_s(self) -> float:
-        """The flight's RPM rate over the largest of its RPMs and the evaluations' (1/s; 0 for
-        a propeller that stays stopped)."""
-        scale = max(abs(self.rpm_evaluated), abs(self.rpm_start), abs(self.rpm_end))
-        return 0.0 if scale == 0.0 else abs(self.rate_rpm_s) / scale
+        """``|rate| / rpm`` (1/s); the rate itself for a stopped propeller."""
+        return abs(self.rate_rpm_s) / self.rpm if self.rpm > 0.0 else abs(self.rate_rpm_s)
+
+
+def _propeller_inertias_slug_ft2(xml: Path, root: Path) -> dict[int, float]:
+    """Each propeller's polar inertia (slug ft^2) by engine index, from the thruster files the
+    aircraft's ``<propulsion>`` names (FGPropeller reads ``<ixx>``; JSBSim exposes no property
+    of it). Engines whose file or ``<ixx>`` is not found are left out."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        top = ET.parse(xml).getroot()
+    except (OSError, ET.ParseError):
+        return {}
+    dirs = [xml.parent / "Engines", root / "engine", xml.parent]
+    out: dict[int, float] = {}
+    for i, engine in enumerate(top.iter("engine")):
+        thruster = engine.find("thruster")
+        name = thruster.get("file") if thruster is not None else None
+        if not name:
+            continue
+        names = [name] if name.endswith(".xml") else [name + ".xml", name]
+        path = next((d / n for d in dirs for n in names if (d / n).is_file()), None)
+        try:
+            ixx = ET.parse(path).getroot().find("ixx") if path is not None else None
+        except (OSError, ET.ParseError):
+            ixx = None
+        if ixx is None or not (ixx.text or "").strip():
+            continue
+        value = float(ixx.text)
+        if (ixx.get("unit") or "SLUG*FT2").upper() == "KG*M2":
+            value /= KG_M2_PER_SLUG_FT2
+        out[i] = max(value, 1e-6)  # FGPropeller's floor
+    return out
 
 
 class Session:
@@ -372,6 +401,7 @@ class Session:
         # FGTurboProp (it alone ties ielu_intervent) gives no power in its zero-dt phase.
         self._turboprop_engines = [i for i in range(self.n_engines)
                                    if self._pm.hasNode(f"propulsion/engine[{i}]/ielu_intervent")]
+        self._propeller_ixx: dict[int, float] | None = None  # slug ft^2 by engine, read when first needed
         self._torque_rates = np.zeros(3)  # p, q, r accelerations of the missing torque, rad/s^2
         self._ic_nodes = [self._node(p) for p in _IC_STATE]
         self._pos_nodes = [self._node(p) for p in ("ic/lat-geod-rad", "ic/long-gc-rad", "ic/h-sl-ft")]
@@ -646,39 +676,46 @@ class Session:
         """RPM of each engine's propeller now, in engine order (engines without one left out)."""
         return [self.get_property(f"propulsion/engine[{i}]/propeller-rpm") for i in self._propeller_engines]
 
-    def propeller_rpm_flight(self, x: np.ndarray, u: np.ndarray,
-                             duration_s: float = RPM_CHECK_S) -> list["PropellerRpmFlight"]:
-        """Each propeller's RPM when JSBSim flies from ``x, u`` for ``duration_s`` (s).
+    def propeller_rpm_rates(self) -> list[PropellerRpmRate]:
+        """Each propeller's RPM rate in flight at the state last evaluated, from JSBSim's own
+        quantities: no evaluation leaves the RPM, which FGPropeller integrates over the time
+        step (zero in an evaluation) as ``(engine power - absorbed power) / omega / Ixx``.
 
-        A zero-dt evaluation never moves the RPM (FGPropeller integrates its excess torque
-        over ``TotalDeltaT``) and FGPropulsion's steady-state solve, which marches it in
-        0.5-s steps, can end anywhere when that step is too long for the propeller (the
-        C130's t56 turbine_engine hands FGPropeller its thrust, 1080 lbf, as 1080 ft lbf/s
-        of power, which a propeller absorbing 1.2e6 ft lbf/s cannot keep turning: the solve
-        alternates between 0 and 1361 rpm). So the RPM's own rate is measured where it is
-        defined, in flight: a copy of this session (same condition and step, loaded
-        afresh so that nothing of this one moves) flies from the state as
-        :meth:`simulate` does and the RPMs are read at the start and after ``duration_s``.
-        From a steady flight the airframe moves only at second order in that time.
+        FGPropeller exposes the absorbed power (``propeller-power-ftlbps``) and its torque
+        reaction ``-sense * engine power / max(omega, 0.01)`` (``propeller-torque-ftlb``), from
+        which the engine's power follows; the polar inertia comes from the thruster's file.
+        An evaluation computes them at the trim's airframe state, at the engine power of
+        flight: FGTurbine's and FGPiston's zero-dt passes give their running power (the
+        C130's rate from them, -20696 rpm/s, is the one its first flight step takes); for
+        FGTurboProp, which gives no power at dt = 0, the evaluation ends with a pass of the
+        steady-state solve (see :meth:`_settle`), a 0.5-s step whose rate this is.
 
         Returns
         -------
-        list of PropellerRpmFlight
-            In engine order, engines without a propeller left out (empty: none, and nothing
-            is flown).
+        list of PropellerRpmRate
+            In engine order; engines without a propeller, or whose ``<ixx>`` is not found,
+            left out.
         """
-        if not self._propeller_engines:
-            return []
-        at_trim = self.propeller_rpms()
-        copy = self.at_step(self.dt_s)
-        n = max(2, int(round(duration_s / self.dt_s)) + 1)
-        names = tuple(f"propulsion/engine[{i}]/propeller-rpm" for i in self._propeller_engines)
-        _, rpm = copy.simulate_recording(np.asarray(x, dtype=float), np.tile(np.asarray(u, dtype=float), (n, 1)),
-                                         names)
-        flown_s = (n - 1) * self.dt_s
-        return [PropellerRpmFlight(engine=i, rpm_evaluated=float(r), rpm_start=float(rpm[0, k]),
-                                   rpm_end=float(rpm[-1, k]), flown_s=flown_s)
-                for k, (i, r) in enumerate(zip(self._propeller_engines, at_trim))]
+        if self._propeller_ixx is None:
+            xml = self.runtime.root / "aircraft" / self.runtime.model / f"{self.runtime.model}.xml"
+            self._propeller_ixx = _propeller_inertias_slug_ft2(xml, self.runtime.root)
+        out = []
+        for i in self._propeller_engines:
+            ixx = self._propeller_ixx.get(i)
+            if ixx is None:
+                continue
+            base = f"propulsion/engine[{i}]/"
+            rpm = self.get_property(base + "propeller-rpm")
+            omega = rpm / 60.0 * 2.0 * math.pi
+            engine_power = -self.get_property(base + "propeller-sense") * self.get_property(
+                base + "propeller-torque-ftlb") * max(omega, 0.01)
+            absorbed = self.get_property(base + "propeller-power-ftlbps")
+            excess_torque = (engine_power - absorbed) / (omega if omega > 0.01 else 1.0)
+            out.append(PropellerRpmRate(engine=i, rpm=rpm, rate_rpm_s=excess_torque / ixx / (2.0 * math.pi) * 60.0,
+                                        engine_power_w=engine_power * W_PER_FT_LBF_S,
+                                        absorbed_power_w=absorbed * W_PER_FT_LBF_S,
+                                        pass_step_s=_STEADY_STEP_S if i in self._turboprop_engines else 0.0))
+        return out
 
     def engine_thrusts_n(self) -> list[float]:
         """Thrust of each engine of the throttle control, N."""

@@ -45,11 +45,11 @@ TRIM_TOL_ANGULAR_RAD_S2 = 1e-7
 RESIDUAL_NAMES = ("u_dot", "w_dot", "q_dot", "v_dot", "p_dot", "r_dot")
 _RESIDUAL_ROWS = np.array([0, 1, 2, 4, 5, 6])  # rows of xdot
 _RESIDUAL_UNITS = ("m/s^2", "m/s^2", "rad/s^2", "m/s^2", "rad/s^2", "rad/s^2")
-# The largest relative RPM rate, 1/s, of a propeller flown 0.5 s from a trim that still
-# counts as steady. The thrust goes as RPM^2, so 1e-3/s moves it 0.2 % per second. The
-# steady propeller aircraft of the survey (c172p/r/x, J3Cub, Camel, DHC6, Short_S23,
-# jsblin-turboprop) measure 3e-12 to 3e-4/s, the largest (Short_S23) from the airframe
-# leaving the trim; the unsteady ones (C130, pogo-jsbsim) 0.6/s and more.
+# The largest relative RPM rate, 1/s, of a propeller at a trim that still counts as
+# steady (thrust goes as RPM^2: 1e-3/s moves it 0.2 % per second). FGPropulsion's
+# steady-state solve leaves a steady propeller within rounding of its equilibrium: the
+# survey's propeller aircraft (c172p/r/x, J3Cub, Camel, DHC6, Short_S23, jsblin-turboprop)
+# measure 6e-17 to 2e-16/s; the unsteady ones 0.9/s (pogo-jsbsim) and 15/s (C130).
 RPM_RATE_TOL_PER_S = 1e-3
 _TOL = np.array([TRIM_TOL_LINEAR_M_S2, TRIM_TOL_LINEAR_M_S2, TRIM_TOL_ANGULAR_RAD_S2,
                  TRIM_TOL_LINEAR_M_S2, TRIM_TOL_ANGULAR_RAD_S2, TRIM_TOL_ANGULAR_RAD_S2])
@@ -528,8 +528,8 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
         raise TrimError(f"no trim at {cond.description or 'this condition'}: {axis} residual {value:+.3g} {unit} "
                         f"(allowed {_TOL[RESIDUAL_NAMES.index(axis)]:g}){lim}", axis, value)
     x, u, gamma_flown = problem.unpack(z)
-    _check_propellers_steady(session, x, u)
     xdot = session.xdot(x, u)
+    _check_propellers_steady(session)
     air = session.air_data()
     thrusts = tuple(session.engine_thrusts_n())
     residuals = dict(zip(RESIDUAL_NAMES, xdot[_RESIDUAL_ROWS].tolist()))
@@ -554,40 +554,37 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
     )
 
 
-def _check_propellers_steady(session: Session, x: np.ndarray, u: np.ndarray) -> None:
-    """Raise TrimError when a propeller's RPM is not steady at the trim ``x, u``.
+def _check_propellers_steady(session: Session) -> None:
+    """Raise TrimError when a propeller's RPM is not steady at the trim just evaluated.
 
-    The RPM is an engine state that f(x, u) does not hold (a zero-dt evaluation leaves it
-    where it is): a trim whose propeller runs down in flight is no equilibrium of the
-    flight, however small its residuals. The RPM is flown from the trim in a copy of the
-    session (:meth:`Session.propeller_rpm_flight`) and held against
-    :data:`RPM_RATE_TOL_PER_S`.
+    The RPM is an engine state that f(x, u) does not hold (an evaluation leaves it where
+    it is, and FGPropulsion's steady-state solve, marching in 0.5-s steps, can leave it
+    where the propeller has no equilibrium): a trim whose propeller runs down in flight is
+    no equilibrium of the flight, however small its residuals. The rate is JSBSim's own
+    (:meth:`Session.propeller_rpm_rates`), held against :data:`RPM_RATE_TOL_PER_S`.
     """
-    flights = session.propeller_rpm_flight(x, u)
-    bad = [f for f in flights if f.relative_rate_per_s > RPM_RATE_TOL_PER_S]
+    bad = [r for r in session.propeller_rpm_rates() if r.relative_rate_per_s > RPM_RATE_TOL_PER_S]
     if not bad:
         return
-    f = max(bad, key=lambda f: f.relative_rate_per_s)
+    r = max(bad, key=lambda r: r.relative_rate_per_s)
     cond = session.condition
-    rate = f.rate_rpm_s
-    if rate < 0.0:
-        way = f"decays at {-rate:.4g} rpm/s"
-        why = ": its engine gives the propeller less power than it absorbs"
+    way = "decays" if r.rate_rpm_s < 0.0 else "rises"
+    power = f"{r.engine_power_w / 1e3:.4g} kW"
+    if r.absorbed_power_w <= 0.0:
+        why = f"the propeller windmills ({r.absorbed_power_w / 1e3:.4g} kW absorbed) and its engine gives it {power}"
+    elif r.engine_power_w < 1e-3 * r.absorbed_power_w:
+        why = f"its engine gives the propeller no shaft power ({power} of the {r.absorbed_power_w / 1e3:.4g} kW it absorbs)"
     else:
-        way = f"rises at {rate:.4g} rpm/s"
-        why = ": its engine gives the propeller more power than it absorbs"
-    if abs(f.rpm_start - f.rpm_evaluated) / f.flown_s > RPM_RATE_TOL_PER_S * max(abs(f.rpm_evaluated), 1.0):
-        # FGPropulsion's steady-state solve has no fixed point: where it leaves the RPM
-        # depends on how often it ran.
-        what = (f"the trim's {f.rpm_evaluated:.0f} rpm is no fixed point of JSBSim's steady-state solve, "
-                f"which starts the flight at {f.rpm_start:.0f} rpm; flown {f.flown_s:g} s it {way}")
-        why = ""
+        why = f"its engine gives the propeller {power}, which absorbs {r.absorbed_power_w / 1e3:.4g} kW"
+    if r.pass_step_s > 0.0:
+        what = (f"JSBSim's steady-state solve does not settle it: its last {r.pass_step_s:g}-s step moves it at "
+                f"{r.rate_rpm_s:+.5g} rpm/s, to {r.rpm:.0f} rpm")
     else:
-        what = f"the trim's {f.rpm_evaluated:.0f} rpm {way} when flown {f.flown_s:g} s"
-    raise TrimError(f"no steady flight at {cond.description or 'this condition'}: engine {f.engine}'s propeller "
-                    f"is not at a steady RPM ({what}, to {f.rpm_end:.0f} rpm{why}; {f.relative_rate_per_s:.3g}/s "
-                    f"of its RPM, allowed {RPM_RATE_TOL_PER_S:g}/s)",
-                    "rpm_dot", rate * 2.0 * math.pi / 60.0)
+        what = f"{r.rpm:.0f} rpm {way} at {abs(r.rate_rpm_s):.5g} rpm/s"
+    raise TrimError(f"no steady flight at {cond.description or 'this condition'}: engine {r.engine}'s propeller is not "
+                    f"at a steady RPM ({what}, "
+                    f"{r.relative_rate_per_s:.3g}/s of its RPM, allowed {RPM_RATE_TOL_PER_S:g}/s: {why})",
+                    "rpm_dot", r.rate_rpm_s * 2.0 * math.pi / 60.0)
 
 
 def _round_earth_note(session: Session, x: np.ndarray) -> str:

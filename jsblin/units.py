@@ -20,6 +20,7 @@ __all__ = [
     "M_S_PER_KT",
     "PA_PER_PSF",
     "RAD_PER_DEG",
+    "W_PER_FT_LBF_S",
     "ft_to_m",
     "m_to_ft",
     "kt_to_m_s",
@@ -42,6 +43,7 @@ KG_M2_PER_SLUG_FT2 = KG_PER_SLUG * M_PER_FT**2
 M_S_PER_KT = 1852.0 / 3600.0
 PA_PER_PSF = N_PER_LBF / M_PER_FT**2
 RAD_PER_DEG = math.pi / 180.0
+W_PER_FT_LBF_S = N_PER_LBF * M_PER_FT  # power: 1 ft lbf/s
 
 
 def ft_to_m(x_ft: float) -> float:

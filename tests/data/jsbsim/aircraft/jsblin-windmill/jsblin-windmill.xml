@@ -6,10 +6,11 @@
   Feature it carries: a <turbine_engine> (FGTurbine, the wheel's engine/t56, as in the
   wheel's C130) driving an FGPropeller (the wheel's engine/t56_prop, the C130's). FGTurbine
   hands its thruster the thrust it computes (lbf) as the argument FGPropeller takes as
-  shaft power (ft lbf/s), a thousand times less than the propeller absorbs, so the
-  propeller has no steady RPM where it makes thrust: it runs down in flight while a
-  zero-dt evaluation leaves the RPM where it is. A trim there is no equilibrium of the
-  flight (tests/test_trim.py).
+  shaft power (ft lbf/s), so the engine gives the propeller next to nothing, and
+  FGPropulsion's steady-state solve, marching the RPM in 0.5-s steps, leaves it where it
+  is not steady (after JSBSim's FGTrim at 5000 ft, 100 kt CAS: 393 rpm rising at 242 rpm/s),
+  while a zero-dt evaluation leaves the RPM where it is. A trim there is no equilibrium of
+  the flight (tests/test_trim_propellers.py).
 -->
 <fdm_config name="jsblin-windmill" version="2.0" release="ALPHA">
   <fileheader>
