@@ -696,6 +696,8 @@ class Session:
             In engine order; engines without a propeller, or whose ``<ixx>`` is not found,
             left out.
         """
+        if not self._propeller_engines:
+            return []
         if self._propeller_ixx is None:
             xml = self.runtime.root / "aircraft" / self.runtime.model / f"{self.runtime.model}.xml"
             self._propeller_ixx = _propeller_inertias_slug_ft2(xml, self.runtime.root)
