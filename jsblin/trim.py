@@ -298,6 +298,10 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
                 zp[j] += hl[j]
                 zm[j] -= hl[j]
                 J[:, k] = (problem.residual(zp)[rows] - problem.residual(zm)[rows]) / (2 * hl[j])
+            if not np.isfinite(J).all():
+                # The model is not finite beside this point (a table or a solver that blows up):
+                # stop at the last finite point, whose residual the caller reports.
+                break
         step, *_ = np.linalg.lstsq(J / scale_col, -r[rows] / scale_rows, rcond=None)
         full = np.zeros(6)
         full[idx] = step
@@ -309,6 +313,11 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
             if new_merit < merit or lam < 1e-3:
                 break
             lam *= 0.5
+        if not math.isfinite(new_merit):
+            if fresh:
+                break  # not finite even at 1/1000 of the step: stop at the last finite point
+            J = None
+            continue
         if new_merit >= merit and not fresh:
             J = None  # the kept Jacobian no longer points downhill: rebuild it here
             continue
@@ -423,6 +432,15 @@ def _jsbsim_seed(session: Session, vt_m_s: float, gamma_rad: float,
                      control(problem.i_ail), control(problem.i_rud)]), found.status
 
 
+def _check_finite(cond: FlightCondition, r: np.ndarray) -> None:
+    """Raise the trim's failure when Newton ended where the model's accelerations are not finite."""
+    bad = [n for n, v in zip(RESIDUAL_NAMES, r) if not math.isfinite(v)]
+    if bad:
+        raise TrimError(f"no trim at {cond.description or 'this condition'}: the model's accelerations are not "
+                        f"finite where the trim ends ({', '.join(bad)}): it blows up near this condition", bad[0],
+                        math.nan)
+
+
 def _worst(r: np.ndarray) -> tuple[str, float]:
     ratio = np.abs(r) / _TOL
     i = int(np.argmax(ratio))
@@ -450,6 +468,14 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
         No trim within the tolerances; the message names the axis with the largest
         residual, its value, and the control that ran out.
     """
+    # Newton may pass through states where the model overflows; such steps are rejected and a
+    # trim that ends there is reported as not finite, so numpy's warnings would only be noise
+    # on stderr beside the one-line error.
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        return _trim(session, strict)
+
+
+def _trim(session: Session, strict: bool) -> TrimPoint:
     cond = session.condition
     session.pass_stats(reset=True)  # count this trim's zero-dt passes alone
     vt = session.true_airspeed_m_s(mach=cond.mach, vc_kt=cond.vc_kt if cond.mach is None else None)
@@ -497,6 +523,7 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
     if not ok and thr_pinned_hi:
         # Level flight needs more thrust than the engines give: how much short is it?
         zl, rl, _, _ = _newton(problem, z, rows=_BUT_U_DOT, fixed=_THROTTLE_ONLY)
+        _check_finite(cond, rl)
         deficit = float(rl[0])
         # Accelerating at full throttle is no thrust limit (the error below names the throttle).
         thr_pinned_hi = deficit < 0.0
@@ -517,6 +544,7 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
         notes.append(message + f"; trimmed the steady descent at full throttle instead "
                                f"(gamma {math.degrees(z[1]):.2f} deg)")
         ok = bool(np.all(np.abs(r) <= _TOL))
+    _check_finite(cond, r)
     if not ok:
         axis, value = _worst(r)
         names = ["alpha", "throttle" if not problem.free_gamma else "gamma", "elevator", "beta", "aileron", "rudder"]

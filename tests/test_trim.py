@@ -272,3 +272,13 @@ def test_turbine_with_zero_thrust_slope_at_idle_trims_level(test_root, plain_fdm
     alpha_deg, throttle = _jsbsim_full_trim(fdm, altitude_ft, tp.mach)
     assert tp.alpha_deg == pytest.approx(alpha_deg, abs=0.05)
     assert tp.u[s.throttle_index] == pytest.approx(throttle, abs=0.002)
+
+
+def test_a_model_that_is_not_finite_at_the_seed_is_a_one_line_trim_error(run_cli):
+    """The wheel's paraglider at 1000 ft, 17 kt gives non-finite accelerations where Newton starts:
+    the trim fails on exit 1 with one line saying so (it raised numpy's LinAlgError from the
+    Newton step before, or reported an infinite thrust deficit), exact text for the condition."""
+    status, out, err = run_cli(["trim", "paraglider", "--altitude-ft", "1000", "--vc-kts", "17"])
+    assert status == 1 and out == ""
+    assert err.count("\n") == 1 and "Traceback" not in err
+    assert "no trim at 1000 ft, 17 kt CAS: the model's accelerations are not finite" in err
