@@ -7,7 +7,6 @@ Table I's trim state.
 """
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -161,10 +161,10 @@ def test_a_turboprop_that_holds_its_steady_state_is_not_named(test_root):
     within the 1 % share, so validate's engine check says nothing; propeller_rpms reads
     each engine's propeller-rpm property (two engines, exactly)."""
     from jsblin.trim import trim
-    from jsblin.validate import _engine_history
+    from jsblin.diagnosis import engine_history
 
     s = _session(test_root, "jsblin-turboprop", altitude_ft=5000.0, vc_kt=100.0)
     tp = trim(s)
     s.simulate(tp.x, np.tile(tp.u, (1201, 1)))
-    assert _engine_history(s, tp) == ""
+    assert engine_history(s, tp) == ""
     assert s.propeller_rpms() == [s.get_property(f"propulsion/engine[{i}]/propeller-rpm") for i in range(2)]

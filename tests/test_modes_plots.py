@@ -6,7 +6,6 @@ Data: TM-78710 Table II's model (roots of Table IV) and Table VIII's reference r
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import matplotlib
 

@@ -10,7 +10,6 @@ import csv
 import io
 import math
 import re
-from pathlib import Path
 
 import numpy as np
 import pytest

@@ -12,7 +12,6 @@ intersection of F_0 = 0 and F_1 = 0 (both affine in Cn_beta, Cl_beta) solved wit
 from __future__ import annotations
 
 import csv
-from pathlib import Path
 
 import numpy as np
 import pytest

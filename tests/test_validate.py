@@ -243,7 +243,7 @@ def test_hysteresis_is_found_on_the_axis_actuator(tmp_path):
     found for the elevator (by name), not for the rudder; an actuator without one is not listed."""
     from types import SimpleNamespace
 
-    from jsblin.validate import _hysteresis
+    from jsblin.diagnosis import hysteresis_widths
 
     folder = tmp_path / "aircraft" / "toy"
     (folder / "Systems").mkdir(parents=True)
@@ -256,8 +256,8 @@ def test_hysteresis_is_found_on_the_axis_actuator(tmp_path):
         "<system><channel name='Yaw'><actuator name='fcs/rudder-actuator'><input>x</input>"
         "<lag>10</lag></actuator></channel></system>", encoding="utf-8")
     session = SimpleNamespace(runtime=SimpleNamespace(root=tmp_path, model="toy"))
-    assert _hysteresis(session, "elevator") == [("fcs/elevator-actuator", 0.05)]
-    assert _hysteresis(session, "rudder") == []
+    assert hysteresis_widths(session, "elevator") == [("fcs/elevator-actuator", 0.05)]
+    assert hysteresis_widths(session, "rudder") == []
 
 
 def test_737_vi_rudder_follows_at_the_step_the_rule_chooses(vi):
@@ -312,10 +312,11 @@ def test_an_unstable_mode_that_leaves_the_linear_range_is_named():
     validate's divergence finder names the root (+0.7 1/s, doubling in ln 2 / 0.7 = 0.990 s), the
     time JSBSim's phi passes 0.25 rad (closed form, within one 0.01 s sample) and, as the model
     follows until then, says "not linearizable at this point"."""
-    from jsblin.validate import _LATERAL, _divergence
+    from jsblin.validate import _LATERAL
+    from jsblin.diagnosis import divergence
 
     run, model, plan, t, x_nl = _diverging_case(0.7)
-    text, follows = _divergence(run, model, plan, _LATERAL)
+    text, follows = divergence(run, model, plan, _LATERAL)
     assert follows
     assert text.startswith("not linearizable at this point: an unstable mode (A's root +0.7 1/s, doubling in 0.99 s)")
     # pi tanh(1e-3 exp(0.7 (t - 2)) / pi) = 0.25
@@ -328,12 +329,13 @@ def test_a_stable_or_missed_run_is_not_called_a_divergence():
     """Analytic cases: with the root at -0.7 1/s nothing is named (no growing mode); with JSBSim 10 %
     off the model from the start the divergence is named, but not as "not linearizable" (the model
     misses before the range is left: normalized RMS about 10 %, over the 2 % bound)."""
-    from jsblin.validate import _LATERAL, _divergence
+    from jsblin.validate import _LATERAL
+    from jsblin.diagnosis import divergence
 
     run, model, plan, *_ = _diverging_case(-0.7)
-    assert _divergence(run, model, plan, _LATERAL) is None
+    assert divergence(run, model, plan, _LATERAL) is None
     run, model, plan, *_ = _diverging_case(0.7, miss=0.1)
-    text, follows = _divergence(run, model, plan, _LATERAL)
+    text, follows = divergence(run, model, plan, _LATERAL)
     assert not follows
     assert text.startswith("an unstable mode") and "misses" in text
 
@@ -377,7 +379,7 @@ def test_rate_limited_parts_are_read_from_the_model_files(tmp_path):
     kinematic, are not listed for the rudder (hand-read from the toy file)."""
     from types import SimpleNamespace
 
-    from jsblin.validate import _rate_limited_parts
+    from jsblin.diagnosis import rate_limited_parts
 
     folder = tmp_path / "aircraft" / "toy"
     folder.mkdir(parents=True)
@@ -396,7 +398,7 @@ def test_rate_limited_parts_are_read_from_the_model_files(tmp_path):
         "</setting></traverse></kinematic>"
         "</channel></flight_control></fdm_config>", encoding="utf-8")
     session = SimpleNamespace(runtime=SimpleNamespace(root=tmp_path, model="toy"))
-    parts = {p["name"]: p for p in _rate_limited_parts(session, "rudder")}
+    parts = {p["name"]: p for p in rate_limited_parts(session, "rudder")}
     assert set(parts) == {"fcs/rudder-position", "fcs/rudder-actuator"}
     kin = parts["fcs/rudder-position"]
     assert kin["rate"] == pytest.approx(2.5) and kin["sign"] == -1.0 and kin["input"] == "fcs/yaw-sum"
@@ -411,7 +413,8 @@ def test_kinks_outside_the_axis_motion_are_found_from_the_column_records():
     lateral row (p_dot), one under 1 % of its slopes, and a longitudinal column are not."""
     from types import SimpleNamespace
 
-    from jsblin.validate import _LATERAL, _kinks_outside
+    from jsblin.validate import _LATERAL
+    from jsblin.diagnosis import kinks_outside
 
     states = ("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")
     A = np.eye(9)
@@ -426,10 +429,10 @@ def test_kinks_outside_the_axis_motion_are_found_from_the_column_records():
     def model(columns):
         return SimpleNamespace(states=states, A=A, B=B, provenance={"columns": columns})
 
-    assert _kinks_outside(model({"v": rec([0])}), _LATERAL) == [("v", "u", 0.82, -0.82)]
-    assert _kinks_outside(model({"v": rec([0, 5])}), _LATERAL) == []
-    assert _kinks_outside(model({"v": rec([0], 0.82, 0.8201)}), _LATERAL) == []
-    assert _kinks_outside(model({"w": rec([4])}), _LATERAL) == []
+    assert kinks_outside(model({"v": rec([0])}), _LATERAL) == [("v", "u", 0.82, -0.82)]
+    assert kinks_outside(model({"v": rec([0, 5])}), _LATERAL) == []
+    assert kinks_outside(model({"v": rec([0], 0.82, 0.8201)}), _LATERAL) == []
+    assert kinks_outside(model({"w": rec([4])}), _LATERAL) == []
 
 
 def test_an_unstable_mode_is_judged_over_one_doubling_after_the_input():
@@ -439,20 +442,21 @@ def test_an_unstable_mode_is_judged_over_one_doubling_after_the_input():
     0.5 % difference's normalized RMS, 0.005 rms(phi) / max|phi| there (within 2 %), and the reason
     names the root, its doubling time (3.47 s) and its growth over the 13 s after the input
     (e^2.6 = 13.5); JSBSim 10 % off is a miss, and nothing is named."""
-    from jsblin.validate import _LATERAL, _amplified, _divergence, _judged
+    from jsblin.validate import _LATERAL
+    from jsblin.diagnosis import amplified, divergence, judged_values
 
     run, model, plan, *_ = _diverging_case(0.2, miss=0.005)
-    assert _divergence(run, model, plan, _LATERAL) is None
-    why, mm, until_s = _amplified(run, model, plan, _LATERAL)
+    assert divergence(run, model, plan, _LATERAL) is None
+    why, mm, until_s = amplified(run, model, plan, _LATERAL)
     assert why.startswith("judged up to 5.47 s, one doubling time after the input: an unstable mode of the "
                           "aileron's motion (A's root +0.2 1/s, doubling in 3.47 s) grows 13.5 times")
     assert until_s == pytest.approx(2.0 + math.log(2.0) / 0.2, abs=0.011)
     # a 0.5 % difference of a signal x over the window: 0.005 rms(x) / max|x| (tanh is linear there)
     x = run.x_linear[run.t_s <= until_s + 1e-9, 7]
-    assert _judged(mm, plan.states)["phi"] == pytest.approx(0.005 * np.sqrt(np.mean(x**2)) / np.max(np.abs(x)),
+    assert judged_values(mm, plan.states)["phi"] == pytest.approx(0.005 * np.sqrt(np.mean(x**2)) / np.max(np.abs(x)),
                                                             rel=0.02)
     run, model, plan, *_ = _diverging_case(0.2, miss=0.1)
-    assert _amplified(run, model, plan, _LATERAL) is None
+    assert amplified(run, model, plan, _LATERAL) is None
 
 
 def test_a_wrong_unstable_root_still_fails_in_the_doubling_window():
@@ -460,13 +464,14 @@ def test_a_wrong_unstable_root_still_fails_in_the_doubling_window():
     (50 % too fast) is judged up to its own doubling after the input (2 + ln 2 / 0.3 = 4.31 s),
     where it is 2 / e^(0.2 * 2.31) - 1 = 26 % off its peak: no window pass; the same model with
     the right root follows there."""
-    from jsblin.validate import _LATERAL, _amplified
+    from jsblin.validate import _LATERAL
+    from jsblin.diagnosis import amplified
 
     true_run, *_ = _diverging_case(0.2)
     run, model, plan, *_ = _diverging_case(0.3)
     run.x_nonlinear = true_run.x_nonlinear
-    assert _amplified(run, model, plan, _LATERAL) is None
-    assert _amplified(true_run, _diverging_case(0.2)[1], plan, _LATERAL) is not None
+    assert amplified(run, model, plan, _LATERAL) is None
+    assert amplified(true_run, _diverging_case(0.2)[1], plan, _LATERAL) is not None
 
 
 def test_a_kink_near_the_trim_that_the_flight_crosses_is_named_not_linearizable(test_root):
@@ -518,10 +523,10 @@ def test_engines_that_do_not_hold_the_trim_are_named_with_both_thrusts(now_n, na
     0.5 %, inside the 1 % share, is not named."""
     from types import SimpleNamespace
 
-    from jsblin.validate import _engine_history
+    from jsblin.diagnosis import engine_history
 
     tp = SimpleNamespace(x=np.zeros(9), u=np.zeros(4), thrust_n=(12730.0,) * 4)
-    text = _engine_history(_EngineStub(now_n, 390.3), tp)
+    text = engine_history(_EngineStub(now_n, 390.3), tp)
     if named:
         assert "gives 0.1988 kN of thrust, the trim itself had 50.92 kN" in text
         assert "the propeller's RPM, a state of its own, now 390.3 rpm" in text
@@ -540,7 +545,8 @@ def test_the_own_motion_fed_the_other_motion_follows_where_the_whole_model_does_
     from scipy.linalg import expm
 
     from jsblin.response import mismatch
-    from jsblin.validate import _LATERAL, _other_motion_fed
+    from jsblin.validate import _LATERAL
+    from jsblin.diagnosis import other_motion_fed
 
     states = ("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")
     A = -np.eye(9) * np.array([0.3, 1.0, 2.0, 0.5, 0.4, 3.0, 1.0, 0.6, 0.2])
@@ -568,7 +574,7 @@ def test_the_own_motion_fed_the_other_motion_follows_where_the_whole_model_does_
     ref = np.zeros((n, 9))
     run = SimpleNamespace(t_s=t, states=states, state_units=("",) * 9, x_nonlinear=x_nl, x_reference=ref)
     model = SimpleNamespace(states=states, A=A, B=B)
-    fed = _other_motion_fed(model, run, du, _LATERAL, ("p", "phi"))
+    fed = other_motion_fed(model, run, du, _LATERAL, ("p", "phi"))
     whole = {m.state: m.normalized_rms for m in mismatch(t, x_nl, x_model, states, None, ref)}
     assert max(fed.values()) < 0.005, fed
     assert whole["phi"] > 0.10, whole
@@ -579,7 +585,8 @@ def test_a_kink_at_the_trim_in_the_other_motions_rows_is_found_for_the_lateral_a
     drag with abs(beta), as on the J3Cub and the 737) is a kink in the other motion's rows for
     the rudder; one differing only in p_dot is not (that is the axis's own motion, which
     _kinked_columns covers)."""
-    from jsblin.validate import _LATERAL, _kinks_in_the_other_motion
+    from jsblin.validate import _LATERAL
+    from jsblin.diagnosis import kinks_in_the_other_motion
 
     session, tp, model, v = vi
     run = v.axis("rudder").run
@@ -591,10 +598,10 @@ def test_a_kink_at_the_trim_in_the_other_motions_rows_is_found_for_the_lateral_a
         return {"kink_at_trim": True, "left_slopes": slopes, "right_slopes": right}
 
     drag = replace(model, provenance=dict(model.provenance, columns={"v": record("u")}))
-    assert _kinks_in_the_other_motion(session, tp, drag, run, "rudder", "rudder", _LATERAL) == [
+    assert kinks_in_the_other_motion(session, tp, drag, run, "rudder", "rudder", _LATERAL) == [
         ("v", "exactly at the trim in v (in u_dot)")]
     roll = replace(model, provenance=dict(model.provenance, columns={"v": record("p")}))
-    assert _kinks_in_the_other_motion(session, tp, roll, run, "rudder", "rudder", _LATERAL) == []
+    assert kinks_in_the_other_motion(session, tp, roll, run, "rudder", "rudder", _LATERAL) == []
 
 
 def test_a_kink_beyond_the_stencil_is_placed_where_the_flight_crosses_it():
@@ -604,7 +611,8 @@ def test_a_kink_beyond_the_stencil_is_placed_where_the_flight_crosses_it():
     lines meet exactly there); a flight to -0.25 does not reach it and finds nothing."""
     from types import SimpleNamespace
 
-    from jsblin.validate import _LATERAL, _kink_in_the_flight
+    from jsblin.validate import _LATERAL
+    from jsblin.diagnosis import kink_in_the_flight
 
     states = ("u", "w", "q", "theta", "v", "p", "r", "phi", "psi")
     A = -np.eye(9) * 0.5
@@ -621,7 +629,7 @@ def test_a_kink_beyond_the_stencil_is_placed_where_the_flight_crosses_it():
     for reach, expected in ((-0.52, [("v", -0.3, ("u_dot",), "m/s")]), (-0.25, [])):
         x_nl = np.zeros((50, 9))
         x_nl[:, 4] = np.linspace(0.0, reach, 50)
-        found = _kink_in_the_flight(Stub(), tp, model, SimpleNamespace(x_nonlinear=x_nl), _LATERAL)
+        found = kink_in_the_flight(Stub(), tp, model, SimpleNamespace(x_nonlinear=x_nl), _LATERAL)
         assert [(n, rows, unit) for n, _, rows, unit in found] == [(n, rows, unit) for n, _, rows, unit in expected]
         for (_, d, _, _), (_, want, _, _) in zip(found, expected):
             assert d == pytest.approx(want, abs=1e-9)
@@ -752,13 +760,13 @@ def test_a_slow_state_beyond_the_nine_is_named_from_the_flights_accelerations():
     and the RPM's trail is 100 max |z - k r| (within 1 %) with R^2 above 0.99."""
     import re
 
-    from jsblin.validate import _beyond_the_states, _judged
+    from jsblin.diagnosis import beyond_the_states, judged_values
 
     session, tp, model, run, plan, z = _lag_case()
-    whole = _judged(mismatch(run.t_s, run.x_nonlinear, run.x_linear, run.states, run.state_units,
+    whole = judged_values(mismatch(run.t_s, run.x_nonlinear, run.x_linear, run.states, run.state_units,
                              run.x_reference), plan.states)
     assert whole["r"] > 0.02
-    text = _beyond_the_states(session, tp, model, run, run.du, plan)
+    text = beyond_the_states(session, tp, model, run, run.du, plan)
     assert text.startswith("a state the 9-state model has not shapes the flight: along it JSBSim's r_dot differs")
     trail = np.abs(z[:, 9] - 0.2 * z[:, 6])
     said = float(re.search(r"by up to ([0-9.e+-]+) more", text).group(1))
@@ -774,13 +782,13 @@ def test_a_wrong_slope_is_not_called_a_state_beyond_the_nine():
     """The same toy with no lag (z = k r at every instant) and a model whose N_r is 30 % off:
     the flight's accelerations are the zero-dt evaluations', so feeding their difference leaves
     the model as wrong as it was, and nothing is named."""
-    from jsblin.validate import _beyond_the_states, _judged
+    from jsblin.diagnosis import beyond_the_states, judged_values
 
     session, tp, model, run, plan, _ = _lag_case(lag=False, wrong=1.3)
-    whole = _judged(mismatch(run.t_s, run.x_nonlinear, run.x_linear, run.states, run.state_units,
+    whole = judged_values(mismatch(run.t_s, run.x_nonlinear, run.x_linear, run.states, run.state_units,
                              run.x_reference), plan.states)
     assert whole["r"] > 0.02
-    assert _beyond_the_states(session, tp, model, run, run.du, plan) is None
+    assert beyond_the_states(session, tp, model, run, run.du, plan) is None
 
 
 def test_the_xb70_elevator_is_judged_over_its_doubling_window_and_a_wrong_model_still_fails():
