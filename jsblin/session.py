@@ -1186,6 +1186,20 @@ class Session:
             fdm.set_trim_status(True)
         return out
 
+    def _simulate_sampling(self, x0: np.ndarray, u: np.ndarray, sample) -> np.ndarray:
+        """:meth:`simulate`, calling ``sample()`` at every sample just before its state is read."""
+        read = self.read_state
+
+        def read_and_sample() -> np.ndarray:
+            sample()
+            return read()
+
+        self.read_state = read_and_sample  # simulate reads every sample through it
+        try:
+            return self.simulate(x0, u)
+        finally:
+            del self.read_state
+
     def simulate_recording(self, x0: np.ndarray, u: np.ndarray,
                            properties: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`simulate`, also reading JSBSim properties at every sample.
@@ -1209,17 +1223,7 @@ class Session:
         """
         nodes = [self._node(p) for p in properties]
         values: list[list[float]] = []
-        read = self.read_state
-
-        def read_and_record() -> np.ndarray:
-            values.append([n.get_double_value() for n in nodes])
-            return read()
-
-        self.read_state = read_and_record  # simulate reads every sample through it
-        try:
-            states = self.simulate(x0, u)
-        finally:
-            del self.read_state
+        states = self._simulate_sampling(x0, u, lambda: values.append([n.get_double_value() for n in nodes]))
         return states, np.array(values, dtype=float).reshape(len(values), len(nodes))
 
     def simulate_derivatives(self, x0: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
@@ -1251,19 +1255,13 @@ class Session:
         xdot: list[np.ndarray] = []
         rpm: list[list[float]] = []
         alt: list[float] = []
-        read = self.read_state
 
-        def read_and_record() -> np.ndarray:
+        def sample() -> None:
             xdot.append(self.read_xdot())
             rpm.append(self.propeller_rpms())
             alt.append(altitude.get_double_value() * M_PER_FT)
-            return read()
 
-        self.read_state = read_and_record  # simulate reads every sample through it
-        try:
-            states = self.simulate(x0, u)
-        finally:
-            del self.read_state
+        states = self._simulate_sampling(x0, u, sample)
         return (states, np.array(xdot), np.array(rpm, dtype=float).reshape(len(rpm), len(self._propeller_engines)),
                 np.array(alt))
 

@@ -21,14 +21,7 @@ import statistics
 import sys
 import time
 
-
-def _median_ms(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append((time.perf_counter() - t0) * 1e3)
-    return statistics.median(times)
+from _bench import median_ms
 
 
 def main(repeat: int = 15) -> int:
@@ -79,7 +72,7 @@ def main(repeat: int = 15) -> int:
     def theirs():
         jsbsim.FGLinearization(fdm)
 
-    fgl_ms = _median_ms(theirs, max(3, repeat // 3))
+    fgl_ms = median_ms(theirs, max(3, repeat // 3))
     lin = jsbsim.FGLinearization(fdm)
     print(f"aircraft: 737, condition VI fwd, bare airframe; {repeat} repeats, median")
     print(f"jsblin trim + 5-point linearization, --steps appendix-b: {seed_ms:8.2f} ms "

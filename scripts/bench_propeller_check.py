@@ -8,21 +8,12 @@ also reads the propellers' files for their inertia).
 
 from __future__ import annotations
 
-import statistics
 import sys
-import time
+
+from _bench import median_ms
 
 _CONDITIONS = {"c172p": (5000.0, 80.0), "J3Cub": (5000.0, 57.0), "DHC6": (5000.0, 119.0),
                "737": (5000.0, 232.0), "c172x": (5000.0, 92.0), "Camel": (5000.0, 66.0)}
-
-
-def _median_ms(fn, repeat: int) -> float:
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append((time.perf_counter() - t0) * 1e3)
-    return statistics.median(times)
 
 
 def main(argv: list[str]) -> int:
@@ -37,17 +28,17 @@ def main(argv: list[str]) -> int:
         config, root = resolve_config(name, None)
         s = Session(config, root, explicit_condition(config.name, altitude_ft=alt_ft, vc_kt=vc_kt, mach=None,
                                                       gamma_deg=None), config.default_fcs)
-        with_ms = _median_ms(lambda: trim_module.trim(s, strict=True), 7)
+        with_ms = median_ms(lambda: trim_module.trim(s, strict=True), 7)
         trim_module._check_propellers_steady = lambda session: None
         try:
-            without_ms = _median_ms(lambda: trim_module.trim(s, strict=True), 7)
+            without_ms = median_ms(lambda: trim_module.trim(s, strict=True), 7)
         finally:
             trim_module._check_propellers_steady = check
         tp = trim_module.trim(s, strict=True)
         fresh = Session(config, root, s.condition, config.default_fcs)  # its propellers' files not yet read
         fresh.xdot(tp.x, tp.u)
-        first_ms = _median_ms(lambda: check(fresh), 1)
-        again_ms = _median_ms(lambda: check(fresh), 51)
+        first_ms = median_ms(lambda: check(fresh), 1)
+        again_ms = median_ms(lambda: check(fresh), 51)
         print(f"{name:8s} trim {with_ms:8.2f} ms with the check, {without_ms:8.2f} ms without; "
               f"the check {first_ms:.3f} ms in a new session (reading the files), {again_ms:.4f} ms after")
     return 0

@@ -49,7 +49,7 @@ def _breakdown(points, repeat: int) -> dict[str, float]:
     """Median ms per point of each phase, in this process, sessions already loaded."""
     import json
 
-    from jsblin.linearize import analyze_model, error_flags, linearize
+    from jsblin.linearize import analyze_model, linearize
     from jsblin.sweep import _config, _session, point_condition
     from jsblin.trim import trim
 
