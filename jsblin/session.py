@@ -48,6 +48,7 @@ import contextlib
 import functools
 import math
 import os
+import re
 import tempfile
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -468,7 +469,22 @@ class Session:
         self.set_property("ic/terrain-elevation-ft", self.alt_m / M_PER_FT - _GROUND_CLEARANCE_FT)
         self.set_property("ic/h-sl-ft", self.alt_m / M_PER_FT)
         self._fdm.set_trim_status(True)
-        self._fdm.run_ic()
+        # JSBSim names the file and line of a failing function on C++ stdout before it raises:
+        # kept out of the output, and put in the one-line error.
+        with _quiet_fds() as read:
+            try:
+                self._fdm.run_ic()
+                failure = None
+            except Exception as exc:  # noqa: BLE001 - jsbsim raises its own BaseError subclasses
+                failure = " ".join(str(exc).split()) or type(exc).__name__
+                where = re.search(r"In file (.+?): line (\d+)", read())
+        if failure is not None:
+            at = "" if where is None else f" ({Path(where.group(1)).name}, line {where.group(2)})"
+            hint = ""
+            if "does not exist" in failure:
+                hint = ("; the model reads a property that only FlightGear provides, and jsblin does not "
+                        "provide FlightGear's properties yet")
+            raise ModelLoadError(f"JSBSim cannot run {self.config.jsbsim_model!r}{at}: {failure}{hint}")
 
     def at_step(self, dt_s: float) -> "Session":
         """A new session of the same aircraft, condition and FCS, loaded for the step ``dt_s`` (s).
