@@ -74,7 +74,7 @@ from jsblin.units import (
 )
 
 __all__ = ["Session", "MassProperties", "ReferenceGeometry", "JsbsimTrimSeed", "default_jsbsim_root",
-           "DEFAULT_DT_S"]
+           "jsbsim_version", "DEFAULT_DT_S"]
 
 _IC_STATE = ("ic/u-fps", "ic/w-fps", "ic/q-rad_sec", "ic/theta-rad", "ic/v-fps",
              "ic/p-rad_sec", "ic/r-rad_sec", "ic/phi-rad", "ic/psi-true-rad")
@@ -197,6 +197,14 @@ def default_jsbsim_root() -> Path:
     import jsbsim
 
     return Path(jsbsim.get_default_root_dir())
+
+
+def jsbsim_version() -> str:
+    """The installed jsbsim package's version (imports jsbsim): what ``jsblin --version`` and
+    every model's provenance name."""
+    import jsbsim
+
+    return jsbsim.__version__
 
 
 @contextmanager
@@ -395,7 +403,7 @@ class Session:
         # Property nodes by name, once found to exist: JSBSim never removes a node, and a
         # node reads and writes the live value (a name not found is looked up every time).
         self._nodes: dict[str, object] = {}
-        self._jsbsim_version = jsbsim.__version__
+        self._jsbsim_version = jsbsim_version()
         self.n_engines = fdm.get_propulsion().get_num_engines()
         self._propeller_engines = [i for i in range(self.n_engines)
                                    if self._pm.hasNode(f"propulsion/engine[{i}]/propeller-rpm")]

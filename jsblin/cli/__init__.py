@@ -15,7 +15,7 @@ from __future__ import annotations
 import importlib
 import sys
 
-from jsblin.cli._common import ArgumentParser, run_command
+from jsblin.cli._common import ArgumentParser, VersionAction, run_command
 
 __all__ = ["main", "build_parser"]
 
@@ -35,13 +35,11 @@ _COMMAND_MODULES = (
 
 def build_parser() -> ArgumentParser:
     """The full ``jsblin`` argument parser with every sub-command registered."""
-    from jsblin import __version__
-
     parser = ArgumentParser(
         prog="jsblin",
         description="Trim a JSBSim aircraft, linearize it, name its modes and map its stability.",
     )
-    parser.add_argument("--version", action="version", version=f"jsblin {__version__}")
+    parser.add_argument("--version", action=VersionAction)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     for name in _COMMAND_MODULES:

@@ -11,7 +11,8 @@ from jsblin._text import format_table
 from jsblin.errors import JsblinError, UsageError
 
 __all__ = ["FLAGS", "ArgumentParser", "run_command", "flag_message", "add_condition_flags", "add_linearize_flags",
-           "add_output_dir", "parse_float_list", "session_from_args", "load_trimmed", "format_table"]
+           "add_output_dir", "parse_float_list", "session_from_args", "load_trimmed", "format_table",
+           "VersionAction", "add_output_flags", "print_json", "note", "report_written", "progress"]
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -20,6 +21,88 @@ class ArgumentParser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # noqa: D102 - argparse's contract
         self.exit(2, f"jsblin {self.prog.split(' ', 1)[-1]}: error: {message}\n"
                   if self.prog != "jsblin" else f"jsblin: error: {message}\n")
+
+
+class VersionAction(argparse.Action):
+    """``--version``: jsblin's version and the JSBSim it drives, then exit 0.
+
+    JSBSim's version is looked up only when asked (it imports jsbsim, through
+    :func:`jsblin.session.jsbsim_version`), so parsing any other command stays light.
+    """
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS,
+                 help="print jsblin's and JSBSim's versions and exit"):  # noqa: A002 - argparse's contract
+        super().__init__(option_strings, dest=dest, default=default, nargs=0, help=help)
+
+    def __call__(self, parser, namespace, values, option_string=None):  # noqa: D102 - argparse's contract
+        from jsblin import __version__
+        from jsblin.session import jsbsim_version
+
+        parser.exit(0, f"jsblin {__version__} (JSBSim {jsbsim_version()})\n")
+
+
+# -- output conventions (issue 17): every command has --json and --quiet ------------------
+#
+# stdout carries the result: the command's table, or with --json exactly one JSON document
+# and nothing else. stderr carries everything about the run -- progress (on a terminal
+# only), warnings, "wrote ..." lines -- and --quiet silences all of it but the errors,
+# which run_command prints whatever the flags.
+
+
+def add_output_flags(parser: argparse.ArgumentParser, json_help: str, *, json_group=None,
+                     quiet_help: str = "") -> None:
+    """Register ``--json`` and ``-q/--quiet``, the output flags every command has.
+
+    Parameters
+    ----------
+    parser : argparse.ArgumentParser
+        The command's parser.
+    json_help : str
+        Which document ``--json`` prints on stdout (e.g. ``"print linear_model.json on stdout"``).
+    json_group : argparse group, optional
+        Where to register ``--json`` instead (a mutually exclusive group with ``--csv``).
+    quiet_help : str
+        What ``--quiet`` also leaves out on stdout for this command, appended to its help.
+    """
+    (json_group or parser).add_argument("--json", action="store_true", help=json_help)
+    parser.add_argument("-q", "--quiet", action="store_true",
+                        help="nothing on stderr but errors: no progress, warnings or 'wrote' lines"
+                             + (f"; {quiet_help}" if quiet_help else ""))
+
+
+def print_json(document) -> None:
+    """Print ``document`` on stdout as the command's one JSON document (strict JSON: no NaN)."""
+    import json
+
+    from jsblin._json import jsonable
+
+    sys.stdout.write(json.dumps(jsonable(document), indent=2, allow_nan=False) + "\n")
+    sys.stdout.flush()
+
+
+def note(args: argparse.Namespace, text: str) -> None:
+    """One line about the run on stderr (a warning, a part that failed), unless ``--quiet``."""
+    if not getattr(args, "quiet", False):
+        print(text, file=sys.stderr, flush=True)
+
+
+def report_written(args: argparse.Namespace, paths) -> None:
+    """The ``wrote PATH, PATH, ...`` line of a command that wrote files, on stderr, unless ``--quiet``."""
+    paths = [str(p) for p in paths]
+    if paths:
+        note(args, "wrote " + ", ".join(paths))
+
+
+def progress(args: argparse.Namespace, label: str, *, force: bool = False):
+    """The command's :class:`~jsblin.cli._progress.Progress` line on stderr.
+
+    Drawn only when stderr is a terminal (or ``force``, sweep's ``--progress``) and not
+    ``--quiet``: a redirected stderr holds no carriage return.
+    """
+    from jsblin.cli._progress import Progress, is_terminal
+
+    shown = not getattr(args, "quiet", False) and (force or is_terminal(sys.stderr))
+    return Progress(label, enabled=shown)
 
 
 FLAGS = {
