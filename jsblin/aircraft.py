@@ -26,7 +26,7 @@ import shutil
 import tempfile
 import tomllib
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from importlib import resources
 from pathlib import Path
 
@@ -154,6 +154,20 @@ class AircraftConfig:
     def condition_ids(self) -> list[str]:
         """Names of the named conditions, in table order."""
         return [c["id"] for c in self.conditions]
+
+    def to_dict(self) -> dict:
+        """What ``jsblin conditions --json`` prints: ``name``, ``jsbsim_model``, ``description``,
+        ``default_fcs``, ``source``, ``conditions`` (as the aircraft file gives them, each with
+        ``vc_of_mach_kt``: the calibrated airspeed of its Mach at its altitude, kt), the mass
+        properties, the MAC reference, ``controls`` (bare airframe, :class:`Control`'s fields)
+        and ``lacks``."""
+        return {"name": self.name, "jsbsim_model": self.jsbsim_model, "description": self.description,
+                "default_fcs": self.default_fcs, "source": self.source,
+                "conditions": [dict(c, vc_of_mach_kt=mach_to_vc_kt(c["mach"], c["altitude_m"]))
+                               for c in self.conditions],
+                "mass_properties": dict(self.mass_properties), "mass_properties_ix": dict(self.mass_properties_ix),
+                "mac_leading_edge_x_in": self.mac_leading_edge_x_in, "mac_chord_ft": self.mac_chord_ft,
+                "controls": [asdict(c) for c in self.controls("off")], "lacks": dict(self.lacks)}
 
 
 AIRCRAFT_PATH_ENV = "JSBLIN_AIRCRAFT_PATH"

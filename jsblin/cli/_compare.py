@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 
-from jsblin.cli._common import add_linearize_flags, add_output_dir
+from jsblin.cli._common import (add_linearize_flags, add_output_dir, add_output_flags, note, print_json, progress,
+                                report_written)
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
@@ -21,7 +22,10 @@ def add_parser(sub) -> None:
     add_linearize_flags(p, extra_states=False)
     p.add_argument("--fcs", choices=("on", "off"), default=None,
                    help="default: the aircraft's own (off for the 737: the tables are bare-airframe data)")
-    p.add_argument("--csv", action="store_true", help="print the comparison as CSV")
+    fmt = p.add_mutually_exclusive_group()
+    fmt.add_argument("--csv", action="store_true", help="print the comparison as CSV")
+    add_output_flags(p, "print the comparison (rows, summaries by figure and by mode, comments, the points that "
+                        "failed) as JSON", json_group=fmt)
     add_output_dir(p)
     p.set_defaults(func=_run)
 
@@ -29,17 +33,20 @@ def add_parser(sub) -> None:
 def _run(args: argparse.Namespace) -> int:
     from jsblin.reference import compare_modes, comparison_csv, format_comparison, load_reference, reference_mode_tables
 
-    def progress(done: int, total: int, cid: str, cg: float) -> None:
-        print(f"\r[{done + 1}/{total}] condition {cid} c.g. {cg:.2f}", end="", file=sys.stderr, flush=True)
-
     reference = load_reference(args.reference)
-    tables, failures = reference_mode_tables(args.aircraft, points=args.points, fcs=args.fcs, progress=progress,
-                                             steps=args.steps)
-    print("\r" + " " * 40 + "\r", end="", file=sys.stderr, flush=True)
+    with progress(args, f"compare {args.aircraft}") as bar:
+        def step(done: int, total: int, cid: str, cg: float) -> None:
+            bar.update(done, total, f"condition {cid} c.g. {cg:.2f}")
+
+        tables, failures = reference_mode_tables(args.aircraft, points=args.points, fcs=args.fcs, progress=step,
+                                                 steps=args.steps)
     comparison = compare_modes(tables, reference)
-    print(comparison_csv(comparison) if args.csv else format_comparison(comparison), end="")
+    if args.json:
+        print_json({**comparison.to_dict(), "failures": [str(f) for f in failures]})
+    else:
+        print(comparison_csv(comparison) if args.csv else format_comparison(comparison), end="")
     for f in failures:
-        print(f"failed: {f}", file=sys.stderr)
+        note(args, f"failed: {f}")
     if args.output is not None:
         from jsblin._io import write_atomic, write_text_atomic
         from jsblin.plots import plot_mode_comparison
@@ -57,5 +64,6 @@ def _run(args: argparse.Namespace) -> int:
             write_atomic(os.path.join(args.output, f"compare_{reference.name}.{ext}"),
                          lambda p, ext=ext: fig.savefig(p, format=ext, dpi=120, bbox_inches="tight"))
         plt.close(fig)
-        print(f"wrote {args.output}/compare_{reference.name}.csv, .png, .svg", file=sys.stderr)
+        report_written(args, [os.path.join(args.output, f"compare_{reference.name}.{ext}")
+                              for ext in ("csv", "png", "svg")])
     return 1 if failures and len(failures) == len(tables) else 0

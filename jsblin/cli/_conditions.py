@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from jsblin.cli._common import format_table
+from jsblin.cli._common import add_output_flags, format_table, print_json
 
 
 def add_parser(sub) -> None:
@@ -12,6 +12,7 @@ def add_parser(sub) -> None:
                        description="List the named flight conditions of an aircraft with a jsblin folder "
                                    "(for the 737: TM-78710 Table VI), with its mass properties and controls.")
     p.add_argument("aircraft", metavar="AIRCRAFT")
+    add_output_flags(p, "print the aircraft's description (conditions, mass properties, controls) as JSON")
     p.set_defaults(func=_run)
 
 
@@ -20,6 +21,9 @@ def _run(args: argparse.Namespace) -> int:
     from jsblin.conditions import mach_to_vc_kt
 
     config = load_config(args.aircraft)
+    if args.json:
+        print_json(config.to_dict())
+        return 0
     rows = []
     for c in config.conditions:
         rows.append([c["id"], c["description"], f"{c['weight_kg']:.1f}", f"{c['cg_forward_mac']:.2f}",

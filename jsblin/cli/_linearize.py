@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 
-from jsblin.cli._common import add_condition_flags, add_linearize_flags, add_output_dir, format_table
+from jsblin.cli._common import (add_condition_flags, add_linearize_flags, add_output_dir, add_output_flags,
+                                format_table, note, print_json, report_written)
 
 _FORMATS = ("json", "npz", "mat")
 
@@ -17,7 +17,7 @@ def add_parser(sub) -> None:
         description="Trim steady flight, then the body-axis A (9x9) and B (9 x controls) by the Lagrange "
                     "3/5/7-point formulas of NASA TM-78710 with Appendix B perturbation sizes; every entry "
                     "carries an error estimate (the spread between two formulas) and entries whose estimate "
-                    "passes 1 %% of their size are named in a warning.")
+                    "passes 1 % of their size are named in a warning.")
     add_condition_flags(p)
     p.add_argument("--points", type=int, choices=(3, 5, 7), default=5, help="Lagrange formula (default 5)")
     p.add_argument("--axes", choices=("body", "stability", "wind"), default="body",
@@ -28,7 +28,7 @@ def add_parser(sub) -> None:
     add_output_dir(p)
     p.add_argument("--format", default="json", metavar="LIST",
                    help="with -o: comma-separated formats among json,npz,mat (default json)")
-    p.add_argument("--json", action="store_true", help="print the linear_model.json document on stdout")
+    add_output_flags(p, "print the linear_model.json document on stdout (and nothing else)")
     p.add_argument("--linearity", action="store_true",
                    help="also linearize with the 3-, 5- and 7-point formulas and report the spread of each "
                         "mode's damping and frequency (TM-78710 p. 9); spreads over 5 %% are flagged")
@@ -95,9 +95,7 @@ def _run(args: argparse.Namespace) -> int:
         validation = validate(flight, flight_tp, body, step=step)
         extra["validation"] = validation.to_dict()
     if args.json:
-        import json
-
-        print(json.dumps(model.to_dict(extra), indent=2))
+        print_json(model.to_dict(extra))
     else:
         print(format_trim(tp))
         print()
@@ -132,7 +130,7 @@ def _run(args: argparse.Namespace) -> int:
             print()
             print(validation)
     for w in warnings:
-        print(f"warning: {w} (the linear model is not exact there: TM-78710 p. 9)", file=sys.stderr)
+        note(args, f"warning: {w} (the linear model is not exact there: TM-78710 p. 9)")
     if args.output is not None:
         from jsblin.linear import save_json, save_mat, save_npz
 
@@ -143,5 +141,5 @@ def _run(args: argparse.Namespace) -> int:
             {"json": lambda p: save_json(model, p, extra), "npz": lambda p: save_npz(model, p),
              "mat": lambda p: save_mat(model, p)}[fmt](path)
             written.append(path)
-        print("wrote " + ", ".join(written), file=sys.stderr if args.json else sys.stdout)
+        report_written(args, written)
     return 0

@@ -17,6 +17,7 @@ import math
 import sys
 from pathlib import Path
 
+from jsblin.cli._common import add_output_flags, note, print_json
 from jsblin.errors import UsageError
 
 __all__ = ["add_parser"]
@@ -42,7 +43,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         "frequency (TM-78710 p. 9); spreads over 5 %% are flagged")
     p.add_argument("--root", metavar="DIR", help="with --linearity: the JSBSim root the model came from")
     fmt = p.add_mutually_exclusive_group()
-    fmt.add_argument("--json", action="store_true", help="print the mode records as JSON")
+    add_output_flags(p, "print the mode records as JSON", json_group=fmt)
     fmt.add_argument("--csv", action="store_true", help="print the mode table as CSV")
     p.set_defaults(func=_run)
 
@@ -79,7 +80,7 @@ def _run(args: argparse.Namespace) -> int:
         out = table.to_dict()
         if report is not None:
             out["linearity"] = report.to_dict()
-        sys.stdout.write(json.dumps(out, indent=2) + "\n")
+        print_json(out)
     elif args.csv:
         sys.stdout.write(mode_table_csv(table))
     else:
@@ -87,9 +88,12 @@ def _run(args: argparse.Namespace) -> int:
     if report is not None and not args.json:
         from jsblin.linearity import format_linearity
 
-        print("\nlinearity (TM-78710 p. 9): the same trim linearized with the 3-, 5- and 7-point formulas",
-              file=sys.stderr if args.csv else sys.stdout)
-        (sys.stderr if args.csv else sys.stdout).write(format_linearity(report))
+        text = ("\nlinearity (TM-78710 p. 9): the same trim linearized with the 3-, 5- and 7-point formulas\n"
+                + format_linearity(report))
+        if args.csv:  # stdout holds the CSV alone
+            note(args, text.rstrip("\n"))
+        else:
+            sys.stdout.write(text)
     return 0
 
 

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 from typing import Any
 
-from jsblin.cli._common import add_condition_flags, add_linearize_flags, add_output_dir, parse_float_list
+from jsblin.cli._common import (add_condition_flags, add_linearize_flags, add_output_dir, add_output_flags, note,
+                                parse_float_list, print_json, report_written)
 from jsblin.errors import UnknownNameError, UsageError
 
 __all__ = ["add_parser"]
@@ -65,6 +65,9 @@ def add_parser(subparsers: Any) -> None:
     p.add_argument("--threshold", type=float, default=0.10, metavar="F",
                    help="normalized RMS mismatch that ends the linear range, as a fraction (default 0.10)")
     add_output_dir(p)
+    add_output_flags(p, "print the mismatch document as JSON: the step flown, per amplitude factor the run's "
+                        "description and its mismatch per state shown, and the envelope with --amplitudes "
+                        "(the time histories are response.csv, with -o)")
     p.set_defaults(func=_run)
 
 
@@ -158,16 +161,19 @@ def _run(args: argparse.Namespace) -> int:
     runs = run_responses(session, trim_point, model, specs, args.duration, step.dt_s, scales=scales,
                          method=args.method, input_rate_kind=args.input_rate, reference=args.reference)
     if not step.ok:  # after the runs, which refuse a bad input first
-        print(f"jsblin response: warning: {step.message}", file=sys.stderr)
+        note(args, f"jsblin response: warning: {step.message}")
     about = "JSBSim's run without input" if args.reference == "unforced" else "the trim state"
-    for factor, run in runs.items():
-        label = f", amplitude x{factor:g}" if scales else ""
-        print(f"mismatch of the linear model ({run.method}) against JSBSim over {args.duration:g} s{label}, "
-              f"about {about}; {step.message}:")
-        print(format_mismatch(run, run_mismatch(run), states))
-        print()
+    if not args.json:
+        for factor, run in runs.items():
+            label = f", amplitude x{factor:g}" if scales else ""
+            print(f"mismatch of the linear model ({run.method}) against JSBSim over {args.duration:g} s{label}, "
+                  f"about {about}; {step.message}:")
+            print(format_mismatch(run, run_mismatch(run), states))
+            print()
     env = validity_envelope(runs, threshold=args.threshold, states=states) if scales else None
-    if env is not None:
+    if args.json:
+        print_json(_document(runs, states, step, env, scaled=scales is not None))
+    elif env is not None:
         print(f"validity envelope: normalized RMS mismatch by amplitude factor "
               f"(threshold {100 * args.threshold:g} %):")
         print(format_envelope(env))
@@ -196,5 +202,21 @@ def _run(args: argparse.Namespace) -> int:
         plot_envelope(env, ax=ax)
         written += _save_figure(fig, out_dir, "envelope")
         plt.close(fig)
-    print("wrote " + " ".join(str(p) for p in written))
+    report_written(args, written)
     return 0
+
+
+def _document(runs: dict, states: tuple[str, ...], step: Any, env: Any, *, scaled: bool) -> dict:
+    """``response --json``: the step flown (:meth:`StepChoice.to_dict`), per run its
+    :meth:`ResponseRun.to_dict` without the time histories (they are ``response.csv``), its
+    amplitude factor and its :class:`Mismatch` per state shown, and the :class:`Envelope`."""
+    from jsblin.response import run_mismatch
+
+    docs = []
+    for factor, run in runs.items():
+        doc = {k: v for k, v in run.to_dict().items() if k != "columns"}
+        doc["amplitude_factor"] = factor if scaled else 1.0
+        doc["mismatch"] = [m.to_dict() for m in run_mismatch(run) if m.state in states]
+        docs.append(doc)
+    return {"step": step.to_dict(), "states": list(states), "runs": docs,
+            "envelope": None if env is None else env.to_dict()}

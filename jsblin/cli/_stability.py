@@ -17,7 +17,7 @@ import re
 from pathlib import Path
 from typing import Any
 
-from jsblin.cli._common import add_output_dir, parse_float_list
+from jsblin.cli._common import add_output_dir, add_output_flags, parse_float_list, print_json, report_written
 from jsblin.errors import UsageError
 
 __all__ = ["add_parser"]
@@ -41,6 +41,7 @@ def add_parser(subparsers: Any) -> None:
     loc.add_argument("--step", type=float, metavar="DX", help="initial step of the parameter")
     loc.add_argument("--tolerance", type=float, metavar="TOL", help="error tolerance, 1/s")
     add_output_dir(loc)
+    add_output_flags(loc, "print root_locus.json on stdout instead of the summary")
     loc.set_defaults(func=_run_locus)
     _allow_negative_lists(loc)
 
@@ -58,6 +59,7 @@ def add_parser(subparsers: Any) -> None:
                       help="lines inside the region, comma-separated: damping, frequency, lambda")
     smap.add_argument("--tolerance", type=float, metavar="TOL", help="error tolerance, 1/s")
     add_output_dir(smap)
+    add_output_flags(smap, "print stability_map.json on stdout instead of the summary")
     from jsblin.cli._stability_aircraft import add_arguments
 
     add_arguments(smap)
@@ -92,14 +94,17 @@ def _run_locus(args: argparse.Namespace) -> int:
     result = dataset_root_locus(args.aircraft, args.param, value_range=value_range, step=args.step,
                                 tolerance=args.tolerance)
     loc, name = result.locus, result.aircraft
-    print(_locus_summary(name, loc))
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        print(_locus_summary(name, loc))
     if out is not None:
         from jsblin.plots._stability import save_root_locus_figure
 
         out.mkdir(parents=True, exist_ok=True)
         written = save_root_locus_figure(loc, out, title=f"{name}: modified root locus (AEDC-TR-75 Sec. 3)")
         written.append(write_json_atomic(out / "root_locus.json", result.to_dict()))
-        print("wrote " + ", ".join(str(p) for p in written))
+        report_written(args, written)
     return 0
 
 
@@ -155,14 +160,17 @@ def _run_map(args: argparse.Namespace) -> int:
     result = dataset_stability_map(args.aircraft, params=params, limits=limits,
                                    lines=parse_lines(args.lines or ""), tolerance=args.tolerance)
     name, smap, ver = result.aircraft, result.map, result.exact
-    print(_map_summary(name, smap, ver))
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        print(_map_summary(name, smap, ver))
     if out is not None:
         from jsblin.plots._stability import save_map_figures
 
         out.mkdir(parents=True, exist_ok=True)
         written = save_map_figures(smap, out, exact=ver, title=f"{name}: stability region (AEDC-TR-75 Sec. 4-5)")
         written.append(write_json_atomic(out / "stability_map.json", result.to_dict()))
-        print("wrote " + ", ".join(str(p) for p in written))
+        report_written(args, written)
     return 0
 
 

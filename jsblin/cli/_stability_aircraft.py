@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     """
     from jsblin._io import write_json_atomic
     from jsblin.aircraft_map import aircraft_stability_map
-    from jsblin.cli._common import parse_float_list, session_from_args
+    from jsblin.cli._common import parse_float_list, print_json, report_written, session_from_args
     from jsblin.cli._stability import parse_lines, parse_params
     from jsblin.derivatives import increment_patch
 
@@ -71,7 +71,10 @@ def run(args: argparse.Namespace) -> int:
                                     lines=parse_lines(_DEFAULT_LINES if args.lines is None else args.lines),
                                     tolerance=getattr(args, "tolerance", None), verify=args.verify,
                                     points=args.points, strict=args.strict, steps=args.steps)
-    print(_summary(result))
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        print(_summary(result))
     if out is not None:
         from jsblin.plots._stability_aircraft import save_aircraft_map_figures
 
@@ -83,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
         written = save_aircraft_map_figures(result.map, out, exact=result.exact, verification=result.verification,
                                             title=title)
         written.append(write_json_atomic(out / "stability_map.json", result.to_dict()))
-        print("wrote " + ", ".join(str(p) for p in written))
+        report_written(args, written)
     return 0
 
 

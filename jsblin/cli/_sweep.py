@@ -5,9 +5,8 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import time
 
-from jsblin.cli._common import add_linearize_flags
+from jsblin.cli._common import add_linearize_flags, add_output_flags, print_json, progress, report_written
 
 __all__ = ["add_parser"]
 
@@ -57,9 +56,10 @@ def add_parser(sub) -> None:
                         "and one thread each: dask worker --nthreads 1)")
     r.add_argument("--retry-failed", action="store_true", help="compute again the points recorded as failed")
     r.add_argument("--no-figure", action="store_true", help="do not draw DIR/modes.png")
-    r.add_argument("--quiet", action="store_true", help="no progress bar and no table: only the totals")
+    add_output_flags(r, "print the summary (totals, executor, every point's result) as JSON",
+                     quiet_help="on stdout only the totals, not the table of points")
     r.add_argument("--progress", action="store_true",
-                   help="show the progress bar even when stderr is not a terminal")
+                   help="show the progress bar even when stderr is not a terminal (it then holds carriage returns)")
     p.set_defaults(func=_run)
 
 
@@ -81,41 +81,10 @@ def _fmt_s(seconds: float | None) -> str:
     return f"{h}:{rem // 60:02d}:{rem % 60:02d}" if h else f"{rem // 60}:{rem % 60:02d}"
 
 
-class _ProgressBar:
-    """One self-rewriting line on stderr: done/total, failures, time left."""
-
-    _WIDTH = 28
-
-    def __init__(self, stream, label: str):
-        self.stream = stream
-        self.label = label
-        self.last_draw = 0.0
-        self.shown = False
-
-    def __call__(self, state) -> None:
-        now = time.monotonic()
-        final = state.done >= state.total
-        if not final and now - self.last_draw < 0.1:
-            return
-        self.last_draw = now
-        filled = int(self._WIDTH * state.done / state.total) if state.total else self._WIDTH
-        bar = "#" * filled + "-" * (self._WIDTH - filled)
-        left = 0.0 if final else state.remaining_s
-        text = (f"\r{self.label} [{bar}] {state.done}/{state.total} done, {state.failed} failed, "
-                f"{_fmt_s(left)} left")
-        self.stream.write(text + "\x1b[K")
-        self.stream.flush()
-        self.shown = True
-
-    def close(self) -> None:
-        if self.shown:
-            self.stream.write("\n")
-            self.stream.flush()
-
-
 def _run(args: argparse.Namespace) -> int:
     from jsblin.errors import UsageError
-    from jsblin.sweep import FIGURE_FILE, build_points, format_summary, parse_grid, run_sweep
+    from jsblin.sweep import (FIGURE_FILE, SUMMARY_CSV, SUMMARY_TXT, build_points, format_summary, parse_grid,
+                              run_sweep)
 
     if args.scheduler is not None and args.workers is not None:
         raise UsageError("--workers sizes the local pool; with --scheduler the Dask cluster has its own workers")
@@ -130,20 +99,25 @@ def _run(args: argparse.Namespace) -> int:
                           machs=machs, vcs_kt=vcs, gamma_deg=args.gamma_deg, hold=args.hold,
                           points=_points_list(args.points), axes=args.axes, step_scale=args.step_scale, fcs=args.fcs,
                           root=args.root, strict=args.strict, steps=args.steps, with_states=args.with_states)
-    show_bar = not args.quiet and (args.progress or sys.stderr.isatty())
-    bar = _ProgressBar(sys.stderr, f"sweep {args.aircraft}") if show_bar else None
+    bar = progress(args, f"sweep {args.aircraft}", force=args.progress)
+
+    def step(state) -> None:
+        left = 0.0 if state.done >= state.total else state.remaining_s
+        bar.update(state.done, state.total, f"done, {state.failed} failed, {_fmt_s(left)} left")
+
     try:
-        summary = run_sweep(points, args.output, workers=args.workers, scheduler=args.scheduler,
-                            retry_failed=args.retry_failed, progress=bar)
+        with bar:
+            summary = run_sweep(points, args.output, workers=args.workers, scheduler=args.scheduler,
+                                retry_failed=args.retry_failed, progress=step)
     except KeyboardInterrupt:
-        if bar is not None:
-            bar.close()
         print(f"jsblin sweep: interrupted; the points done so far are in {args.output} (summary.txt lists the "
               "rest): rerun the same command to compute them", file=sys.stderr)
         return 130
-    if bar is not None:
-        bar.close()
-    print(format_summary(summary, table=not args.quiet))
+    if args.json:
+        print_json(summary.to_dict())
+    else:
+        print(format_summary(summary, table=not args.quiet))
+    written = [os.path.join(args.output, SUMMARY_CSV), os.path.join(args.output, SUMMARY_TXT)]
     if not args.no_figure and summary.ok:
         from jsblin._io import write_atomic
         from jsblin.plots import plot_sweep_modes
@@ -155,7 +129,6 @@ def _run(args: argparse.Namespace) -> int:
         import matplotlib.pyplot as plt
 
         plt.close(fig)
-        print(f"wrote {os.path.join(args.output, 'summary.csv')}, {path}")
-    else:
-        print(f"wrote {os.path.join(args.output, 'summary.csv')}")
+        written.append(path)
+    report_written(args, written)
     return 0 if summary.failed == 0 and summary.missing == 0 else 1

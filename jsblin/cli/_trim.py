@@ -3,9 +3,8 @@
 from __future__ import annotations
 
 import argparse
-import json
 
-from jsblin.cli._common import add_condition_flags
+from jsblin.cli._common import add_condition_flags, add_output_flags, print_json
 
 
 def add_parser(sub) -> None:
@@ -14,7 +13,7 @@ def add_parser(sub) -> None:
                                    "If level flight needs more than full throttle, the steady descent at the "
                                    "thrust limit is trimmed instead (unless --strict).")
     add_condition_flags(p)
-    p.add_argument("--json", action="store_true", help="print the result document (condition and trim) as JSON")
+    add_output_flags(p, "print the result document (condition and trim) as JSON")
     p.set_defaults(func=_run)
 
 
@@ -24,5 +23,8 @@ def _run(args: argparse.Namespace) -> int:
     from jsblin.trim import format_trim
 
     _, tp = load_trimmed(args)
-    print(json.dumps(tp.to_dict(), indent=2) if args.json else format_trim(tp))
+    if args.json:
+        print_json(tp.to_dict())
+    else:
+        print(format_trim(tp))
     return 0

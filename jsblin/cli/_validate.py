@@ -7,7 +7,8 @@ import math
 from pathlib import Path
 from typing import Any
 
-from jsblin.cli._common import add_condition_flags, add_linearize_flags, add_output_dir
+from jsblin.cli._common import (add_condition_flags, add_linearize_flags, add_output_dir, add_output_flags,
+                                print_json, report_written)
 from jsblin.errors import UsageError
 
 __all__ = ["add_parser", "write_validation"]
@@ -20,8 +21,8 @@ def add_parser(subparsers: Any) -> None:
         description="Trim, linearize (body axes, 5-point), then fly from the trim a small doublet on each "
                     "control surface (elevator, aileron, rudder) and a throttle step in JSBSim and in the "
                     "linear model; print the normalized RMS mismatch per axis and state, and a verdict per "
-                    "axis and overall with the reason when it fails. Bounds: 2 %% on q and theta (elevator), "
-                    "p and phi (aileron), r and phi (rudder); 5 %% on u and theta (throttle). JSBSim flies at "
+                    "axis and overall with the reason when it fails. Bounds: 2 % on q and theta (elevator), "
+                    "p and phi (aileron), r and phi (rudder); 5 % on u and theta (throttle). JSBSim flies at "
                     "the step whose own integration error, predicted on the linear model, is a tenth of "
                     "the bound (JSBSim's 1/120 s halved as needed, at most 65536 steps a run).",
         epilog="outputs with -o DIR: validation.json, validation.csv (mismatch per axis and state), "
@@ -32,7 +33,7 @@ def add_parser(subparsers: Any) -> None:
                    help="length of every run, s (default 15)")
     add_linearize_flags(p)
     add_output_dir(p)
-    p.add_argument("--json", action="store_true", help="print validation.json on stdout instead of the table")
+    add_output_flags(p, "print validation.json on stdout instead of the table")
     p.set_defaults(func=_run)
 
 
@@ -58,9 +59,6 @@ def write_validation(validation: Any, out_dir: Path) -> list[Path]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    import json
-    import sys
-
     from jsblin.validate import DURATION_S
 
     if not (math.isfinite(args.duration) and args.duration > 2.0):
@@ -81,10 +79,10 @@ def _run(args: argparse.Namespace) -> int:
                                                    strict=args.strict)
     result = validate(session, trim_point, model, duration_s=duration_s, step=step)
     if args.json:
-        print(json.dumps(result.to_dict(), indent=2))
+        print_json(result.to_dict())
     else:
         print(result)
     if out_dir is not None:
         written = write_validation(result, out_dir)
-        print("wrote " + ", ".join(str(p) for p in written), file=sys.stderr if args.json else sys.stdout)
+        report_written(args, written)
     return 0
