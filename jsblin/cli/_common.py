@@ -38,7 +38,8 @@ class VersionAction(argparse.Action):
         from jsblin import __version__
         from jsblin.session import jsbsim_version
 
-        parser.exit(0, f"jsblin {__version__} (JSBSim {jsbsim_version()})\n")
+        sys.stdout.write(f"jsblin {__version__} (JSBSim {jsbsim_version()})\n")  # on stdout, as argparse's own
+        parser.exit(0)
 
 
 # -- output conventions (issue 17): every command has --json and --quiet ------------------
