@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Callable, Sequence
 
 from jsblin.derivatives import (
     BoundaryVerification,
@@ -166,7 +166,8 @@ def _check_map_options(params, limits, lines, tolerance, verify, points,
 def aircraft_stability_map(session, trim_point=None, *, params: Sequence[str] = ("Cnb", "Clb"),
                            limits: Sequence[float] | None = None, lines: Sequence[str] = LINE_KINDS,
                            tolerance: float | None = None, verify: int = 5, points: int = 5,
-                           strict: bool = False, steps: str = "adaptive") -> AircraftStabilityMap:
+                           strict: bool = False, steps: str = "adaptive",
+                           progress: Callable[[int, int, str], None] | None = None) -> AircraftStabilityMap:
     """The stability map of a trimmed JSBSim aircraft in two of its lateral derivatives.
 
     Trim (unless ``trim_point`` is given), linearize (body axes), measure the lateral
@@ -201,6 +202,9 @@ def aircraft_stability_map(session, trim_point=None, *, params: Sequence[str] = 
         Passed to every :func:`jsblin.trim.trim`.
     steps : {"adaptive", "appendix-b"}
         Steps of the linearizations (:func:`jsblin.linearize.linearize`).
+    progress : callable, optional
+        Called as ``progress(done_before, total, what)`` before each stage: the trim, the
+        linearization, the derivative measurement, the trace, then each re-flown point.
 
     Raises
     ------
@@ -222,20 +226,32 @@ def aircraft_stability_map(session, trim_point=None, *, params: Sequence[str] = 
         raise UsageError(f"the stability map is of the lateral modes (beta, p, r, phi), which with_states "
                          f"{','.join(session.with_states)} does not enter; map a session without extra states",
                          parameter="with_states")
+    total = 4 + verify
+
+    def stage(done: int, what: str) -> None:
+        if progress is not None:
+            progress(done, total, what)
+
+    stage(0, "trim")
     tp = trim(session, strict=strict) if trim_point is None else trim_point
+    stage(1, "linearization")
     model = linearize(session, tp, points=points, steps=steps)
+    stage(2, "derivatives")
     derivatives = measure_lateral_derivatives(session, tp, points=points)
     problem = lateral_problem(model, derivatives)
     eq = problem.equation(params)
     base = (derivatives.values[params[0]], derivatives.values[params[1]])
     limits = default_limits(base) if limits is None else limits
+    stage(3, "trace")
     smap = stability_map(eq, params[0], params[1], limits, lines=lines, tolerance=tolerance)
     exact = verify_stability_map(eq, smap)
     margin = base_point_margin(smap)
     verification = None
     if verify:
         verification = verify_boundary_points(session, problem, smap, verify, trim_kwargs={"strict": strict},
-                                              points=points, steps=steps)
+                                              points=points, steps=steps,
+                                              progress=None if progress is None else
+                                              lambda i, n: progress(4 + i, 4 + n, f"re-flying point {i + 1} of {n}"))
     modes = analyze_modes(problem.A, problem.states, trim_speed_m_s=derivatives.geometry.airspeed_m_s)
     return AircraftStabilityMap(
         aircraft=session.config.name, fcs=session.fcs, runtime_root=str(session.runtime.root),

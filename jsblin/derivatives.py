@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Mapping, Sequence
+from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -482,7 +482,8 @@ def _worst(values) -> float:
 def verify_points(session, problem: LateralProblem, params: Sequence[str], sample: BoundarySample,
                   crossings: Sequence[str] | None = None, *, scales: Sequence[float] = (1.0, 1.0),
                   zone: float = 1.0 / 300.0, trim_kwargs: Mapping | None = None, points: int = 5,
-                  max_solves: int = 10, steps: str = "adaptive") -> BoundaryVerification:
+                  max_solves: int = 10, steps: str = "adaptive",
+                  progress: Callable[[int, int], None] | None = None) -> BoundaryVerification:
     """Check sampled boundary points in the patched, re-trimmed and re-linearized aircraft.
 
     For each point of ``sample``:
@@ -528,6 +529,8 @@ def verify_points(session, problem: LateralProblem, params: Sequence[str], sampl
         Re-linearizations per point, at least 1 (1: no crossing solve).
     steps : {"adaptive", "appendix-b"}
         Steps of the re-linearizations (:func:`jsblin.linearize.linearize`).
+    progress : callable, optional
+        Called as ``progress(done_before, count)`` before each point is flown.
     """
     from jsblin.errors import JsblinError
 
@@ -553,6 +556,8 @@ def verify_points(session, problem: LateralProblem, params: Sequence[str], sampl
     total = 0
     try:
         for i, (pt, nrm) in enumerate(zip(sample.points, sample.normals)):
+            if progress is not None:
+                progress(i, len(sample.points))
             pt, nrm = np.asarray(pt, dtype=float), np.asarray(nrm, dtype=float)
             per_scaled = float(np.hypot(*(nrm / widths)))  # scaled length of a unit step along nrm
             reach = 20.0 * zone / per_scaled  # per rad along nrm
@@ -632,7 +637,8 @@ def verify_points(session, problem: LateralProblem, params: Sequence[str], sampl
 
 def verify_boundary_points(session, problem: LateralProblem, stability_map, count: int = 5, *,
                            trim_kwargs: Mapping | None = None, points: int = 5,
-                           max_solves: int = 10, steps: str = "adaptive") -> BoundaryVerification:
+                           max_solves: int = 10, steps: str = "adaptive",
+                           progress: Callable[[int, int], None] | None = None) -> BoundaryVerification:
     """Check ``count`` points of a traced map's boundary against the patched nonlinear model.
 
     The points are spread by arc length over the boundary segments (not the limit
@@ -649,7 +655,7 @@ def verify_boundary_points(session, problem: LateralProblem, stability_map, coun
     stability_map : jsblin.stability.region.StabilityMap
     count : int
         Points to check (default 5).
-    trim_kwargs, points, max_solves, steps
+    trim_kwargs, points, max_solves, steps, progress
         As for :func:`verify_points`.
     """
     segs = [s for s in stability_map.boundary if s.crossing != "limit" and len(s.points) > 1]
@@ -662,4 +668,4 @@ def verify_boundary_points(session, problem: LateralProblem, stability_map, coun
     crossings = [segs[k].mode or segs[k].crossing for k in sample.polyline]
     return verify_points(session, problem, stability_map.names, sample, crossings, scales=widths,
                          zone=stability_map.zone, trim_kwargs=trim_kwargs, points=points, max_solves=max_solves,
-                         steps=steps)
+                         steps=steps, progress=progress)

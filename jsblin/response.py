@@ -39,7 +39,7 @@ import re
 from contextlib import nullcontext
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, ContextManager, Mapping, Sequence
+from typing import Any, Callable, ContextManager, Mapping, Sequence
 
 import numpy as np
 
@@ -1039,11 +1039,13 @@ def run_response(session: Any, trim_point: Any, model: Any, specs: Sequence[Inpu
 
 def run_responses(session: Any, trim_point: Any, model: Any, specs: Sequence[InputSpec], duration_s: float,
                   dt_s: float | None = None, *, scales: Sequence[float] | None = None, method: str = "exact",
-                  input_rate_kind: str = "zero", reference: str = "unforced") -> dict[float, ResponseRun]:
+                  input_rate_kind: str = "zero", reference: str = "unforced",
+                  progress: Callable[[int, int, float], None] | None = None) -> dict[float, ResponseRun]:
     """:func:`run_response` at each amplitude factor in ``scales`` (default just 1).
 
     JSBSim's unforced run does not depend on the amplitude: it is flown once and reused.
     ``dt_s`` defaults to the session's step (the one its FCS was loaded for).
+    ``progress``, if given, is called as ``progress(done_before, total, factor)`` before each run.
 
     Returns
     -------
@@ -1055,7 +1057,10 @@ def run_responses(session: Any, trim_point: Any, model: Any, specs: Sequence[Inp
     check_timing(duration_s, dt_s)
     unforced = None
     runs = {}
-    for factor in scales or [1.0]:
+    factors = list(scales or [1.0])
+    for k, factor in enumerate(factors):
+        if progress is not None:
+            progress(k, len(factors), factor)
         run = run_response(session, trim_point, model, [s.scaled(factor) for s in specs], duration_s, dt_s,
                            method=method, input_rate_kind=input_rate_kind, reference=reference,
                            x_unforced=unforced)

@@ -248,12 +248,16 @@ def test_csv_documents_read_back_to_the_arrays():
 
 def test_run_responses_flies_the_unforced_reference_once():
     """Three amplitudes: one unforced JSBSim run plus one forced run each (4 simulate calls, exact),
-    and each run equals run_response at its factor bit for bit."""
+    and each run equals run_response at its factor bit for bit; the progress callback hears each
+    run before it flies."""
     model = _model()
     session = FakeSession(model)
     specs = _specs("elevator:doublet:0.5deg:1s")
-    runs = run_responses(session, _trim(model), model, specs, 3.0, 0.05, scales=[0.5, 1.0, 2.0])
+    heard = []
+    runs = run_responses(session, _trim(model), model, specs, 3.0, 0.05, scales=[0.5, 1.0, 2.0],
+                         progress=lambda *a: heard.append(a))
     assert list(runs) == [0.5, 1.0, 2.0] and session.calls == 4
+    assert heard == [(0, 3, 0.5), (1, 3, 1.0), (2, 3, 2.0)]
     alone = run_response(FakeSession(model), _trim(model), model, [s.scaled(2.0) for s in specs], 3.0, 0.05)
     np.testing.assert_array_equal(runs[2.0].x_linear, alone.x_linear)
 

@@ -272,13 +272,17 @@ def test_library_pipeline_is_the_steps_in_order(mapped):
     points as the steps called one by one (linearize, measure, lateral_problem,
     stability_map, verify_boundary_points): boundary points within 1e-12 per rad, re-flown
     max real parts within 1e-9 1/s (each re-trim starts from the session's last state, which
-    moves them by about 1e-12); its document's verification holds those points."""
+    moves them by about 1e-12); its document's verification holds those points. Its progress
+    callback hears every stage once, in order, before it runs (the CLI's progress line)."""
     import json
 
     from jsblin.aircraft_map import aircraft_stability_map
 
+    heard = []
     res = aircraft_stability_map(mapped["session"], mapped["trim"], params=("Cnb", "Clb"), limits=LIMITS,
-                                 lines=(), verify=5)
+                                 lines=(), verify=5, progress=lambda *a: heard.append(a))
+    assert heard == [(0, 9, "trim"), (1, 9, "linearization"), (2, 9, "derivatives"), (3, 9, "trace")] + [
+        (4 + k, 9, f"re-flying point {k + 1} of 5") for k in range(5)]
     smap, ver = mapped["map"], mapped["verification"]
     assert [s.mode for s in res.map.boundary] == [s.mode for s in smap.boundary]
     for a, b in zip(res.map.boundary, smap.boundary):

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from jsblin.cli._common import (add_condition_flags, add_linearize_flags, add_output_dir, add_output_flags, note,
-                                parse_float_list, print_json, report_written)
+                                parse_float_list, print_json, progress, report_written)
 from jsblin.errors import UnknownNameError, UsageError
 
 __all__ = ["add_parser"]
@@ -158,8 +158,10 @@ def _run(args: argparse.Namespace) -> int:
     check_timing(args.duration, step.dt_s)
     newton = thrust_per_control_unit(model)
     specs = [parse_input_spec(text, session.controls, newton_per_unit=newton) for text in args.inputs]
-    runs = run_responses(session, trim_point, model, specs, args.duration, step.dt_s, scales=scales,
-                         method=args.method, input_rate_kind=args.input_rate, reference=args.reference)
+    with progress(args, f"response {args.aircraft}") as bar:
+        runs = run_responses(session, trim_point, model, specs, args.duration, step.dt_s, scales=scales,
+                             method=args.method, input_rate_kind=args.input_rate, reference=args.reference,
+                             progress=lambda k, n, factor: bar.update(k, n, f"amplitude x{factor:g}"))
     if not step.ok:  # after the runs, which refuse a bad input first
         note(args, f"jsblin response: warning: {step.message}")
     about = "JSBSim's run without input" if args.reference == "unforced" else "the trim state"

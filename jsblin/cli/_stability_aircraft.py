@@ -57,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     """
     from jsblin._io import write_json_atomic
     from jsblin.aircraft_map import aircraft_stability_map
-    from jsblin.cli._common import parse_float_list, print_json, report_written, session_from_args
+    from jsblin.cli._common import parse_float_list, print_json, progress, report_written, session_from_args
     from jsblin.cli._stability import parse_lines, parse_params
     from jsblin.derivatives import increment_patch
 
@@ -67,10 +67,12 @@ def run(args: argparse.Namespace) -> int:
     if out is not None and out.exists() and not out.is_dir():
         raise UsageError(f"-o {args.output}: exists and is not a directory")
     session = session_from_args(args, increment_patch())
-    result = aircraft_stability_map(session, params=params, limits=limits,
-                                    lines=parse_lines(_DEFAULT_LINES if args.lines is None else args.lines),
-                                    tolerance=getattr(args, "tolerance", None), verify=args.verify,
-                                    points=args.points, strict=args.strict, steps=args.steps)
+    with progress(args, f"stability-map {args.aircraft}") as bar:
+        result = aircraft_stability_map(session, params=params, limits=limits,
+                                        lines=parse_lines(_DEFAULT_LINES if args.lines is None else args.lines),
+                                        tolerance=getattr(args, "tolerance", None), verify=args.verify,
+                                        points=args.points, strict=args.strict, steps=args.steps,
+                                        progress=bar.update)
     if args.json:
         print_json(result.to_dict())
     else:
