@@ -137,7 +137,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -676,7 +676,8 @@ def validation_session(session: Any, trim_point: Any, model: Any, *, duration_s:
 
 def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = DURATION_S,
              dt_s: float | None = None, axes: Sequence[str] | None = None,
-             diagnose: bool = True, step: Any = None) -> Validation:
+             diagnose: bool = True, step: Any = None,
+             progress: Callable[[int, int, str], None] | None = None) -> Validation:
     """Fly a small input on every control axis in JSBSim and in the model, and judge.
 
     Parameters
@@ -700,6 +701,8 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
     step : jsblin.timestep.StepChoice, optional
         How the step was chosen (:func:`validation_session`); by default the session's
         step is checked against the rule of :mod:`jsblin.timestep` and recorded as given.
+    progress : callable, optional
+        Called as ``progress(done_before, total, axis)`` before each axis is flown.
 
     Returns
     -------
@@ -733,7 +736,9 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
     unforced_gap: dict = {}  # the unforced flight against the zero-dt evaluations, for beyond_the_states
     drifting_axes: list[int] = []  # the engines are checked once, after every axis is flown
     results = []
-    for plan in plans:
+    for k, plan in enumerate(plans):
+        if progress is not None:
+            progress(k, len(plans), plan.axis)
         if plan.skip:
             results.append(AxisValidation(plan=plan, mismatch=(), verdict="not flown", reasons=(plan.skip,),
                                           worst_state="", worst_normalized_rms=float("nan")))

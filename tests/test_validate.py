@@ -141,6 +141,16 @@ def test_a_kink_at_the_trim_is_named_not_linearizable(vi):
     assert other.axis("elevator").verdict == "fail"
 
 
+def test_progress_hears_each_axis_before_it_is_flown(vi):
+    """validate's progress callback is called once per axis asked, in plan order, before its flight
+    (the CLI's progress line), and the axes flown are those asked."""
+    session, tp, model, _ = vi
+    heard = []
+    v = validate(session, tp, model, axes=("elevator", "rudder"), diagnose=False, progress=lambda *a: heard.append(a))
+    assert heard == [(0, 2, "elevator"), (1, 2, "rudder")]
+    assert [a.plan.axis for a in v.axes] == ["elevator", "rudder"]
+
+
 def test_a_control_without_effect_is_not_flown(vi):
     """A control whose column of B is zero (an axis the aircraft lacks) is "not flown" with its
     reason, and does not count against the overall verdict."""

@@ -6,7 +6,7 @@ import argparse
 import os
 
 from jsblin.cli._common import (add_condition_flags, add_linearize_flags, add_output_dir, add_output_flags,
-                                format_table, note, print_json, report_written)
+                                format_table, note, print_json, progress, report_written)
 
 _FORMATS = ("json", "npz", "mat")
 
@@ -92,7 +92,9 @@ def _run(args: argparse.Namespace) -> int:
                                                              step_scale=args.step_scale, axes="body",
                                                              steps=args.steps)
         flight, flight_tp, step = validation_session(session, tp, body, strict=args.strict)
-        validation = validate(flight, flight_tp, body, step=step)
+        with progress(args, f"validate {args.aircraft}") as bar:
+            validation = validate(flight, flight_tp, body, step=step,
+                                  progress=lambda k, n, axis: bar.update(k, n, f"flying the {axis}"))
         extra["validation"] = validation.to_dict()
     if args.json:
         print_json(model.to_dict(extra))

@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from jsblin.cli._common import (add_condition_flags, add_linearize_flags, add_output_dir, add_output_flags,
-                                print_json, report_written)
+                                print_json, progress, report_written)
 from jsblin.errors import UsageError
 
 __all__ = ["add_parser", "write_validation"]
@@ -77,7 +77,9 @@ def _run(args: argparse.Namespace) -> int:
     # The step of the flights follows from the model (jsblin.timestep); JSBSim is loaded again at it.
     session, trim_point, step = validation_session(session, trim_point, model, duration_s=duration_s,
                                                    strict=args.strict)
-    result = validate(session, trim_point, model, duration_s=duration_s, step=step)
+    with progress(args, f"validate {args.aircraft}") as bar:
+        result = validate(session, trim_point, model, duration_s=duration_s, step=step,
+                          progress=lambda k, n, axis: bar.update(k, n, f"flying the {axis}"))
     if args.json:
         print_json(result.to_dict())
     else:
