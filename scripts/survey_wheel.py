@@ -46,6 +46,8 @@ import xml.etree.ElementTree as ET
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from jsblin.cli._progress import Progress, is_terminal
+
 # (altitude ft, lift coefficient): the ladder of conditions, first that trims level wins
 _LADDER = ((5000.0, 0.5), (5000.0, 0.7), (5000.0, 0.35), (10000.0, 0.5), (2000.0, 0.7), (20000.0, 0.5),
            (1000.0, 1.0))
@@ -311,12 +313,17 @@ def main(argv: list[str] | None = None) -> int:
     def work(name: str) -> dict:
         return _run_one(name, args.root, args.timeout)
 
-    with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+    # jsblin's one progress line: drawn on a terminal only, so a redirected log holds the result
+    # lines alone, without carriage returns
+    bar = Progress("survey", enabled=is_terminal(sys.stderr))
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool, bar:
+        bar.update(0, len(todo))
         for row in pool.map(work, todo):
             done += 1
             rows[row["aircraft"]] = row
-            print(f"[{done}/{len(todo)}] {row['aircraft']}: {row.get('verdict')} ({row.get('time_s', 0):.1f} s, "
-                  f"{time.perf_counter() - t0:.0f} s total)", file=sys.stderr)
+            bar.write(f"[{done}/{len(todo)}] {row['aircraft']}: {row.get('verdict')} ({row.get('time_s', 0):.1f} s, "
+                      f"{time.perf_counter() - t0:.0f} s total)")
+            bar.update(done, len(todo), f"{time.perf_counter() - t0:.0f} s")
     ordered = [rows[n] for n in names]
     print(_table(ordered))
     print()

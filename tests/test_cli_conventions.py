@@ -272,3 +272,19 @@ def test_wrote_goes_to_stderr_in_text_mode(argv, files, tmp_path):
     assert status == 0, stderr
     assert "wrote" not in stdout and stdout.strip()
     assert stderr.splitlines()[-1] == "wrote " + ", ".join(str(out / f) for f in files)
+
+
+def test_progress_write_prints_above_the_line():
+    """Progress.write prints a log line whether or not the progress line is drawn: plainly when it
+    is not (a redirected stderr: no carriage return), above the redrawn line when it is."""
+    plain = io.StringIO()
+    with Progress("s", enabled=False, stream=plain) as bar:
+        bar.update(0, 2)
+        bar.write("[1/2] a: pass")
+    assert plain.getvalue() == "[1/2] a: pass\n"
+    term = _Terminal()
+    with Progress("s", enabled=True, stream=term) as bar:
+        bar.update(0, 2)
+        bar.write("[1/2] a: pass")
+    lines = term.getvalue().split("\n")
+    assert lines[0].endswith("[1/2] a: pass") and lines[1] == "\rs [------------------------] 0/2\x1b[K\r\x1b[K"

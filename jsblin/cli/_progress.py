@@ -52,6 +52,7 @@ class Progress:
         self.min_interval_s = min_interval_s
         self._last_draw = -float("inf")
         self._shown = False
+        self._line = ""
 
     def update(self, done: int, total: int, text: str = "") -> None:
         """Show that ``done`` of ``total`` steps are done; ``text`` says which is running or how it stands."""
@@ -63,10 +64,19 @@ class Progress:
         self._last_draw = now
         filled = self._WIDTH if total <= 0 else int(self._WIDTH * min(done, total) / total)
         bar = "#" * filled + "-" * (self._WIDTH - filled)
-        line = f"{self.label} [{bar}] {done}/{total}" + (f" {text}" if text else "")
-        self.stream.write("\r" + line + "\x1b[K")
+        self._line = f"{self.label} [{bar}] {done}/{total}" + (f" {text}" if text else "")
+        self.stream.write("\r" + self._line + "\x1b[K")
         self.stream.flush()
         self._shown = True
+
+    def write(self, text: str) -> None:
+        """Print the line ``text`` on the stream whether or not the progress line is drawn (a log
+        line such as a finished item's result): above the progress line, which is drawn again."""
+        if self._shown:
+            self.stream.write("\r\x1b[K" + text + "\n\r" + self._line + "\x1b[K")
+        else:
+            self.stream.write(text + "\n")
+        self.stream.flush()
 
     def close(self) -> None:
         """Erase the line (if one was drawn)."""
