@@ -201,8 +201,11 @@ def _argv(case, tmp_path, model_file):
 
 
 def test_every_command_is_covered_below():
-    """The cases below run every sub-command of the parser."""
-    assert {c.split()[0] for c in _CASES} == set(_subcommands(build_parser()))
+    """The cases below run every sub-command of the parser: a command added later needs a fast case
+    in _CASES, so its --json is held to the same checks."""
+    covered, commands = {c.split()[0] for c in _CASES}, set(_subcommands(build_parser()))
+    assert commands - covered == set(), f"add a fast case to _CASES for {sorted(commands - covered)}"
+    assert covered - commands == set()
 
 
 @pytest.mark.parametrize("case", list(_CASES))
