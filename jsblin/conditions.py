@@ -10,9 +10,10 @@ asks JSBSim's own atmosphere for the true airspeed.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from jsblin.errors import UsageError
+from jsblin.steady import LEVEL, SteadyFlight
 from jsblin.units import G0_M_S2, M_S_PER_KT
 
 __all__ = [
@@ -121,6 +122,9 @@ class FlightCondition:
         The table's printed Mach and airspeed (both are kept: they can disagree).
     notes : tuple of str
         The table's notes and anything jsblin assumed.
+    steady : SteadyFlight
+        The kind of steady flight to trim (default wings-level straight flight; see
+        :mod:`jsblin.steady`).
     """
 
     aircraft: str
@@ -141,6 +145,16 @@ class FlightCondition:
     table_mach: float | None = None
     table_vc_kt: float | None = None
     notes: tuple[str, ...] = field(default_factory=tuple)
+    steady: SteadyFlight = LEVEL
+
+    def with_steady(self, steady: SteadyFlight) -> "FlightCondition":
+        """This condition flown as the kind of steady flight ``steady`` (its description says so)."""
+        if steady.glide and self.gamma_deg != 0.0:
+            raise UsageError(f"--glide solves the flight-path angle: it cannot be combined with gamma_deg "
+                             f"({self.gamma_deg:g} deg)", parameter="gamma_deg")
+        words = steady.describe()
+        return replace(self, steady=steady,
+                       description=f"{self.description}, {words}" if words else self.description)
 
     def to_dict(self) -> dict:
         """The requested condition as a JSON-ready dict."""
@@ -164,6 +178,7 @@ class FlightCondition:
             "table_mach": self.table_mach,
             "table_vc_kt": self.table_vc_kt,
             "notes": list(self.notes),
+            "steady": self.steady.to_dict(),
         }
 
 

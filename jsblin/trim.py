@@ -36,7 +36,9 @@ import numpy as np
 from jsblin.conditions import FlightCondition
 from jsblin.errors import TrimError
 from jsblin.extra_states import kinds_of_states, state_units
+from jsblin.units import G0_M_S2
 from jsblin.session import MassProperties, Session
+from jsblin.steady import LEVEL, SteadyFlight, body_rates_rad_s, pitch_attitude_rad
 
 __all__ = ["TrimPoint", "trim", "format_trim", "TRIM_TOL_LINEAR_M_S2", "TRIM_TOL_ANGULAR_RAD_S2", "RESIDUAL_NAMES"]
 
@@ -54,6 +56,8 @@ RPM_RATE_TOL_PER_S = 1e-3
 _TOL = np.array([TRIM_TOL_LINEAR_M_S2, TRIM_TOL_LINEAR_M_S2, TRIM_TOL_ANGULAR_RAD_S2,
                  TRIM_TOL_LINEAR_M_S2, TRIM_TOL_ANGULAR_RAD_S2, TRIM_TOL_ANGULAR_RAD_S2])
 _MAX_ITER = 40
+# A glide's first flight-path angle, deg: about a lift-to-drag ratio of 20.
+_GLIDE_SEED_DEG = -3.0
 # The throttle's bracket (see _unpin_throttle): stop at this u_dot, m/s^2, and Newton finishes.
 _BRACKET_TOL_M_S2 = 1e-3
 _BRACKET_MAX = 30
@@ -82,8 +86,11 @@ class TrimPoint:
     converged : bool
         Every residual within 1e-6 m/s^2 and 1e-7 rad/s^2.
     how : str
-        ``"level"``, ``"gamma"`` (the flight-path angle asked for) or
-        ``"descent_at_thrust_limit"`` (level flight needed more than full throttle).
+        ``"level"``, ``"gamma"`` (the flight-path angle asked for),
+        ``"descent_at_thrust_limit"`` (level flight needed more than full throttle) or
+        ``"glide"`` (at idle, the flight-path angle solved); a turn, pull-up, sideslip or
+        engine out adds its kind (``turn``, ``pullup``, ``sideslip``, ``engine_out``),
+        joined by ``+`` (see :mod:`jsblin.steady`).
     gamma_deg : float
         Flight-path angle flown, deg.
     alpha_deg, beta_deg : float
@@ -110,6 +117,10 @@ class TrimPoint:
     notes : tuple of str
     state_names : tuple of str
         Names of the entries of ``x`` and ``xdot`` (the session's ``states``).
+    steady : dict
+        The kind of steady flight asked (``asked``) and what the trim flies: ``bank_deg``,
+        ``sideslip_deg``, ``turn_rate_deg_s`` and ``pitch_rate_deg_s`` (relative to the
+        horizon), ``load_factor`` [g].
     """
 
     condition: FlightCondition
@@ -139,6 +150,7 @@ class TrimPoint:
     runtime_model: dict
     notes: tuple[str, ...] = field(default_factory=tuple)
     state_names: tuple[str, ...] = Session.states
+    steady: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
         """The trim's document (``jsblin trim --json``), JSON-ready.
@@ -180,16 +192,30 @@ class TrimPoint:
             "mass": self.mass.to_dict(),
             "properties": dict(self.properties),
             "notes": list(self.notes),
+            "steady": dict(self.steady),
         }
 
 
 class _Problem:
-    """The trim equations: unknowns -> (x, u) -> the six residuals."""
+    """The trim equations: unknowns -> (x, u) -> the six residuals.
 
-    def __init__(self, session: Session, vt_m_s: float, gamma_rad: float):
+    The unknowns are (alpha, throttle, elevator, beta, aileron, rudder); the kind of steady
+    flight (:class:`jsblin.steady.SteadyFlight`) changes two of them: a glide (and a descent
+    at the thrust limit) solves the flight-path angle in the throttle's place, a sideslip
+    solves the bank angle in the sideslip's place. A turn fixes the bank and the turn rate,
+    a pull-up the pitch rate; the body rates follow from them and the attitude.
+    """
+
+    def __init__(self, session: Session, vt_m_s: float, gamma_rad: float, steady: SteadyFlight = LEVEL):
         self.s = session
         self.vt = vt_m_s
         self.gamma = gamma_rad
+        self.steady = steady
+        self.phi = steady.bank_rad(vt_m_s)  # the bank when given (0 wings level)
+        self.psi_dot = steady.turn_rate_rad_s(vt_m_s)
+        self.theta_dot = steady.pull_rate_rad_s(vt_m_s)
+        # A sideslip is given, and the bank that holds it is the fourth unknown.
+        self.beta = None if steady.sideslip_deg is None else math.radians(steady.sideslip_deg)
         names = [c.name for c in session.controls]
         self.i_thr = session.throttle_index
         self.i_ele = names.index("elevator") if "elevator" in names else None
@@ -200,18 +226,36 @@ class _Problem:
         self.u_base = np.array([0.0 if c.min <= 0.0 <= c.max else c.min for c in session.controls])
         self.free_gamma = False  # True: gamma is the unknown in the throttle's place
         self.throttle_fixed = None
+        if steady.glide:
+            self.free_gamma = True
+            if self.i_thr is not None:
+                self.throttle_fixed = session.controls[self.i_thr].min
 
-    def state(self, alpha: float, beta: float, gamma: float) -> np.ndarray:
+    @property
+    def unknown_names(self) -> list[str]:
+        """Names of the six unknowns, in ``z``'s order."""
+        return ["alpha", "gamma" if self.free_gamma else "throttle", "elevator",
+                "beta" if self.beta is None else "phi", "aileron", "rudder"]
+
+    def state(self, alpha: float, beta: float, gamma: float, phi: float = 0.0) -> np.ndarray:
+        if phi == 0.0 and self.psi_dot == 0.0 and self.theta_dot == 0.0:
+            # Wings level: sin(gamma) = cos(beta) sin(theta - alpha).
+            ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
+            theta = alpha + math.asin(max(-1.0, min(1.0, math.sin(gamma) / cb)))
+            u, w, v = self.vt * ca * cb, self.vt * sa * cb, self.vt * sb
+            # Steady on JSBSim's round Earth: the body turns with the local horizon.
+            p, q, r = self.s.level_horizon_rates_rad_s(u, w, v, theta)
+            return self.s.full_state([u, w, q, theta, v, p, r, 0.0, 0.0])
+        theta = pitch_attitude_rad(alpha, beta, phi, gamma)
         ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
-        # Wings level: sin(gamma) = cos(beta) sin(theta - alpha).
-        theta = alpha + math.asin(max(-1.0, min(1.0, math.sin(gamma) / cb)))
         u, w, v = self.vt * ca * cb, self.vt * sa * cb, self.vt * sb
-        # Steady on JSBSim's round Earth: the body turns with the local horizon.
-        p, q, r = self.s.level_horizon_rates_rad_s(u, w, v, theta)
-        return self.s.full_state([u, w, q, theta, v, p, r, 0.0, 0.0])
+        p, q, r = body_rates_rad_s(phi, theta, self.theta_dot, self.psi_dot)
+        # The rates relative to the horizon, plus the horizon's own turn (round Earth).
+        hp, hq, hr = self.s.horizon_rates_rad_s([u, w, 0.0, theta, v, 0.0, 0.0, phi, 0.0]).tolist()
+        return self.s.full_state([u, w, q + hq, theta, v, p + hp, r + hr, phi, 0.0])
 
     def unpack(self, z: np.ndarray | list[float]) -> tuple[np.ndarray, np.ndarray, float]:
-        alpha, third, ele, beta, ail, rud = z.tolist() if isinstance(z, np.ndarray) else z
+        alpha, third, ele, fourth, ail, rud = z.tolist() if isinstance(z, np.ndarray) else z
         u = self.u_base.copy()
         if self.free_gamma:
             gamma = third
@@ -226,7 +270,8 @@ class _Problem:
             u[self.i_ail] = ail
         if self.i_rud is not None:
             u[self.i_rud] = rud
-        return self.state(alpha, beta, gamma), u, gamma
+        beta, phi = (fourth, self.phi) if self.beta is None else (self.beta, fourth)
+        return self.state(alpha, beta, gamma, phi), u, gamma
 
     def residual(self, z: np.ndarray | list[float]) -> np.ndarray:
         x, u, _ = self.unpack(z)
@@ -245,13 +290,15 @@ class _Problem:
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Bounds of the unknowns: alpha and beta within a plausible envelope, the flight-path
-        angle (when free) within +-30 deg, controls within their travel (0 when absent)."""
+        angle (when free) within +-30 deg, the bank (when solved) within +-80 deg, controls
+        within their travel (0 when absent)."""
         def travel(i: int | None) -> tuple[float, float]:
             return (0.0, 0.0) if i is None else (self.s.controls[i].min, self.s.controls[i].max)
 
         third = (-math.radians(30), math.radians(30)) if self.free_gamma else travel(self.i_thr)
+        fourth = (-math.radians(20), math.radians(20)) if self.beta is None else (-math.radians(80), math.radians(80))
         pairs = [(-math.radians(20), math.radians(25)), third, travel(self.i_ele),
-                 (-math.radians(20), math.radians(20)), travel(self.i_ail), travel(self.i_rud)]
+                 fourth, travel(self.i_ail), travel(self.i_rud)]
         lo, hi = zip(*pairs)
         return np.array(lo), np.array(hi)
 
@@ -480,25 +527,34 @@ def _trim(session: Session, strict: bool) -> TrimPoint:
     session.pass_stats(reset=True)  # count this trim's zero-dt passes alone
     vt = session.true_airspeed_m_s(mach=cond.mach, vc_kt=cond.vc_kt if cond.mach is None else None)
     gamma = math.radians(cond.gamma_deg)
-    problem = _Problem(session, vt, gamma)
+    steady = cond.steady
+    problem = _Problem(session, vt, gamma, steady)
     # jsblin's own seed first: Newton from it converged at every Table VI condition in
     # 4-6 steps, in less time than JSBSim's full trim takes; FGTrim's answer is the
     # fallback starting point when it does not.
     seed = np.array([math.radians(3.0), 0.0, 0.0, 0.0, 0.0, 0.0])
-    if problem.i_thr is not None:
+    if problem.free_gamma:
+        seed[1] = math.radians(_GLIDE_SEED_DEG)
+    elif problem.i_thr is not None:
         thr = problem.s.controls[problem.i_thr]
         seed[1] = thr.min + 0.6 * thr.range
     z, r, iters, pinned = _newton(problem, seed)
     jsb = "not needed"
-    thr_pinned = problem.i_thr is not None and pinned[1]
+    thr_pinned = problem.i_thr is not None and pinned[1] and not problem.free_gamma
     if not np.all(np.abs(r) <= _TOL) and not thr_pinned:
         jseed, jsb = _jsbsim_seed(session, vt, gamma, problem)
         if jseed is not None:
+            # FGTrim's answer is wings-level straight powered flight: its alpha and controls
+            # start the other kinds too, with their own unknowns at their seeds.
+            if problem.free_gamma:
+                jseed[1] = seed[1]
+            if problem.beta is not None:
+                jseed[3] = 0.0
             z2, r2, more, pinned2 = _newton(problem, jseed)
             iters += more
             if np.max(np.abs(r2) / _TOL) < np.max(np.abs(r) / _TOL):
                 z, r, pinned = z2, r2, pinned2
-    if (not np.all(np.abs(r) <= _TOL) and problem.i_thr is not None and pinned[1]
+    if (not np.all(np.abs(r) <= _TOL) and thr_pinned
             and not _thrust_is_dead(problem, z)):
         unpinned = _unpin_throttle(problem, z)
         if unpinned is not None:
@@ -507,10 +563,10 @@ def _trim(session: Session, strict: bool) -> TrimPoint:
             if np.max(np.abs(r2) / _TOL) < np.max(np.abs(r) / _TOL):
                 z, r, pinned = z2, r2, pinned2
     notes: list[str] = []
-    how = "level" if gamma == 0.0 else "gamma"
+    how = "glide" if steady.glide else "level" if gamma == 0.0 else "gamma"
     deficit = None
     ok = bool(np.all(np.abs(r) <= _TOL))
-    thr_pinned_hi = (problem.i_thr is not None and pinned[1]
+    thr_pinned_hi = (problem.i_thr is not None and pinned[1] and not problem.free_gamma
                      and z[1] >= problem.s.controls[problem.i_thr].max)
     thr_pinned_any = problem.i_thr is not None and bool(pinned[1]) and not problem.free_gamma
     if not ok and thr_pinned_any and _thrust_is_dead(problem, z):
@@ -547,9 +603,13 @@ def _trim(session: Session, strict: bool) -> TrimPoint:
     _check_finite(cond, r)
     if not ok:
         axis, value = _worst(r)
-        names = ["alpha", "throttle" if not problem.free_gamma else "gamma", "elevator", "beta", "aileron", "rudder"]
+        names = problem.unknown_names
         limits = [names[i] for i in np.flatnonzero(pinned)]
         lim = f"; at its limit: {', '.join(limits)}" if limits else ""
+        held = [c for c in ("rudder", "aileron") if c in limits]
+        if problem.beta is not None and held:
+            lim += (f" (the {' and '.join(held)} cannot hold {steady.sideslip_deg:g} deg of sideslip at "
+                    f"this condition)")
         if problem.i_thr is not None and not problem.free_gamma and _thrust_is_dead(problem, z):
             lim += "; the engines give the same thrust at every throttle (not running?)"
         unit = _RESIDUAL_UNITS[RESIDUAL_NAMES.index(axis)]
@@ -573,13 +633,39 @@ def _trim(session: Session, strict: bool) -> TrimPoint:
     return TrimPoint(
         condition=cond, x=x, u=u, control_names=tuple(c.name for c in session.controls),
         control_units=tuple(c.unit for c in session.controls), xdot=xdot, residuals=residuals,
-        converged=True, how=how, gamma_deg=math.degrees(gamma_flown), alpha_deg=math.degrees(air["alpha_rad"]),
+        converged=True, how=_how(how, steady), gamma_deg=math.degrees(gamma_flown), alpha_deg=math.degrees(air["alpha_rad"]),
         beta_deg=math.degrees(air["beta_rad"]), vt_m_s=air["vt_m_s"], mach=air["mach"], vc_kt=air["vc_kt"],
         altitude_m=session.alt_m, qbar_pa=air["qbar_pa"], thrust_n=thrusts, level_deficit_m_s2=deficit,
         iterations=iters, jsbsim_trim=jsb, mass=session.mass_properties(), properties=props, fcs=session.fcs,
         runtime_model={"root": str(session.runtime.root), "patch": session.runtime.patch}, notes=tuple(notes),
-        state_names=tuple(session.states),
+        state_names=tuple(session.states), steady=_steady_achieved(steady, x, xdot, vt),
     )
+
+
+def _how(base: str, steady: SteadyFlight) -> str:
+    """``TrimPoint.how``: the kinds of steady flight joined by ``+`` (``turn``,
+    ``turn+engine_out``), after the vertical path when it is not level (``glide+turn``,
+    ``descent_at_thrust_limit+sideslip``); ``level`` alone for wings-level straight flight."""
+    kinds = [k for k in steady.kinds if k != "glide"]
+    return "+".join(([base] if base != "level" or not kinds else []) + kinds)
+
+
+def _steady_achieved(steady: SteadyFlight, x: np.ndarray, xdot: np.ndarray, vt_m_s: float) -> dict:
+    """What the trim flies, to compare with what was asked (``steady`` asked, then achieved):
+    bank and sideslip angles, the turn rate and pitch rate relative to the horizon (f's
+    Euler-angle rates), and the load factor, deg, deg/s and g.
+
+    The load factor is -f_z / g with the specific force along body z taken from the
+    trim's own accelerations, f_z = w_dot - (q u - p v) - g cos(theta) cos(phi) (flat-Earth
+    kinematics: the Earth's rotation adds about 1e-4 g).
+    """
+    u, w, q, theta, v, p = x[0], x[1], x[2], x[3], x[4], x[5]
+    phi = x[7]
+    f_z = xdot[1] - (q * u - p * v) - G0_M_S2 * math.cos(theta) * math.cos(phi)
+    return {"asked": steady.to_dict(), "bank_deg": math.degrees(phi),
+            "sideslip_deg": math.degrees(math.asin(max(-1.0, min(1.0, v / vt_m_s)))),
+            "turn_rate_deg_s": math.degrees(xdot[8]), "pitch_rate_deg_s": math.degrees(xdot[3]),
+            "load_factor": -f_z / G0_M_S2}
 
 
 def _check_propellers_steady(session: Session) -> None:
@@ -631,7 +717,7 @@ def format_trim(tp: TrimPoint) -> str:
     c = tp.condition
     lines = [f"{c.aircraft}  {('condition ' + c.condition_id + ': ') if c.condition_id else ''}"
              f"{c.description}  (c.g. {c.cg_label}, fcs {tp.fcs})"]
-    if tp.how == "descent_at_thrust_limit":
+    if "descent_at_thrust_limit" in tp.how.split("+"):
         lines.append(f"NOT LEVEL: level flight needs more thrust than the engines give (u_dot "
                      f"{tp.level_deficit_m_s2:+.3f} m/s^2 left at full throttle); trimmed the steady descent at "
                      f"full throttle: gamma {tp.gamma_deg:.2f} deg")

@@ -11,8 +11,8 @@ from jsblin._text import format_table
 from jsblin.errors import JsblinError, UsageError
 
 __all__ = ["FLAGS", "ArgumentParser", "run_command", "flag_message", "add_condition_flags", "add_linearize_flags",
-           "add_output_dir", "parse_float_list", "session_from_args", "load_trimmed", "format_table",
-           "VersionAction", "add_output_flags", "print_json", "note", "report_written", "progress"]
+           "add_output_dir", "parse_float_list", "session_from_args", "steady_from_args", "load_trimmed",
+           "format_table", "VersionAction", "add_output_flags", "print_json", "note", "report_written", "progress"]
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -128,6 +128,12 @@ FLAGS = {
     "value_range": "--range",
     "steps": "--steps",
     "with_states": "--with",
+    "gamma_deg": "--gamma-deg",
+    "bank_deg": "--bank-deg",
+    "turn_rate_deg_s": "--turn-rate-deg-s",
+    "load_factor": "--load-factor",
+    "sideslip_deg": "--sideslip-deg",
+    "engine_out": "--engine-out",
 }
 """The flag of each library parameter that a :class:`UsageError` may name."""
 
@@ -194,6 +200,19 @@ def _add_flags(parser: argparse.ArgumentParser, fcs_default: str | None) -> None
                    help="for --condition: which of the table's Mach and airspeed to hold (default mach)")
     g.add_argument("--strict", action="store_true",
                    help="fail instead of trimming the steady descent at the thrust limit")
+    k = parser.add_argument_group("kind of steady flight (default: wings-level straight flight)")
+    k.add_argument("--glide", action="store_true",
+                   help="unpowered: throttle at idle (or no engine), the flight-path angle solved")
+    k.add_argument("--bank-deg", type=float, metavar="B",
+                   help="steady coordinated level turn at bank B, deg (turn rate g tan(B) / V)")
+    k.add_argument("--turn-rate-deg-s", type=float, metavar="R",
+                   help="steady coordinated level turn at R deg/s (the bank follows)")
+    k.add_argument("--load-factor", type=float, metavar="N",
+                   help="symmetric pull-up at N g, wings level (q = g (N - 1) / V at the instant)")
+    k.add_argument("--sideslip-deg", type=float, metavar="B",
+                   help="steady straight sideslip at B deg, held with aileron and rudder (bank solved)")
+    k.add_argument("--engine-out", type=int, metavar="I",
+                   help="engine I (JSBSim's index, from 0) at idle; the others and the controls trim")
     a = parser.add_argument_group("aircraft")
     a.add_argument("--root", metavar="DIR", help="a JSBSim root directory holding aircraft/AIRCRAFT/")
     a.add_argument("--fcs", choices=("on", "off"), default=fcs_default,
@@ -288,11 +307,24 @@ def session_from_args(args: argparse.Namespace, extra_functions: tuple = (), dt_
             raise UsageError(f"no flight condition: give --altitude-ft H (--mach M | --vc-kts V){hint}")
         condition = explicit_condition(config.name, altitude_ft=args.altitude_ft, mach=args.mach,
                                        vc_kt=args.vc_kts, gamma_deg=args.gamma_deg)
+    condition = condition.with_steady(steady_from_args(args))
     fcs = args.fcs or config.default_fcs
     with_states = getattr(args, "with_states", ())
     if dt_s is None:
         return Session(config, root, condition, fcs, extra_functions, with_states=with_states)
     return Session(config, root, condition, fcs, extra_functions, dt_s=dt_s, with_states=with_states)
+
+
+def steady_from_args(args: argparse.Namespace):
+    """The :class:`~jsblin.steady.SteadyFlight` of ``--glide``, ``--bank-deg``, ``--turn-rate-deg-s``,
+    ``--load-factor``, ``--sideslip-deg`` and ``--engine-out`` (UsageError for a bad combination)."""
+    from jsblin.steady import steady_flight
+
+    return steady_flight(glide=getattr(args, "glide", False), bank_deg=getattr(args, "bank_deg", None),
+                         turn_rate_deg_s=getattr(args, "turn_rate_deg_s", None),
+                         load_factor=getattr(args, "load_factor", None),
+                         sideslip_deg=getattr(args, "sideslip_deg", None),
+                         engine_out=getattr(args, "engine_out", None))
 
 
 def load_trimmed(args: argparse.Namespace, extra_functions: tuple = (), dt_s: float | None = None):
