@@ -323,6 +323,38 @@ def _propeller_inertias_slug_ft2(xml: Path, root: Path) -> dict[int, float]:
     return out
 
 
+def _engine_out_controls(controls: tuple[Control, ...], engine: int | None
+                         ) -> tuple[tuple[Control, ...], tuple[tuple[str, float], ...]]:
+    """The controls with engine ``engine``'s throttle taken out of the throttle control, and
+    that throttle's property with its idle command (``(name, value)``, JSBSim's units).
+
+    The engine keeps its thrust property, so the trim reports every engine's thrust.
+
+    Raises
+    ------
+    UsageError
+        No throttle, a single engine, or no such engine among the throttle's.
+    """
+    if engine is None:
+        return controls, ()
+    k = next((i for i, c in enumerate(controls) if c.thrust_properties), None)
+    if k is None or len(controls[k].thrust_properties) < 2:
+        n = 0 if k is None else len(controls[k].thrust_properties)
+        raise UsageError(f"engine_out needs a throttle of two engines or more; this model's throttle has {n}",
+                         parameter="engine_out")
+    thr = controls[k]
+    want = f"propulsion/engine[{engine}]/thrust-lbs"
+    if want not in thr.thrust_properties or len(thr.properties) != len(thr.thrust_properties):
+        engines = [re.sub(r"\D", "", p) for p in thr.thrust_properties]
+        raise UsageError(f"engine_out must be one of the throttle's engines ({', '.join(engines)}), got {engine}",
+                         parameter="engine_out")
+    j = thr.thrust_properties.index(want)
+    kept = Control(thr.name, thr.properties[:j] + thr.properties[j + 1:], thr.unit, thr.per_property, thr.min,
+                   thr.max, thr.table_iii, thr.thrust_properties,
+                   (thr.note + "; " if thr.note else "") + f"engine {engine} out (held at idle)")
+    return controls[:k] + (kept,) + controls[k + 1:], ((thr.properties[j], thr.min / thr.per_property),)
+
+
 class Session:
     """A loaded JSBSim aircraft at a flight condition's configuration.
 
@@ -380,7 +412,8 @@ class Session:
         self.condition = condition
         self.fcs = fcs
         self._root, self._extra_functions = root, tuple(extra_functions)
-        self.controls: tuple[Control, ...] = config.controls(fcs)
+        # An engine out leaves the throttle control; its own throttle is held at idle.
+        self.controls, held = _engine_out_controls(config.controls(fcs), condition.steady.engine_out)
         self._load_args = (config, root, fcs, extra_functions, dt_s)  # for a retarget that must reload
         self.runtime: RuntimeModel = build_runtime(config, root, condition, fcs, extra_functions)
         with _quiet_fds() as read:
@@ -423,6 +456,7 @@ class Session:
         self._xdot_nodes += [self._node(x.rate) for x in io]
         self._si = np.concatenate([_SI, [x.si for x in io]])
         self._control_nodes = [[self._node(p) for p in c.properties] for c in self.controls]
+        self._held_controls = [(name, self._node(name).set_double_value, value) for name, value in held]
         self._thrust_nodes = [[self._node(p) for p in c.thrust_properties] for c in self.controls]
         self.throttle_index = next((i for i, c in enumerate(self.controls) if c.thrust_properties), None)
         self._lat_rad, self._lon_rad = 0.0, 0.0
@@ -552,8 +586,9 @@ class Session:
                 raise UsageError(f"retarget: the condition leaves {what} at the model's default, which "
                                  f"the loaded session no longer has ({what}={getattr(old, what)!r}): "
                                  "load a new Session")
-        if self._reinit_drops:
-            # JSBSim's re-initialization would lose part of the model: load it again.
+        if self._reinit_drops or condition.steady.engine_out != old.steady.engine_out:
+            # JSBSim's re-initialization would lose part of the model, or the controls
+            # change with the engine out: load it again.
             config, root, fcs, extra, dt_s = self._load_args
             self.__init__(config, root, condition, fcs, extra, dt_s)
             return
@@ -675,6 +710,8 @@ class Session:
             v = float(value) / per
             for set_value in setters:
                 set_value(v)
+        for _, set_value, v in self._held_controls:  # an engine out's throttle (JSBSim's trim moves it)
+            set_value(v)
 
     def read_state(self) -> np.ndarray:
         """The current states of the running simulation (``self.states``), SI (psi in (-pi, pi])."""
@@ -1113,6 +1150,8 @@ class Session:
         for c, value in zip(self.controls, u):
             for p in c.properties:
                 props[p] = float(value) / c.per_property
+        for name, _, value in self._held_controls:
+            props[name] = value
         if self.condition.flap_deg is not None and self.config.flap_property:
             props[self.config.flap_property] = self.get_property(self.config.flap_property)
         if self.condition.gear_down is not None and self.config.gear_property:
