@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Callable
 
 import numpy as np
 
@@ -226,6 +227,7 @@ class _Problem:
         self.u_base = np.array([0.0 if c.min <= 0.0 <= c.max else c.min for c in session.controls])
         self.free_gamma = False  # True: gamma is the unknown in the throttle's place
         self.throttle_fixed = None
+        self.log: Callable[[str], None] | None = None  # where --verbose's iterations go
         if steady.glide:
             self.free_gamma = True
             if self.i_thr is not None:
@@ -332,6 +334,11 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
     # The row selections of the loop, made once.
     tol_rows, scale_rows, scale_col = _TOL[rows] * 0.1, scale[rows], scale[rows, None]
     merit = ((r[rows] / scale_rows) ** 2).sum()
+    if problem.log is not None:
+        problem.log(f"newton: {len(idx)} unknowns ({', '.join(problem.unknown_names[j] for j in idx)}) "
+                    f"on {len(rows)} residuals ({', '.join(RESIDUAL_NAMES[i] for i in rows)}); angles in deg, controls in "
+                    f"their units, residuals in m/s^2 and rad/s^2")
+        problem.log(_iteration_line(problem, 0, z, r, None, 1.0))
     for it in range(1, _MAX_ITER + 1):
         if (np.abs(r[rows]) <= tol_rows).all():
             break
@@ -368,6 +375,8 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
         if new_merit >= merit and not fresh:
             J = None  # the kept Jacobian no longer points downhill: rebuild it here
             continue
+        if problem.log is not None:
+            problem.log(_iteration_line(problem, it, zt, rt, full, lam, fresh))
         z, r = zt, rt
         pinned = (z <= lo) | (z >= hi)
         # The trim equations are nearly linear in the unknowns, so one Jacobian usually
@@ -377,6 +386,26 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
             J = None
         merit = new_merit  # r's merit from here
     return z, r, it, pinned & act
+
+
+def _iteration_line(problem: _Problem, it: int, z: np.ndarray, r: np.ndarray, step: np.ndarray | None,
+                    lam: float, fresh: bool = True) -> str:
+    """One line of ``--verbose``: the unknowns after iteration ``it``, the residuals there and
+    the step taken to reach them (angles in deg, controls in their units; ``x lam`` the line
+    search's fraction of the Newton step; ``J kept`` when the last Jacobian served again)."""
+    names = problem.unknown_names
+    angle = {"alpha", "gamma", "beta", "phi"}
+
+    def value(name: str, v: float) -> str:
+        return f"{name} {math.degrees(v) if name in angle else v:+.6g}"
+
+    unknowns = " ".join(value(n, v) for n, v in zip(names, z.tolist()))
+    residuals = " ".join(f"{n} {v:+.2e}" for n, v in zip(RESIDUAL_NAMES, r.tolist()))
+    line = f"  {it:2d}: {unknowns} | {residuals}"
+    if step is not None:
+        moved = " ".join(value(n, v) for n, v in zip(names, (lam * step).tolist()) if v != 0.0)
+        line += f" | step {moved} (x {lam:g}{'' if fresh else ', J kept'})"
+    return line
 
 
 def _thrust_is_dead(problem: _Problem, z: np.ndarray) -> bool:
@@ -494,7 +523,7 @@ def _worst(r: np.ndarray) -> tuple[str, float]:
     return RESIDUAL_NAMES[i], float(r[i])
 
 
-def trim(session: Session, *, strict: bool = False) -> TrimPoint:
+def trim(session: Session, *, strict: bool = False, log: Callable[[str], None] | None = None) -> TrimPoint:
     """Trim the session's aircraft in steady wings-level flight at its condition.
 
     Parameters
@@ -504,6 +533,9 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
     strict : bool
         If level flight needs more than full throttle, raise instead of trimming the
         steady descent at the thrust limit.
+    log : callable, optional
+        Called with one line of text per stage of the solve and per Newton iteration (the
+        unknowns, the six residuals, the step): ``jsblin trim --verbose`` prints them on stderr.
 
     Returns
     -------
@@ -519,16 +551,21 @@ def trim(session: Session, *, strict: bool = False) -> TrimPoint:
     # trim that ends there is reported as not finite, so numpy's warnings would only be noise
     # on stderr beside the one-line error.
     with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        return _trim(session, strict)
+        return _trim(session, strict, log)
 
 
-def _trim(session: Session, strict: bool) -> TrimPoint:
+def _trim(session: Session, strict: bool, log: Callable[[str], None] | None) -> TrimPoint:
     cond = session.condition
     session.pass_stats(reset=True)  # count this trim's zero-dt passes alone
     vt = session.true_airspeed_m_s(mach=cond.mach, vc_kt=cond.vc_kt if cond.mach is None else None)
     gamma = math.radians(cond.gamma_deg)
     steady = cond.steady
     problem = _Problem(session, vt, gamma, steady)
+    problem.log = log
+    if log is not None:
+        log(f"trim {session.config.name} at {cond.description or 'the condition'}: "
+            f"{'+'.join(steady.kinds) or 'level'}, V {vt:.4g} m/s; tolerances {TRIM_TOL_LINEAR_M_S2:g} m/s^2, "
+            f"{TRIM_TOL_ANGULAR_RAD_S2:g} rad/s^2; from jsblin's seed")
     # jsblin's own seed first: Newton from it converged at every Table VI condition in
     # 4-6 steps, in less time than JSBSim's full trim takes; FGTrim's answer is the
     # fallback starting point when it does not.
@@ -543,6 +580,8 @@ def _trim(session: Session, strict: bool) -> TrimPoint:
     thr_pinned = problem.i_thr is not None and pinned[1] and not problem.free_gamma
     if not np.all(np.abs(r) <= _TOL) and not thr_pinned:
         jseed, jsb = _jsbsim_seed(session, vt, gamma, problem)
+        if log is not None:
+            log(f"not converged from jsblin's seed; JSBSim's own trim: {jsb}")
         if jseed is not None:
             # FGTrim's answer is wings-level straight powered flight: its alpha and controls
             # start the other kinds too, with their own unknowns at their seeds.
@@ -556,6 +595,8 @@ def _trim(session: Session, strict: bool) -> TrimPoint:
                 z, r, pinned = z2, r2, pinned2
     if (not np.all(np.abs(r) <= _TOL) and thr_pinned
             and not _thrust_is_dead(problem, z)):
+        if log is not None:
+            log("the throttle ended at a bound: bracketing u_dot's sign change over the throttle")
         unpinned = _unpin_throttle(problem, z)
         if unpinned is not None:
             z2, r2, more, pinned2 = unpinned
@@ -592,6 +633,8 @@ def _trim(session: Session, strict: bool) -> TrimPoint:
             raise TrimError(f"{message} (--strict: no descent trimmed)", "u_dot", deficit)
         problem.free_gamma = True
         problem.throttle_fixed = problem.s.controls[problem.i_thr].max
+        if log is not None:
+            log(message + "; solving the descent at full throttle (gamma in the throttle's place)")
         z0 = zl.copy()
         z0[1] = gamma + math.asin(max(-0.5, min(0.5, deficit / 9.80665)))
         z, r, more, pinned = _newton(problem, z0)
@@ -724,6 +767,11 @@ def format_trim(tp: TrimPoint) -> str:
     else:
         lines.append(f"trim: {tp.how}, gamma {tp.gamma_deg:.2f} deg, {tp.iterations} Newton iterations "
                      f"(JSBSim's own trim: {tp.jsbsim_trim})")
+    if tp.steady and tp.steady["asked"]["kinds"] and tp.steady["asked"]["kinds"] != ["glide"]:
+        st = tp.steady
+        lines.append(f"steady flight: bank {st['bank_deg']:.3f} deg, sideslip {st['sideslip_deg']:.3f} deg, turn rate "
+                     f"{st['turn_rate_deg_s']:.4f} deg/s, pitch rate {st['pitch_rate_deg_s']:.4f} deg/s (relative to "
+                     f"the horizon), load factor {st['load_factor']:.4f} g")
     rows = [["altitude_m", f"{c.altitude_m:.1f}", f"{tp.altitude_m:.1f}"],
             ["mach", "" if c.table_mach is None and c.mach is None else f"{(c.table_mach or c.mach):.3f}", f"{tp.mach:.4f}"],
             ["vc_kt", "" if c.table_vc_kt is None and c.vc_kt is None else f"{(c.table_vc_kt or c.vc_kt):.1f}", f"{tp.vc_kt:.1f}"],

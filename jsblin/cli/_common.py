@@ -12,7 +12,8 @@ from jsblin.errors import JsblinError, UsageError
 
 __all__ = ["FLAGS", "ArgumentParser", "run_command", "flag_message", "add_condition_flags", "add_linearize_flags",
            "add_output_dir", "parse_float_list", "session_from_args", "steady_from_args", "load_trimmed",
-           "format_table", "VersionAction", "add_output_flags", "print_json", "note", "report_written", "progress"]
+           "format_table", "VersionAction", "add_output_flags", "print_json", "note", "report_written", "progress",
+           "add_verbose_flag"]
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -332,4 +333,15 @@ def load_trimmed(args: argparse.Namespace, extra_functions: tuple = (), dt_s: fl
     from jsblin.trim import trim
 
     session = session_from_args(args, extra_functions, dt_s)
-    return session, trim(session, strict=args.strict)
+    log = _stderr_line if getattr(args, "verbose", False) else None
+    return session, trim(session, strict=args.strict, log=log)
+
+
+def add_verbose_flag(parser: argparse.ArgumentParser) -> None:
+    """Register ``--verbose``: the trim's solver iterations on stderr (see :func:`load_trimmed`)."""
+    parser.add_argument("--verbose", action="store_true",
+                        help="print the trim solver's iterations (unknowns, residuals, step) on stderr")
+
+
+def _stderr_line(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)

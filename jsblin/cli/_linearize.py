@@ -6,7 +6,7 @@ import argparse
 import os
 
 from jsblin.cli._common import (add_condition_flags, add_linearize_flags, add_output_dir, add_output_flags,
-                                format_table, note, print_json, progress, report_written)
+                                add_verbose_flag, format_table, note, print_json, progress, report_written)
 
 _FORMATS = ("json", "npz", "mat")
 
@@ -19,6 +19,7 @@ def add_parser(sub) -> None:
                     "carries an error estimate (the spread between two formulas) and entries whose estimate "
                     "passes 1 % of their size are named in a warning.")
     add_condition_flags(p)
+    add_verbose_flag(p)
     p.add_argument("--points", type=int, choices=(3, 5, 7), default=5, help="Lagrange formula (default 5)")
     p.add_argument("--axes", choices=("body", "stability", "wind"), default="body",
                    help="axes of the model (default body)")

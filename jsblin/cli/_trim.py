@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from jsblin.cli._common import add_condition_flags, add_output_flags, print_json
+from jsblin.cli._common import add_condition_flags, add_output_flags, add_verbose_flag, print_json
 
 
 def add_parser(sub) -> None:
@@ -13,6 +13,7 @@ def add_parser(sub) -> None:
                                    "If level flight needs more than full throttle, the steady descent at the "
                                    "thrust limit is trimmed instead (unless --strict).")
     add_condition_flags(p)
+    add_verbose_flag(p)
     add_output_flags(p, "print the result document (condition and trim) as JSON")
     p.set_defaults(func=_run)
 
