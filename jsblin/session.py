@@ -780,6 +780,13 @@ class Session:
                                         pass_step_s=_STEADY_STEP_S if i in self._turboprop_engines else 0.0))
         return out
 
+    def body_load_factors(self) -> tuple[float, float, float]:
+        """JSBSim's load factors (Nx, Ny, Nz) at the state last evaluated, g: the specific force
+        (aerodynamic and propulsive, no gravity) along the body axes over standard gravity, Nz
+        positive up (FGAuxiliary; Ny is what a slip ball shows)."""
+        return (self.get_property("accelerations/Nx"), self.get_property("accelerations/Ny"),
+                self.get_property("accelerations/Nz"))
+
     def engine_thrusts_n(self) -> list[float]:
         """Thrust of each engine of the throttle control, N."""
         if self.throttle_index is None:

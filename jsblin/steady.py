@@ -4,9 +4,13 @@ A :class:`SteadyFlight` says which kind of flight the trim solves (``trim.how`` 
 
 - ``glide``: unpowered, the throttle at idle and the flight-path angle solved;
 - ``turn``: a steady coordinated level turn at a bank ``phi`` (``bank_deg``) or a turn rate
-  (``turn_rate_deg_s``), related as in JSBSim's FGTrim (tTurn) by psi_dot = g tan(phi) / V;
+  (``turn_rate_deg_s``); JSBSim's FGTrim (tTurn) relates them by psi_dot = g tan(phi) / V,
+  which is exact for the bank of the lift (the wind axes') and is where the trim starts: it
+  then moves the quantity not given until JSBSim's lateral load factor Ny is zero (the slip
+  ball centred; on the 737 at 30 deg and 250 kt the rate is 0.66 % below g tan(phi) / V, and
+  that relation would leave Ny = 0.0033 g);
 - ``pullup``: a symmetric pull-up at a load factor N, wings level, the pitch rate at the
-  instant q = g (N - 1) / V (FGTrim's tPullup);
+  instant q = g (N - cos(gamma)) / V (FGTrim's setupPullup; g (N - 1) / V level);
 - ``sideslip``: steady straight flight at a sideslip angle, held with aileron and rudder;
   the bank angle is solved in the sideslip's place;
 - ``engine_out``: one engine of the throttle at idle, the others and the controls trimming
@@ -96,9 +100,12 @@ class SteadyFlight:
             return G0_M_S2 * math.tan(math.radians(self.bank_deg)) / vt_m_s
         return 0.0
 
-    def pull_rate_rad_s(self, vt_m_s: float) -> float:
-        """Pitch rate of a pull-up at ``vt_m_s`` (m/s), rad/s: g (N - 1) / V, or 0."""
-        return 0.0 if self.load_factor is None else G0_M_S2 * (self.load_factor - 1.0) / vt_m_s
+    def pull_rate_rad_s(self, vt_m_s: float, gamma_rad: float = 0.0) -> float:
+        """Pitch rate of a pull-up at ``vt_m_s`` (m/s), rad/s: g (N - cos(gamma)) / V (FGTrim's
+        setupPullup; g (N - 1) / V in level flight), or 0."""
+        if self.load_factor is None:
+            return 0.0
+        return G0_M_S2 * (self.load_factor - math.cos(gamma_rad)) / vt_m_s
 
     def describe(self) -> str:
         """A few words for the condition's description ("" for level flight)."""

@@ -57,6 +57,9 @@ RPM_RATE_TOL_PER_S = 1e-3
 _TOL = np.array([TRIM_TOL_LINEAR_M_S2, TRIM_TOL_LINEAR_M_S2, TRIM_TOL_ANGULAR_RAD_S2,
                  TRIM_TOL_LINEAR_M_S2, TRIM_TOL_ANGULAR_RAD_S2, TRIM_TOL_ANGULAR_RAD_S2])
 _MAX_ITER = 40
+# A coordinated turn's lateral load factor, g: the linear residuals' tolerance in g.
+_NY_TOL_G = TRIM_TOL_LINEAR_M_S2 / G0_M_S2
+_COORDINATE_MAX = 12
 # A glide's first flight-path angle, deg: about a lift-to-drag ratio of 20.
 _GLIDE_SEED_DEG = -3.0
 # The throttle's bracket (see _unpin_throttle): stop at this u_dot, m/s^2, and Newton finishes.
@@ -214,7 +217,7 @@ class _Problem:
         self.steady = steady
         self.phi = steady.bank_rad(vt_m_s)  # the bank when given (0 wings level)
         self.psi_dot = steady.turn_rate_rad_s(vt_m_s)
-        self.theta_dot = steady.pull_rate_rad_s(vt_m_s)
+        self.theta_dot = steady.pull_rate_rad_s(vt_m_s, gamma_rad)
         # A sideslip is given, and the bank that holds it is the fourth unknown.
         self.beta = None if steady.sideslip_deg is None else math.radians(steady.sideslip_deg)
         names = [c.name for c in session.controls]
@@ -643,6 +646,11 @@ def _trim(session: Session, strict: bool, log: Callable[[str], None] | None) -> 
         notes.append(message + f"; trimmed the steady descent at full throttle instead "
                                f"(gamma {math.degrees(z[1]):.2f} deg)")
         ok = bool(np.all(np.abs(r) <= _TOL))
+    if ok and steady.turning:
+        z, r, more, pinned, coordination = _coordinate(problem, z, log)
+        iters += more
+        notes.append(coordination)
+        ok = bool(np.all(np.abs(r) <= _TOL))
     _check_finite(cond, r)
     if not ok:
         axis, value = _worst(r)
@@ -660,6 +668,7 @@ def _trim(session: Session, strict: bool, log: Callable[[str], None] | None) -> 
                         f"(allowed {_TOL[RESIDUAL_NAMES.index(axis)]:g}){lim}", axis, value)
     x, u, gamma_flown = problem.unpack(z)
     xdot = session.xdot(x, u)
+    load_factors = session.body_load_factors()
     _check_propellers_steady(session)
     air = session.air_data()
     thrusts = tuple(session.engine_thrusts_n())
@@ -681,7 +690,7 @@ def _trim(session: Session, strict: bool, log: Callable[[str], None] | None) -> 
         altitude_m=session.alt_m, qbar_pa=air["qbar_pa"], thrust_n=thrusts, level_deficit_m_s2=deficit,
         iterations=iters, jsbsim_trim=jsb, mass=session.mass_properties(), properties=props, fcs=session.fcs,
         runtime_model={"root": str(session.runtime.root), "patch": session.runtime.patch}, notes=tuple(notes),
-        state_names=tuple(session.states), steady=_steady_achieved(steady, x, xdot, vt),
+        state_names=tuple(session.states), steady=_steady_achieved(steady, x, xdot, vt, load_factors),
     )
 
 
@@ -693,22 +702,77 @@ def _how(base: str, steady: SteadyFlight) -> str:
     return "+".join(([base] if base != "level" or not kinds else []) + kinds)
 
 
-def _steady_achieved(steady: SteadyFlight, x: np.ndarray, xdot: np.ndarray, vt_m_s: float) -> dict:
-    """What the trim flies, to compare with what was asked (``steady`` asked, then achieved):
-    bank and sideslip angles, the turn rate and pitch rate relative to the horizon (f's
-    Euler-angle rates), and the load factor, deg, deg/s and g.
-
-    The load factor is -f_z / g with the specific force along body z taken from the
-    trim's own accelerations, f_z = w_dot - (q u - p v) - g cos(theta) cos(phi) (flat-Earth
-    kinematics: the Earth's rotation adds about 1e-4 g).
-    """
-    u, w, q, theta, v, p = x[0], x[1], x[2], x[3], x[4], x[5]
-    phi = x[7]
-    f_z = xdot[1] - (q * u - p * v) - G0_M_S2 * math.cos(theta) * math.cos(phi)
-    return {"asked": steady.to_dict(), "bank_deg": math.degrees(phi),
-            "sideslip_deg": math.degrees(math.asin(max(-1.0, min(1.0, v / vt_m_s)))),
+def _steady_achieved(steady: SteadyFlight, x: np.ndarray, xdot: np.ndarray, vt_m_s: float,
+                     load_factors: tuple[float, float, float]) -> dict:
+    """What the trim flies, to compare with what was asked (``asked``): bank and sideslip angles,
+    deg, the turn rate and pitch rate relative to the horizon (f's Euler-angle rates), deg/s, and
+    JSBSim's load factors Nz and Ny (:meth:`Session.body_load_factors`), g."""
+    return {"asked": steady.to_dict(), "bank_deg": math.degrees(x[7]),
+            "sideslip_deg": math.degrees(math.asin(max(-1.0, min(1.0, x[4] / vt_m_s)))),
             "turn_rate_deg_s": math.degrees(xdot[8]), "pitch_rate_deg_s": math.degrees(xdot[3]),
-            "load_factor": -f_z / G0_M_S2}
+            "load_factor": load_factors[2], "lateral_load_factor": load_factors[1]}
+
+
+def _coordinate(problem: _Problem, z: np.ndarray, log: Callable[[str], None] | None
+                ) -> tuple[np.ndarray, np.ndarray, int, np.ndarray, str]:
+    """Coordinate a trimmed turn: no lateral load factor (JSBSim's Ny, the slip ball, zero).
+
+    FGTrim's turn rate g tan(phi) / V (tTurn) is exact for the bank of the lift (the wind
+    axes'), not for the Euler bank phi: at phi it leaves a side force (Ny 0.0033 g on the 737
+    at 30 deg, 250 kt; 0.013 g at 60 deg) that the sideslip then holds. The quantity not given
+    (the turn rate for a bank, the bank for a turn rate) is moved by the secant method, each
+    point a Newton trim of the six balances, until |Ny| is the linear residuals' tolerance
+    over g.
+
+    Returns
+    -------
+    z, residual, iterations, pinned, note
+    """
+    by_bank = problem.steady.bank_deg is not None
+    session = problem.s
+
+    def ny(zc: np.ndarray) -> float:
+        x, u, _ = problem.unpack(zc)
+        session.xdot(x, u)
+        return session.body_load_factors()[1]
+
+    def put(c: float) -> None:
+        if by_bank:
+            problem.psi_dot = c
+        else:
+            problem.phi = c
+
+    c0 = problem.psi_dot if by_bank else problem.phi
+    start, n0 = c0, ny(z)
+    what = "turn rate" if by_bank else "bank"
+    if log is not None:
+        log(f"coordinating the turn: Ny {n0:+.3e} g at the {what} of g tan(phi) / V; secant on the {what}")
+    iters, r, pinned = 0, problem.residual(z), np.zeros(6, dtype=bool)
+    c1, z1, n1 = c0, z, n0
+    if abs(n0) > _NY_TOL_G:
+        c1 = c0 * (1.0 + 1e-3)
+        for _ in range(_COORDINATE_MAX):
+            put(c1)
+            z1, r, more, pinned = _newton(problem, z1)
+            iters += more
+            n1 = ny(z1)
+            if log is not None:
+                log(f"  {what} {math.degrees(c1):+.8g} {'deg/s' if by_bank else 'deg'}: Ny {n1:+.3e} g")
+            if abs(n1) <= _NY_TOL_G or n1 == n0:
+                break
+            c0, n0, c1 = c1, n1, c1 - n1 * (c1 - c0) / (n1 - n0)
+    if abs(n1) > _NY_TOL_G:
+        raise TrimError(f"no coordinated turn at {session.condition.description}: the lateral load factor stays "
+                        f"{n1:+.3g} g (allowed {_NY_TOL_G:.2g})", "v_dot", n1 * G0_M_S2)
+    rel = (c1 - start) / start
+    if by_bank:
+        note = (f"coordinated turn (Ny {n1:+.1e} g): turn rate {math.degrees(c1):.5g} deg/s, {100 * rel:+.3f} % "
+                f"from g tan(phi) / V ({math.degrees(start):.5g} deg/s), the bank of the lift not being the "
+                f"Euler bank")
+    else:
+        note = (f"coordinated turn (Ny {n1:+.1e} g): bank {math.degrees(c1):.5g} deg, {100 * rel:+.3f} % from "
+                f"atan(psi_dot V / g) ({math.degrees(start):.5g} deg), the bank of the lift not being the Euler bank")
+    return z1, r, iters, pinned, note
 
 
 def _check_propellers_steady(session: Session) -> None:
@@ -771,7 +835,7 @@ def format_trim(tp: TrimPoint) -> str:
         st = tp.steady
         lines.append(f"steady flight: bank {st['bank_deg']:.3f} deg, sideslip {st['sideslip_deg']:.3f} deg, turn rate "
                      f"{st['turn_rate_deg_s']:.4f} deg/s, pitch rate {st['pitch_rate_deg_s']:.4f} deg/s (relative to "
-                     f"the horizon), load factor {st['load_factor']:.4f} g")
+                     f"the horizon), load factors Nz {st['load_factor']:.4f} g, Ny {st['lateral_load_factor']:+.2e} g")
     rows = [["altitude_m", f"{c.altitude_m:.1f}", f"{tp.altitude_m:.1f}"],
             ["mach", "" if c.table_mach is None and c.mach is None else f"{(c.table_mach or c.mach):.3f}", f"{tp.mach:.4f}"],
             ["vc_kt", "" if c.table_vc_kt is None and c.vc_kt is None else f"{(c.table_vc_kt or c.vc_kt):.1f}", f"{tp.vc_kt:.1f}"],

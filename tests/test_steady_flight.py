@@ -5,7 +5,8 @@ Source: issue 13 item 2 and its "Done when": residuals within the trim's toleran
 bank and the turn rate, the pull-up's pitch rate g (N - 1) / V (JSBSim's FGTrim, tPullup),
 the sideslip as asked within 0.1 %; the linear model there followed by JSBSim's own flight
 (validate's doublets and bounds: 1.5 % of the elevator's travel, 2.5 % of the aileron's,
-2 % normalized RMS on q, theta and p, phi); the turn still a turn after 20 s; the bad
+2 % normalized RMS on q, theta and p, phi); the turn still a turn after 20 s and coordinated (JSBSim's lateral
+load factor Ny zero; FGTrim's g tan(phi) / V, exact for the lift's bank, within 1 %); the bad
 combinations one line and their exit status. The kinematics are checked against the
 direction-cosine matrix of the 3-2-1 Euler angles, computed here independently.
 """
@@ -129,8 +130,8 @@ def case(request):
 
 
 def test_trim_flies_the_kind_asked(case):
-    """Residuals within 1e-6 m/s^2 / 1e-7 rad/s^2; bank, turn rate, pitch rate g (N - 1) / V and sideslip
-    within 0.1 % of what was asked (rates relative to the horizon: f's Euler-angle rates); the glide at idle
+    """Residuals within 1e-6 m/s^2 / 1e-7 rad/s^2; bank or turn rate (the turn coordinated: JSBSim's Ny within
+    the residuals' tolerance), pitch rate g (N - 1) / V and sideslip within 0.1 % of what was asked (rates relative to the horizon: f's Euler-angle rates); the glide at idle
     descending; the engine out at idle thrust while the others carry the aircraft."""
     aircraft, kind, session, tp = case
     lin = [tp.residuals[n] for n in ("u_dot", "w_dot", "v_dot")]
@@ -141,11 +142,15 @@ def test_trim_flies_the_kind_asked(case):
     phi, psi_dot, theta_dot = tp.x[7], tp.xdot[8], tp.xdot[3]
     if kind == "bank":
         assert math.degrees(phi) == pytest.approx(30.0, rel=1e-3)
-        assert psi_dot == pytest.approx(G0_M_S2 * math.tan(phi) / v, rel=1e-3)
+        # Coordinated: no lateral load factor; the rate is FGTrim's g tan(phi) / V but for the lift's bank,
+        # which is not the Euler bank (and JSBSim's gravity less the Earth's centrifugal is not 9.80665).
+        assert abs(st["lateral_load_factor"]) <= TRIM_TOL_LINEAR_M_S2 / G0_M_S2
+        assert psi_dot == pytest.approx(G0_M_S2 * math.tan(phi) / v, rel=0.01)
         assert tp.how == "turn"
     elif kind == "turn_rate":
         assert math.degrees(psi_dot) == pytest.approx(3.0, rel=1e-3)
-        assert math.tan(phi) == pytest.approx(psi_dot * v / G0_M_S2, rel=1e-3)
+        assert abs(st["lateral_load_factor"]) <= TRIM_TOL_LINEAR_M_S2 / G0_M_S2
+        assert math.tan(phi) == pytest.approx(psi_dot * v / G0_M_S2, rel=0.015)
     elif kind == "pullup":
         assert theta_dot == pytest.approx(G0_M_S2 * 0.5 / v, rel=1e-3)
         assert abs(phi) < 1e-9 and tp.how == "pullup"
