@@ -153,11 +153,16 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     input_steps = dict(zip(inputs, su.tolist()))
     k = session.throttle_index
     dT_scale = None
+    if k is not None and not (math.isfinite(J[n, n + k]) and abs(J[n, n + k]) > 1e-9):
+        # No thrust slope at the trim (a turbine at idle in a glide: FGTurbine's trim-phase thrust
+        # grows as the throttle squared from idle): the column stays per unit of the throttle.
+        input_map[session.controls[k].name]["note"] = ("thrust does not respond to the throttle at the trim "
+                                                       f"(dT/dthrottle {J[n, n + k]:.3g} N): the column is per "
+                                                       "unit throttle")
+        k = None
     if k is not None:
         dT = J[n, n + k]  # N per unit throttle
         dT_err = E[n, n + k]
-        if not (math.isfinite(dT) and abs(dT) > 1e-9):
-            raise RuntimeError("thrust does not respond to the throttle at the trim point")
         B = B.copy()
         B_err = B_err.copy()
         col = B[:, k] / dT

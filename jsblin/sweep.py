@@ -52,6 +52,7 @@ from typing import Any, Callable, Sequence
 
 from jsblin._io import write_text_atomic
 from jsblin.errors import JsblinError, UsageError
+from jsblin.steady import LEVEL, SteadyFlight
 
 __all__ = [
     "SweepPoint",
@@ -127,6 +128,8 @@ class SweepPoint:
         Fail instead of trimming a descent at the thrust limit.
     with_states : tuple of str
         Extra states of the model (:mod:`jsblin.extra_states`), e.g. ``("altitude",)``.
+    steady : SteadyFlight
+        The kind of steady flight trimmed (:mod:`jsblin.steady`; default level).
     """
 
     name: str
@@ -147,6 +150,7 @@ class SweepPoint:
     strict: bool = False
     steps: str = "adaptive"
     with_states: tuple[str, ...] = ()
+    steady: SteadyFlight = LEVEL
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready dict (stored with every result, compared on resume).
@@ -158,6 +162,8 @@ class SweepPoint:
         doc["with_states"] = list(self.with_states)
         if not self.with_states:
             del doc["with_states"]
+        if self.steady == LEVEL:
+            del doc["steady"]  # a level sweep written before the kinds of flight still resumes
         return doc
 
 
@@ -238,7 +244,8 @@ def _label(value: float, decimals: int = 0) -> str:
 
 def _point_name(aircraft: str, condition_id: str | None, cg: str | None, weight_kg: float | None,
                 altitude_ft: float | None, mach: float | None, vc_kt: float | None,
-                gamma_deg: float | None, points: int, with_states: tuple[str, ...] = ()) -> str:
+                gamma_deg: float | None, points: int, with_states: tuple[str, ...] = (),
+                steady: SteadyFlight = LEVEL) -> str:
     parts = [aircraft]
     if condition_id is not None:
         parts.append(condition_id)
@@ -253,6 +260,11 @@ def _point_name(aircraft: str, condition_id: str | None, cg: str | None, weight_
         parts.append(f"V{_label(vc_kt)}kt")
     if gamma_deg is not None and gamma_deg != 0.0:
         parts.append(f"g{_label(gamma_deg)}deg")
+    for value, label in ((steady.glide or None, "glide"), (steady.bank_deg, "bank{}deg"),
+                         (steady.turn_rate_deg_s, "turn{}degs"), (steady.load_factor, "n{}g"),
+                         (steady.sideslip_deg, "beta{}deg"), (steady.engine_out, "engine{}out")):
+        if value is not None:
+            parts.append(label.format(_label(value)) if "{}" in label else label)
     parts.append(f"p{points}")
     if with_states:
         from jsblin.extra_states import state_names
@@ -287,7 +299,8 @@ def build_points(aircraft: str, *, conditions: str | Sequence[str] | None = None
                  hold: str = "mach", points: Sequence[int] = (5,), axes: str = "body",
                  step_scale: float = 1.0, fcs: str | None = None, root: str | os.PathLike | None = None,
                  steps: str = "adaptive",
-                 strict: bool = False, with_states: tuple[str, ...] = ()) -> tuple[SweepPoint, ...]:
+                 strict: bool = False, with_states: tuple[str, ...] = (),
+                 steady: SteadyFlight = LEVEL) -> tuple[SweepPoint, ...]:
     """The points of a sweep, in order (condition or altitude, then c.g., weight, speed, formula).
 
     Three kinds of sweep:
@@ -403,12 +416,13 @@ def build_points(aircraft: str, *, conditions: str | Sequence[str] | None = None
                 for w in w_list:
                     for mach, vc in speeds:
                         for p in points:
-                            name = _point_name(config.name, cid, cg, w, alt, mach, vc, gamma_deg, p, with_states)
+                            name = _point_name(config.name, cid, cg, w, alt, mach, vc, gamma_deg, p, with_states,
+                                               steady)
                             out.append(SweepPoint(
                                 name=name, aircraft=aircraft, root=root_text, fcs=fcs, condition_id=cid, cg=cg,
                                 weight_kg=w, altitude_ft=alt, mach=mach, vc_kt=vc, gamma_deg=gamma_deg,
                                 hold=hold, points=p, axes=axes, step_scale=step_scale, strict=strict,
-                                steps=steps, with_states=with_states))
+                                steps=steps, with_states=with_states, steady=steady))
     names: set[str] = set()
     for pt in out:
         if pt.name in names:
@@ -440,7 +454,7 @@ def point_condition(point: SweepPoint, config=None):
         config, _ = resolve_config(point.aircraft, point.root)
     if point.condition_id is None:
         return explicit_condition(config.name, altitude_ft=point.altitude_ft, mach=point.mach,
-                                  vc_kt=point.vc_kt, gamma_deg=point.gamma_deg)
+                                  vc_kt=point.vc_kt, gamma_deg=point.gamma_deg).with_steady(point.steady)
     cond = named_condition(config, point.condition_id, cg=point.cg, hold=point.hold)
     if point.weight_kg is not None:
         ratio = point.weight_kg / cond.weight_kg
@@ -464,7 +478,7 @@ def point_condition(point: SweepPoint, config=None):
                        table_mach=None, table_vc_kt=None,
                        description=f"condition {cond.condition_id} configuration at {flown.description}",
                        notes=notes + ("altitude and/or speed from the sweep grid, not the table",))
-    return cond
+    return cond.with_steady(point.steady)
 
 
 # --------------------------------------------------------------------------- results

@@ -13,7 +13,7 @@ from jsblin.errors import JsblinError, UsageError
 __all__ = ["FLAGS", "ArgumentParser", "run_command", "flag_message", "add_condition_flags", "add_linearize_flags",
            "add_output_dir", "parse_float_list", "session_from_args", "steady_from_args", "load_trimmed",
            "format_table", "VersionAction", "add_output_flags", "print_json", "note", "report_written", "progress",
-           "add_verbose_flag"]
+           "add_verbose_flag", "add_steady_flags"]
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -201,6 +201,18 @@ def _add_flags(parser: argparse.ArgumentParser, fcs_default: str | None) -> None
                    help="for --condition: which of the table's Mach and airspeed to hold (default mach)")
     g.add_argument("--strict", action="store_true",
                    help="fail instead of trimming the steady descent at the thrust limit")
+    add_steady_flags(parser)
+    a = parser.add_argument_group("aircraft")
+    a.add_argument("--root", metavar="DIR", help="a JSBSim root directory holding aircraft/AIRCRAFT/")
+    a.add_argument("--fcs", choices=("on", "off"), default=fcs_default,
+                   help="off: bare airframe (FCS feedback such as a yaw damper removed); "
+                        "on: as JSBSim flies it (default: the aircraft's own, on for unknown aircraft)")
+
+
+def add_steady_flags(parser: argparse.ArgumentParser) -> None:
+    """Register the kind of steady flight (``--glide``, ``--bank-deg``, ``--turn-rate-deg-s``,
+    ``--load-factor``, ``--sideslip-deg``, ``--engine-out``; :func:`steady_from_args` reads them):
+    part of CONDITION-FLAGS, and of sweep's points."""
     k = parser.add_argument_group("kind of steady flight (default: wings-level straight flight)")
     k.add_argument("--glide", action="store_true",
                    help="unpowered: throttle at idle (or no engine), the flight-path angle solved")
@@ -214,11 +226,6 @@ def _add_flags(parser: argparse.ArgumentParser, fcs_default: str | None) -> None
                    help="steady straight sideslip at B deg, held with aileron and rudder (bank solved)")
     k.add_argument("--engine-out", type=int, metavar="I",
                    help="engine I (JSBSim's index, from 0) at idle; the others and the controls trim")
-    a = parser.add_argument_group("aircraft")
-    a.add_argument("--root", metavar="DIR", help="a JSBSim root directory holding aircraft/AIRCRAFT/")
-    a.add_argument("--fcs", choices=("on", "off"), default=fcs_default,
-                   help="off: bare airframe (FCS feedback such as a yaw damper removed); "
-                        "on: as JSBSim flies it (default: the aircraft's own, on for unknown aircraft)")
 
 
 def add_linearize_flags(parser: argparse.ArgumentParser, *, extra_states: bool = True) -> None:

@@ -6,7 +6,8 @@ import argparse
 import os
 import sys
 
-from jsblin.cli._common import add_linearize_flags, add_output_flags, print_json, progress, report_written
+from jsblin.cli._common import (add_linearize_flags, add_output_flags, add_steady_flags, print_json, progress,
+                                report_written)
 
 __all__ = ["add_parser"]
 
@@ -37,6 +38,7 @@ def add_parser(sub) -> None:
     g.add_argument("--hold", choices=("mach", "vc"), default="mach",
                    help="for --conditions: which of the table's Mach and airspeed to hold (default mach)")
     g.add_argument("--points", default="5", metavar="LIST", help="Lagrange formulas among 3,5,7 (default 5)")
+    add_steady_flags(p)
     m = p.add_argument_group("model")
     m.add_argument("--axes", choices=("body", "stability", "wind"), default="body", help="axes (default body)")
     m.add_argument("--step-scale", type=float, default=1.0, metavar="K",
@@ -82,6 +84,7 @@ def _fmt_s(seconds: float | None) -> str:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from jsblin.cli._common import steady_from_args
     from jsblin.errors import UsageError
     from jsblin.sweep import (FIGURE_FILE, SUMMARY_CSV, SUMMARY_TXT, build_points, format_summary, parse_grid,
                               run_sweep)
@@ -98,7 +101,8 @@ def _run(args: argparse.Namespace) -> int:
     points = build_points(args.aircraft, conditions=args.conditions, cgs=cgs, weights_kg=weights, altitudes_ft=alts,
                           machs=machs, vcs_kt=vcs, gamma_deg=args.gamma_deg, hold=args.hold,
                           points=_points_list(args.points), axes=args.axes, step_scale=args.step_scale, fcs=args.fcs,
-                          root=args.root, strict=args.strict, steps=args.steps, with_states=args.with_states)
+                          root=args.root, strict=args.strict, steps=args.steps, with_states=args.with_states,
+                          steady=steady_from_args(args))
     bar = progress(args, f"sweep {args.aircraft}", force=args.progress)
 
     def step(state) -> None:
