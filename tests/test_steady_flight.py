@@ -225,3 +225,48 @@ def test_gliders_trim_a_glide(glider):
     x = session.simulate(tp.x, np.tile(tp.u, (n, 1)))
     sink = (x[-1, 9] - x[0, 9]) / 20.0
     assert sink == pytest.approx(tp.vt_m_s * math.sin(math.radians(tp.gamma_deg)), rel=0.01)
+
+
+@pytest.mark.parametrize("aircraft", list(_AIRCRAFT))
+def test_engine_out_holds_that_throttle_at_idle(aircraft):
+    """The engine out is taken out of the throttle control and its command held at idle, also in the
+    properties that recreate the trim in plain JSBSim (the 737's and 787-8's throttles are per engine)."""
+    session, tp = _load(aircraft, "engine_out")
+    throttle = session.controls[session.throttle_index]
+    held = "fcs/throttle-cmd-norm[1]"
+    assert held not in throttle.properties and "fcs/throttle-cmd-norm[0]" in throttle.properties
+    assert tp.properties[held] == throttle.min / throttle.per_property
+    assert tp.properties["fcs/throttle-cmd-norm[0]"] == pytest.approx(tp.u[session.throttle_index])
+
+
+def test_verbose_prints_the_solver_iterations(run_cli):
+    """--verbose: the stages and one line per Newton iteration on stderr, the last of the first solve
+    within the tolerances; stdout is the same trim as without it."""
+    argv = ["trim", "737", "--altitude-ft", "10000", "--vc-kts", "250", "--bank-deg", "30"]
+    code, quiet_out, quiet_err = run_cli(argv)
+    code_v, out, err = run_cli(argv + ["--verbose"])
+    assert code == code_v == 0 and out == quiet_out and quiet_err == ""
+    lines = err.splitlines()
+    assert lines[0].startswith("trim 737 at 10000 ft, 250 kt CAS, turn at 30 deg bank: turn")
+    assert lines[1].startswith("newton: 6 unknowns (alpha, throttle, elevator, beta, aileron, rudder) on 6 residuals")
+    first = []
+    for line in lines[2:]:
+        if not line.startswith("  ") or "Ny" in line:
+            break
+        first.append(line)
+    assert len(first) >= 3 and all("| step " in line for line in first[1:])
+    residuals = [float(v) for v in first[-1].split("|")[1].split()[1::2]]
+    assert len(residuals) == 6 and max(abs(v) for v in residuals) <= TRIM_TOL_LINEAR_M_S2
+    assert any(line.startswith("coordinating the turn: Ny") for line in lines)
+
+
+def test_sweep_points_carry_the_kind():
+    """A sweep's points fly the kind asked (in their name and condition); a level point's document has no
+    ``steady`` key, so a sweep directory written before the kinds of flight resumes unchanged."""
+    from jsblin.sweep import build_points, point_condition
+
+    (turn,) = build_points("737", altitudes_ft=[10000.0], vcs_kt=[250.0], steady=steady_flight(bank_deg=30.0))
+    (level,) = build_points("737", altitudes_ft=[10000.0], vcs_kt=[250.0])
+    assert turn.name == "737_h10000ft_V250kt_bank30deg_p5" and level.name == "737_h10000ft_V250kt_p5"
+    assert point_condition(turn).steady.bank_deg == 30.0 and point_condition(level).steady.kinds == ()
+    assert turn.to_dict()["steady"]["bank_deg"] == 30.0 and "steady" not in level.to_dict()
