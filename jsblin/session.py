@@ -590,7 +590,7 @@ class Session:
             # JSBSim's re-initialization would lose part of the model, or the controls
             # change with the engine out: load it again.
             config, root, fcs, extra, dt_s = self._load_args
-            self.__init__(config, root, condition, fcs, extra, dt_s)
+            self.__init__(config, root, condition, fcs, extra, dt_s, with_states=self.with_states)
             return
         fd, planet = tempfile.mkstemp(prefix="jsblin-planet-", suffix=".xml")
         try:

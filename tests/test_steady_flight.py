@@ -270,3 +270,17 @@ def test_sweep_points_carry_the_kind():
     assert turn.name == "737_h10000ft_V250kt_bank30deg_p5" and level.name == "737_h10000ft_V250kt_p5"
     assert point_condition(turn).steady.bank_deg == 30.0 and point_condition(level).steady.kinds == ()
     assert turn.to_dict()["steady"]["bank_deg"] == 30.0 and "steady" not in level.to_dict()
+
+
+def test_retarget_to_an_engine_out_reloads():
+    """A session retargeted to a condition with another engine out is loaded again (its controls change),
+    keeping its extra states; the trim there is the engine-out trim of a fresh session, bit for bit."""
+    from jsblin.trim import trim
+
+    session, _ = _load("737", "bank", with_states=("altitude",))
+    _, fresh = _load("737", "engine_out", with_states=("altitude",))
+    session.retarget(fresh.condition)
+    assert session.with_states == ("altitude",)
+    assert "fcs/throttle-cmd-norm[1]" not in session.controls[session.throttle_index].properties
+    again = trim(session)
+    assert again.how == "engine_out" and np.array_equal(again.x, fresh.x) and np.array_equal(again.u, fresh.u)
