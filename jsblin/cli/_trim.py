@@ -8,8 +8,10 @@ from jsblin.cli._common import add_condition_flags, add_output_flags, add_verbos
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("trim", help="trim steady wings-level flight at a condition",
-                       description="Trim steady wings-level flight (residuals <= 1e-6 m/s^2 and 1e-7 rad/s^2). "
+    p = sub.add_parser("trim", help="trim steady flight at a condition (wings-level, or a glide, turn, pull-up, ...)",
+                       description="Trim steady flight (residuals <= 1e-6 m/s^2 and 1e-7 rad/s^2): wings-level "
+                                   "straight flight, or the kind the flags of steady flight ask (--glide, "
+                                   "--bank-deg, --turn-rate-deg-s, --load-factor, --sideslip-deg, --engine-out). "
                                    "If level flight needs more than full throttle, the steady descent at the "
                                    "thrust limit is trimmed instead (unless --strict).")
     add_condition_flags(p)
