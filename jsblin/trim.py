@@ -254,7 +254,9 @@ class _Problem:
         theta = pitch_attitude_rad(alpha, beta, phi, gamma)
         ca, sa, cb, sb = math.cos(alpha), math.sin(alpha), math.cos(beta), math.sin(beta)
         u, w, v = self.vt * ca * cb, self.vt * sa * cb, self.vt * sb
-        p, q, r = body_rates_rad_s(phi, theta, self.theta_dot, self.psi_dot)
+        # A pull-up's rate follows the flight-path angle, which a descent at the thrust limit solves.
+        theta_dot = self.theta_dot if self.steady.load_factor is None else self.steady.pull_rate_rad_s(self.vt, gamma)
+        p, q, r = body_rates_rad_s(phi, theta, theta_dot, self.psi_dot)
         # The rates relative to the horizon, plus the horizon's own turn (round Earth).
         hp, hq, hr = self.s.horizon_rates_rad_s([u, w, 0.0, theta, v, 0.0, 0.0, phi, 0.0]).tolist()
         return self.s.full_state([u, w, q + hq, theta, v, p + hp, r + hr, phi, 0.0])
