@@ -752,7 +752,7 @@ def _coordinate(problem: _Problem, z: np.ndarray, log: Callable[[str], None] | N
     iters, r, pinned = 0, problem.residual(z), np.zeros(6, dtype=bool)
     c1, z1, n1 = c0, z, n0
     if abs(n0) > _NY_TOL_G:
-        c1 = c0 * (1.0 + 1e-3)
+        c1 = c0 * (1.0 + 1e-3) if c0 != 0.0 else 1e-6
         for _ in range(_COORDINATE_MAX):
             put(c1)
             z1, r, more, pinned = _newton(problem, z1)
@@ -766,7 +766,9 @@ def _coordinate(problem: _Problem, z: np.ndarray, log: Callable[[str], None] | N
     if abs(n1) > _NY_TOL_G:
         raise TrimError(f"no coordinated turn at {session.condition.description}: the lateral load factor stays "
                         f"{n1:+.3g} g (allowed {_NY_TOL_G:.2g})", "v_dot", n1 * G0_M_S2)
-    rel = (c1 - start) / start
+    if start == 0.0 and c1 == 0.0:
+        return z1, r, iters, pinned, f"a turn at zero {'bank' if by_bank else 'turn rate'}: wings-level straight flight (Ny {n1:+.1e} g)"
+    rel = (c1 - start) / start if start != 0.0 else math.inf
     if by_bank:
         note = (f"coordinated turn (Ny {n1:+.1e} g): turn rate {math.degrees(c1):.5g} deg/s, {100 * rel:+.3f} % "
                 f"from g tan(phi) / V ({math.degrees(start):.5g} deg/s), the bank of the lift not being the "

@@ -284,3 +284,18 @@ def test_retarget_to_an_engine_out_reloads():
     assert "fcs/throttle-cmd-norm[1]" not in session.controls[session.throttle_index].properties
     again = trim(session)
     assert again.how == "engine_out" and np.array_equal(again.x, fresh.x) and np.array_equal(again.u, fresh.u)
+
+
+@pytest.mark.parametrize("flag", ["--bank-deg", "--turn-rate-deg-s"])
+def test_a_turn_of_zero_is_level_flight(run_cli, flag):
+    """A turn at zero bank or rate trims wings-level straight flight, the same states as the level trim."""
+    import json
+
+    argv = ["trim", "737", "--altitude-ft", "10000", "--vc-kts", "250", "--json"]
+    code, out, err = run_cli(argv + [flag, "0"])
+    code_l, out_l, _ = run_cli(argv)
+    assert code == code_l == 0, err
+    turn, level = json.loads(out)["trim"], json.loads(out_l)["trim"]
+    assert turn["how"] == "turn" and any("wings-level straight flight" in n for n in turn["notes"])
+    for name, value in level["states"].items():
+        assert turn["states"][name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
