@@ -124,7 +124,7 @@ class TrimPoint:
     steady : dict
         The kind of steady flight asked (``asked``) and what the trim flies: ``bank_deg``,
         ``sideslip_deg``, ``turn_rate_deg_s`` and ``pitch_rate_deg_s`` (relative to the
-        horizon), ``load_factor`` [g].
+        horizon), JSBSim's ``load_factor`` (Nz) and ``lateral_load_factor`` (Ny) [g].
     """
 
     condition: FlightCondition
@@ -341,8 +341,8 @@ def _newton(problem: _Problem, z0: np.ndarray, rows: np.ndarray | None = None,
     merit = ((r[rows] / scale_rows) ** 2).sum()
     if problem.log is not None:
         problem.log(f"newton: {len(idx)} unknowns ({', '.join(problem.unknown_names[j] for j in idx)}) "
-                    f"on {len(rows)} residuals ({', '.join(RESIDUAL_NAMES[i] for i in rows)}); angles in deg, controls in "
-                    f"their units, residuals in m/s^2 and rad/s^2")
+                    f"on {len(rows)} residuals ({', '.join(RESIDUAL_NAMES[i] for i in rows)}); angles in deg, "
+                    f"controls in their units, residuals in m/s^2 and rad/s^2")
         problem.log(_iteration_line(problem, 0, z, r, None, 1.0))
     for it in range(1, _MAX_ITER + 1):
         if (np.abs(r[rows]) <= tol_rows).all():
@@ -598,7 +598,7 @@ def _trim(session: Session, strict: bool, log: Callable[[str], None] | None) -> 
             iters += more
             if np.max(np.abs(r2) / _TOL) < np.max(np.abs(r) / _TOL):
                 z, r, pinned = z2, r2, pinned2
-    if (not np.all(np.abs(r) <= _TOL) and thr_pinned
+    if (not np.all(np.abs(r) <= _TOL) and problem.i_thr is not None and pinned[1] and not problem.free_gamma
             and not _thrust_is_dead(problem, z)):
         if log is not None:
             log("the throttle ended at a bound: bracketing u_dot's sign change over the throttle")
@@ -687,7 +687,8 @@ def _trim(session: Session, strict: bool, log: Callable[[str], None] | None) -> 
     return TrimPoint(
         condition=cond, x=x, u=u, control_names=tuple(c.name for c in session.controls),
         control_units=tuple(c.unit for c in session.controls), xdot=xdot, residuals=residuals,
-        converged=True, how=_how(how, steady), gamma_deg=math.degrees(gamma_flown), alpha_deg=math.degrees(air["alpha_rad"]),
+        converged=True, how=_how(how, steady), gamma_deg=math.degrees(gamma_flown),
+        alpha_deg=math.degrees(air["alpha_rad"]),
         beta_deg=math.degrees(air["beta_rad"]), vt_m_s=air["vt_m_s"], mach=air["mach"], vc_kt=air["vc_kt"],
         altitude_m=session.alt_m, qbar_pa=air["qbar_pa"], thrust_n=thrusts, level_deficit_m_s2=deficit,
         iterations=iters, jsbsim_trim=jsb, mass=session.mass_properties(), properties=props, fcs=session.fcs,
@@ -719,9 +720,10 @@ def _coordinate(problem: _Problem, z: np.ndarray, log: Callable[[str], None] | N
                 ) -> tuple[np.ndarray, np.ndarray, int, np.ndarray, str]:
     """Coordinate a trimmed turn: no lateral load factor (JSBSim's Ny, the slip ball, zero).
 
-    FGTrim's turn rate g tan(phi) / V (tTurn) is exact for the bank of the lift (the wind
-    axes'), not for the Euler bank phi: at phi it leaves a side force (Ny 0.0033 g on the 737
-    at 30 deg, 250 kt; 0.013 g at 60 deg) that the sideslip then holds. The quantity not given
+    The textbook turn rate g tan(phi) / V (FGTrim's tTurn divides by u instead) is exact for
+    the bank of the lift (the wind axes'), not for the Euler bank phi: at phi it leaves a side
+    force (Ny 0.0033 g on the 737 at 30 deg, 250 kt; 0.013 g at 60 deg) that the sideslip then
+    holds. The quantity not given
     (the turn rate for a bank, the bank for a turn rate) is moved by the secant method, each
     point a Newton trim of the six balances, until |Ny| is the linear residuals' tolerance
     over g.
@@ -767,7 +769,8 @@ def _coordinate(problem: _Problem, z: np.ndarray, log: Callable[[str], None] | N
         raise TrimError(f"no coordinated turn at {session.condition.description}: the lateral load factor stays "
                         f"{n1:+.3g} g (allowed {_NY_TOL_G:.2g})", "v_dot", n1 * G0_M_S2)
     if start == 0.0 and c1 == 0.0:
-        return z1, r, iters, pinned, f"a turn at zero {'bank' if by_bank else 'turn rate'}: wings-level straight flight (Ny {n1:+.1e} g)"
+        return (z1, r, iters, pinned,
+                f"a turn at zero {'bank' if by_bank else 'turn rate'}: wings-level straight flight (Ny {n1:+.1e} g)")
     rel = (c1 - start) / start if start != 0.0 else math.inf
     if by_bank:
         note = (f"coordinated turn (Ny {n1:+.1e} g): turn rate {math.degrees(c1):.5g} deg/s, {100 * rel:+.3f} % "

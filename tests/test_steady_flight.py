@@ -130,9 +130,10 @@ def case(request):
 
 
 def test_trim_flies_the_kind_asked(case):
-    """Residuals within 1e-6 m/s^2 / 1e-7 rad/s^2; bank or turn rate (the turn coordinated: JSBSim's Ny within
-    the residuals' tolerance), pitch rate g (N - 1) / V and sideslip within 0.1 % of what was asked (rates relative to the horizon: f's Euler-angle rates); the glide at idle
-    descending; the engine out at idle thrust while the others carry the aircraft."""
+    """Residuals within 1e-6 m/s^2 / 1e-7 rad/s^2; bank or turn rate (the turn coordinated: JSBSim's Ny
+    within the residuals' tolerance), pitch rate g (N - 1) / V and sideslip within 0.1 % of what was asked
+    (rates relative to the horizon: f's Euler-angle rates); the glide at idle descending; the engine out at
+    idle thrust while the others carry the aircraft."""
     aircraft, kind, session, tp = case
     lin = [tp.residuals[n] for n in ("u_dot", "w_dot", "v_dot")]
     ang = [tp.residuals[n] for n in ("q_dot", "p_dot", "r_dot")]
