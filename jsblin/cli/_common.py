@@ -339,6 +339,9 @@ def load_trimmed(args: argparse.Namespace, extra_functions: tuple = (), dt_s: fl
     """``(session, trim_point)`` for AIRCRAFT and CONDITION-FLAGS (see :func:`session_from_args`)."""
     from jsblin.trim import trim
 
+    if getattr(args, "verbose", False) and getattr(args, "quiet", False):
+        raise UsageError("--verbose cannot be combined with --quiet: one prints the solver on stderr, the other "
+                         "leaves stderr to errors")
     session = session_from_args(args, extra_functions, dt_s)
     log = _stderr_line if getattr(args, "verbose", False) else None
     return session, trim(session, strict=args.strict, log=log)
