@@ -22,8 +22,6 @@ import hashlib
 import json
 import math
 import os
-import shutil
-import tempfile
 import tomllib
 import xml.etree.ElementTree as ET
 from dataclasses import asdict, dataclass, field
@@ -32,6 +30,7 @@ from pathlib import Path
 
 from jsblin.conditions import FlightCondition, mach_to_vc_kt, vc_kt_to_mach
 from jsblin.errors import AircraftFileError, ModelLoadError, UnknownNameError, UsageError
+from jsblin.runtime_cache import cache_dir, load_entry, store_entry
 from jsblin.units import KG_M2_PER_SLUG_FT2, M_PER_IN, kg_to_lb
 
 __all__ = [
@@ -51,7 +50,7 @@ __all__ = [
     "cache_dir",
 ]
 
-_RUNTIME_FORMAT = 2  # bump when the patching changes, so old cache entries are not reused
+_RUNTIME_FORMAT = 3  # bump when the patching changes, so old cache entries are not reused
 
 
 @dataclass(frozen=True)
@@ -529,15 +528,6 @@ class RuntimeModel:
     patch: dict
 
 
-def cache_dir() -> Path:
-    """Where runtime copies are kept: ``$JSBLIN_CACHE`` or ``~/.cache/jsblin``."""
-    base = os.environ.get("JSBLIN_CACHE")
-    if base:
-        return Path(base)
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    return (Path(xdg) if xdg else Path.home() / ".cache") / "jsblin"
-
-
 def _mass_patch(condition: FlightCondition, config: AircraftConfig) -> dict | None:
     if condition.weight_kg is None:
         return None
@@ -699,10 +689,10 @@ def build_runtime(config: AircraftConfig, root: Path, condition: FlightCondition
             "removals": [list(r) for r in config.fcs_off_removals] if fcs == "off" else [],
             "extra": [list(e) for e in extra_functions], "source_dir": str(src_dir)}
     key = hashlib.sha256(source_bytes + json.dumps(spec, sort_keys=True).encode()).hexdigest()[:24]
-    dest = cache_dir() / "runtime" / key
-    manifest = dest / "jsblin-runtime.json"
-    if manifest.is_file():
-        return RuntimeModel(dest, model, json.loads(manifest.read_text())["patch"])
+    top_xml = f"aircraft/{model}/{xml.name}"
+    cached = load_entry(key, spec, top_xml)
+    if cached is not None:
+        return RuntimeModel(cached.root, model, cached.patch)
 
     try:
         tree = ET.ElementTree(ET.fromstring(source_bytes))
@@ -724,9 +714,7 @@ def build_runtime(config: AircraftConfig, root: Path, condition: FlightCondition
         _extra_xml(top, extra_functions)
         patch["extra_functions"] = [e[1] for e in extra_functions]
 
-    dest.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{key}.", dir=dest.parent))
-    try:
+    def _fill(tmp: Path) -> dict:
         adir = tmp / "aircraft" / model
         adir.mkdir(parents=True)
         # Everything else of the model's folder (systems, engines, tables it includes)
@@ -738,17 +726,9 @@ def build_runtime(config: AircraftConfig, root: Path, condition: FlightCondition
             if (root / sub).exists():
                 os.symlink(root / sub, tmp / sub)
         tree.write(adir / xml.name, encoding="utf-8", xml_declaration=True)
-        (tmp / "jsblin-runtime.json").write_text(json.dumps({"spec": spec, "patch": patch}, indent=1))
-        try:
-            os.rename(tmp, dest)
-        except OSError:
-            # Another process renamed its identical copy into place first.
-            if not manifest.is_file():
-                raise
-            shutil.rmtree(tmp, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return RuntimeModel(dest, model, patch)
+        return patch
+
+    built = store_entry(key, spec, top_xml, _fill)
+    return RuntimeModel(built.root, model, built.patch)
 
 

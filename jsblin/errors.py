@@ -18,6 +18,7 @@ __all__ = [
     "UnknownNameError",
     "AircraftFileError",
     "ModelLoadError",
+    "CacheError",
     "PropertyError",
     "TrimError",
 ]
@@ -52,6 +53,11 @@ class AircraftFileError(UsageError):
 
 class ModelLoadError(JsblinError, RuntimeError):
     """JSBSim could not load the aircraft model (exit status 1)."""
+
+
+class CacheError(JsblinError, PermissionError):
+    """The runtime cache cannot be trusted or written: a directory another user owns or may
+    write, or one that cannot be created; the message names it and why (exit status 1)."""
 
 
 class PropertyError(JsblinError, LookupError):

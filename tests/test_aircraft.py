@@ -83,10 +83,10 @@ def _build_in_child(args):
     import os
 
     os.environ["JSBLIN_CACHE"] = cache
-    import jsblin.aircraft as aircraft
+    import jsblin.runtime_cache as runtime_cache
 
     built = []
-    mkdtemp = aircraft.tempfile.mkdtemp
+    mkdtemp = runtime_cache.tempfile.mkdtemp
 
     def racing_mkdtemp(*a, **k):
         # Both processes hold a temporary copy before either renames it into place, so every
@@ -96,7 +96,7 @@ def _build_in_child(args):
         barrier.wait(timeout=60)
         return path
 
-    aircraft.tempfile.mkdtemp = racing_mkdtemp
+    runtime_cache.tempfile.mkdtemp = racing_mkdtemp
     config, root = resolve_config("737")
     cond = named_condition(config, "III", cg="0.2")
     rt = build_runtime(config, root, cond, "off")
