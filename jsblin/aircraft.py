@@ -28,6 +28,7 @@ from dataclasses import asdict, dataclass, field
 from importlib import resources
 from pathlib import Path
 
+from jsblin.aircraft_schema import check_aircraft_document
 from jsblin.conditions import FlightCondition, mach_to_vc_kt, vc_kt_to_mach
 from jsblin.errors import AircraftFileError, ModelLoadError, UnknownNameError, UsageError
 from jsblin.runtime_cache import cache_dir, load_entry, store_entry
@@ -316,6 +317,7 @@ def parse_config_file(path: Path) -> AircraftConfig:
                          "it works with `jsblin root-locus` and `jsblin stability-map` only")
     if kind != "jsbsim":
         raise AircraftFileError(f"{where}: kind must be \"jsbsim\" or \"lateral-derivatives\", got {kind!r}")
+    check_aircraft_document(doc, where)  # whole, before anything reads it
     off, on = _parse_controls(doc, where)
     mac = doc.get("mac", {})
     fcs_off = doc.get("fcs_off", {})
