@@ -17,6 +17,7 @@ __all__ = [
     "UsageError",
     "UnknownNameError",
     "AircraftFileError",
+    "OutputError",
     "ModelLoadError",
     "CacheError",
     "PropertyError",
@@ -49,6 +50,11 @@ class UnknownNameError(UsageError, LookupError):
 
 class AircraftFileError(UsageError):
     """An aircraft TOML file that cannot be read; the message names the file and line."""
+
+
+class OutputError(UsageError):
+    """An output path that cannot be written (a file where a directory is asked, no permission,
+    a read-only or impossible place); the message names the path and why (exit status 2)."""
 
 
 class ModelLoadError(JsblinError, RuntimeError):

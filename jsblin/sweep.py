@@ -50,7 +50,8 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
-from jsblin._io import write_text_atomic
+from jsblin._io import check_output_dir, make_output_dir, write_text_atomic
+from jsblin._json import jsonable
 from jsblin.errors import JsblinError, UsageError
 from jsblin.steady import LEVEL, SteadyFlight
 
@@ -691,7 +692,9 @@ def _compute_point(point: SweepPoint, run_id: str) -> tuple[SweepResult, str, st
                 "condition": None if condition is None else condition.to_dict(),
             },
         }
-        text = json.dumps(doc, indent=2, allow_nan=False) + "\n"
+        # jsonable: a non-finite number the point was asked at (a NaN weight) is null, so
+        # the record itself cannot fail to be written.
+        text = json.dumps(jsonable(doc), indent=2, allow_nan=False) + "\n"
         return _result_from_failure_doc(point, doc, FAILURE_FILE, True), FAILURE_FILE, text
 
 
@@ -892,7 +895,7 @@ def _check_existing(point: SweepPoint, path: Path, kind: str) -> dict | None:
         return None  # unreadable or not JSON: computed again (atomic writes make this rare)
     if not isinstance(doc, dict) or not isinstance(doc.get("sweep"), dict):
         return None
-    if kind == MODEL_FILE and not isinstance(doc.get("A"), list):
+    if kind == MODEL_FILE and not _whole_model(doc):
         return None
     if kind == FAILURE_FILE and not isinstance(doc.get("failure"), dict):
         return None
@@ -904,6 +907,24 @@ def _check_existing(point: SweepPoint, path: Path, kind: str) -> dict | None:
                          f"({', '.join(f'{k}: {(stored or {}).get(k)!r} there, {mine.get(k)!r} now' for k in differ[:3])}); "
                          "use another -o DIR or remove it")
     return doc
+
+
+def _finite_matrix(value, rows: int, cols: int) -> bool:
+    return (isinstance(value, list) and len(value) == rows
+            and all(isinstance(row, list) and len(row) == cols
+                    and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in row)
+                    for row in value))
+
+
+def _whole_model(doc: dict) -> bool:
+    """A stored model counts as done only when A is n x n and B n x m for its own states and
+    inputs, every entry finite (a null is a NaN written as JSON), and n is at least the nine
+    body-axis states."""
+    states, inputs = doc.get("states"), doc.get("inputs")
+    if not (isinstance(states, list) and isinstance(inputs, list) and len(states) >= 9 and inputs):
+        return False
+    n, m = len(states), len(inputs)
+    return _finite_matrix(doc.get("A"), n, n) and _finite_matrix(doc.get("B"), n, m)
 
 
 def _scan(points: Sequence[SweepPoint], out: Path, retry_failed: bool) -> dict[str, SweepResult]:
@@ -1054,9 +1075,7 @@ def run_sweep(points: Sequence[SweepPoint], out_dir: str | os.PathLike, *, worke
     names = [p.name for p in points]
     if len(set(names)) != len(names):
         raise UsageError("sweep points must have unique names")
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"-o {out}: exists and is not a directory")
+    out = check_output_dir(out_dir, (SUMMARY_CSV, SUMMARY_TXT))  # before any point is computed
     run_id = run_id or uuid.uuid4().hex[:12]
     own = None
     n_workers = (os.cpu_count() or 1) if workers is None else workers
@@ -1070,7 +1089,7 @@ def run_sweep(points: Sequence[SweepPoint], out_dir: str | os.PathLike, *, worke
         how = "inline" if n_workers == 0 else f"local pool of {n_workers}"
     t0 = time.perf_counter()
     try:
-        out.mkdir(parents=True, exist_ok=True)
+        make_output_dir(out)
         with _DirLock(out):
             return _sweep_locked(points, out, run_id, executor, how, n_workers, retry_failed, progress, t0)
     finally:

@@ -168,6 +168,10 @@ def run_command(args: argparse.Namespace) -> int:
         return 130
     except BrokenPipeError:
         return 0
+    except OSError as exc:  # a file operation nothing named on the way: still one line, naming the path
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"jsblin {args.command}: error: {where}{exc.strerror or exc}", file=sys.stderr)
+        return 1
     return 0 if status is None else int(status)
 
 

@@ -34,6 +34,10 @@ def _run(args: argparse.Namespace) -> int:
     from jsblin.reference import compare_modes, comparison_csv, format_comparison, load_reference, reference_mode_tables
 
     reference = load_reference(args.reference)
+    if args.output is not None:  # before the 18 points
+        from jsblin._io import check_output_dir
+
+        check_output_dir(args.output, [f"compare_{reference.name}.{ext}" for ext in ("csv", "png", "svg")])
     with progress(args, f"compare {args.aircraft}") as bar:
         def step(done: int, total: int, cid: str, cg: float) -> None:
             bar.update(done, total, f"condition {cid} c.g. {cg:.2f}")
@@ -48,7 +52,7 @@ def _run(args: argparse.Namespace) -> int:
     for f in failures:
         note(args, f"failed: {f}")
     if args.output is not None:
-        from jsblin._io import write_atomic, write_text_atomic
+        from jsblin._io import all_or_nothing, make_output_dir, write_atomic, write_text_atomic
         from jsblin.plots import plot_mode_comparison
 
         import matplotlib
@@ -56,13 +60,14 @@ def _run(args: argparse.Namespace) -> int:
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        os.makedirs(args.output, exist_ok=True)
-        write_text_atomic(os.path.join(args.output, f"compare_{reference.name}.csv"), comparison_csv(comparison))
+        make_output_dir(args.output)
         artists = plot_mode_comparison(comparison)
         fig = artists["figure"][0] if isinstance(artists, dict) and "figure" in artists else plt.gcf()
-        for ext in ("png", "svg"):
-            write_atomic(os.path.join(args.output, f"compare_{reference.name}.{ext}"),
-                         lambda p, ext=ext: fig.savefig(p, format=ext, dpi=120, bbox_inches="tight"))
+        with all_or_nothing():
+            write_text_atomic(os.path.join(args.output, f"compare_{reference.name}.csv"), comparison_csv(comparison))
+            for ext in ("png", "svg"):
+                write_atomic(os.path.join(args.output, f"compare_{reference.name}.{ext}"),
+                             lambda p, ext=ext: fig.savefig(p, format=ext, dpi=120, bbox_inches="tight"))
         plt.close(fig)
         report_written(args, [os.path.join(args.output, f"compare_{reference.name}.{ext}")
                               for ext in ("csv", "png", "svg")])

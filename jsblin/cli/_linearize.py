@@ -67,8 +67,10 @@ def _run(args: argparse.Namespace) -> int:
     if args.output is None and args.format != "json":
         raise UsageError("--format needs -o DIR")
     check_step_scale(args.step_scale)  # before the trim, which takes seconds
-    if args.output is not None and os.path.exists(args.output) and not os.path.isdir(args.output):
-        raise UsageError(f"-o {args.output}: exists and is not a directory")
+    if args.output is not None:
+        from jsblin._io import check_output_dir
+
+        check_output_dir(args.output, [f"linear_model.{fmt}" for fmt in formats])  # before the trim
     session, tp = load_trimmed(args)
     model = linearize(session, tp, points=args.points, step_scale=args.step_scale, axes=args.axes,
                       steps=args.steps)
@@ -135,14 +137,16 @@ def _run(args: argparse.Namespace) -> int:
     for w in warnings:
         note(args, f"warning: {w} (the linear model is not exact there: TM-78710 p. 9)")
     if args.output is not None:
+        from jsblin._io import all_or_nothing, make_output_dir
         from jsblin.linear import save_json, save_mat, save_npz
 
-        os.makedirs(args.output, exist_ok=True)
+        make_output_dir(args.output)
         written = []
-        for fmt in formats:
-            path = os.path.join(args.output, f"linear_model.{fmt}")
-            {"json": lambda p: save_json(model, p, extra), "npz": lambda p: save_npz(model, p),
-             "mat": lambda p: save_mat(model, p)}[fmt](path)
-            written.append(path)
+        with all_or_nothing():  # every format or none
+            for fmt in formats:
+                path = os.path.join(args.output, f"linear_model.{fmt}")
+                {"json": lambda p: save_json(model, p, extra), "npz": lambda p: save_npz(model, p),
+                 "mat": lambda p: save_mat(model, p)}[fmt](path)
+                written.append(path)
         report_written(args, written)
     return 0

@@ -144,8 +144,9 @@ def _run(args: argparse.Namespace) -> int:
         raise UsageError(f"--threshold must be a positive fraction such as 0.1, got {args.threshold:g}")
     out_dir = Path(args.output) if args.output else None
     if out_dir is not None:
-        if out_dir.exists() and not out_dir.is_dir():
-            raise UsageError(f"-o {args.output!r} exists and is not a directory")
+        from jsblin._io import check_output_dir
+
+        check_output_dir(out_dir, ("response.csv", "response.png", "response.svg", "envelope.csv"))
 
     from jsblin.response import (format_envelope, format_mismatch, parse_input_spec, run_mismatch, run_responses,
                                  thrust_per_control_unit, validity_envelope)
@@ -187,23 +188,24 @@ def _run(args: argparse.Namespace) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from jsblin._io import write_text_atomic
+    from jsblin._io import all_or_nothing, make_output_dir, write_text_atomic
     from jsblin.plots._response import plot_envelope, plot_response
 
-    out_dir.mkdir(parents=True, exist_ok=True)
+    make_output_dir(out_dir)
     written: list[Path] = []
-    for factor, run in runs.items():
-        stem = "response" if not scales else f"response_x{factor:g}"
-        written.append(write_text_atomic(out_dir / f"{stem}.csv", run.to_csv()))
-        fig = plot_response(run, states=states)[states[0]][0].figure
-        written += _save_figure(fig, out_dir, stem)
-        plt.close(fig)
-    if env is not None:
-        written.append(write_text_atomic(out_dir / "envelope.csv", env.to_csv()))
-        fig, ax = plt.subplots(figsize=(7.0, 4.6))
-        plot_envelope(env, ax=ax)
-        written += _save_figure(fig, out_dir, "envelope")
-        plt.close(fig)
+    with all_or_nothing():  # every file or none
+        for factor, run in runs.items():
+            stem = "response" if not scales else f"response_x{factor:g}"
+            written.append(write_text_atomic(out_dir / f"{stem}.csv", run.to_csv()))
+            fig = plot_response(run, states=states)[states[0]][0].figure
+            written += _save_figure(fig, out_dir, stem)
+            plt.close(fig)
+        if env is not None:
+            written.append(write_text_atomic(out_dir / "envelope.csv", env.to_csv()))
+            fig, ax = plt.subplots(figsize=(7.0, 4.6))
+            plot_envelope(env, ax=ax)
+            written += _save_figure(fig, out_dir, "envelope")
+            plt.close(fig)
     report_written(args, written)
     return 0
 

@@ -75,16 +75,15 @@ def _allow_negative_lists(parser: argparse.ArgumentParser) -> None:
 def _output_dir(args: argparse.Namespace) -> Path | None:
     if args.output is None:
         return None
-    out = Path(args.output)
-    if out.exists() and not out.is_dir():
-        raise UsageError(f"-o {args.output}: exists and is not a directory")
-    return out
+    from jsblin._io import check_output_dir
+
+    return check_output_dir(args.output)
 
 
 # -- commands ----------------------------------------------------------------------------
 
 def _run_locus(args: argparse.Namespace) -> int:
-    from jsblin._io import write_json_atomic
+    from jsblin._io import all_or_nothing, make_output_dir, write_json_atomic
     from jsblin.aircraft_map import dataset_root_locus
 
     value_range = None
@@ -101,9 +100,10 @@ def _run_locus(args: argparse.Namespace) -> int:
     if out is not None:
         from jsblin.plots._stability import save_root_locus_figure
 
-        out.mkdir(parents=True, exist_ok=True)
-        written = save_root_locus_figure(loc, out, title=f"{name}: modified root locus (AEDC-TR-75 Sec. 3)")
-        written.append(write_json_atomic(out / "root_locus.json", result.to_dict()))
+        make_output_dir(out)
+        with all_or_nothing():
+            written = save_root_locus_figure(loc, out, title=f"{name}: modified root locus (AEDC-TR-75 Sec. 3)")
+            written.append(write_json_atomic(out / "root_locus.json", result.to_dict()))
         report_written(args, written)
     return 0
 
@@ -144,7 +144,7 @@ def parse_lines(text: str) -> tuple[str, ...]:
 
 
 def _run_map(args: argparse.Namespace) -> int:
-    from jsblin._io import write_json_atomic
+    from jsblin._io import all_or_nothing, make_output_dir, write_json_atomic
     from jsblin.aircraft_map import dataset_stability_map
     from jsblin.stability.lateral import lateral_aircraft_names
 
@@ -167,9 +167,10 @@ def _run_map(args: argparse.Namespace) -> int:
     if out is not None:
         from jsblin.plots._stability import save_map_figures
 
-        out.mkdir(parents=True, exist_ok=True)
-        written = save_map_figures(smap, out, exact=ver, title=f"{name}: stability region (AEDC-TR-75 Sec. 4-5)")
-        written.append(write_json_atomic(out / "stability_map.json", result.to_dict()))
+        make_output_dir(out)
+        with all_or_nothing():
+            written = save_map_figures(smap, out, exact=ver, title=f"{name}: stability region (AEDC-TR-75 Sec. 4-5)")
+            written.append(write_json_atomic(out / "stability_map.json", result.to_dict()))
         report_written(args, written)
     return 0
 

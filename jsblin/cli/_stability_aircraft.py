@@ -55,7 +55,7 @@ def run(args: argparse.Namespace) -> int:
         ``aircraft``, ``params``, ``limits``, ``lines``, ``tolerance``, ``output``, the
         CONDITION-FLAGS, ``verify`` and ``points``.
     """
-    from jsblin._io import write_json_atomic
+    from jsblin._io import all_or_nothing, check_output_dir, make_output_dir, write_json_atomic
     from jsblin.aircraft_map import aircraft_stability_map
     from jsblin.cli._common import parse_float_list, print_json, progress, report_written, session_from_args
     from jsblin.cli._stability import parse_lines, parse_params
@@ -63,9 +63,7 @@ def run(args: argparse.Namespace) -> int:
 
     params = parse_params(args.params)
     limits = parse_float_list(args.limits, "--limits", 4) if getattr(args, "limits", None) else None
-    out = None if args.output is None else Path(args.output)
-    if out is not None and out.exists() and not out.is_dir():
-        raise UsageError(f"-o {args.output}: exists and is not a directory")
+    out = None if args.output is None else check_output_dir(args.output, ("stability_map.json",))
     session = session_from_args(args, increment_patch())
     with progress(args, f"stability-map {args.aircraft}") as bar:
         result = aircraft_stability_map(session, params=params, limits=limits,
@@ -80,14 +78,15 @@ def run(args: argparse.Namespace) -> int:
     if out is not None:
         from jsblin.plots._stability_aircraft import save_aircraft_map_figures
 
-        out.mkdir(parents=True, exist_ok=True)
+        make_output_dir(out)
         cond = result.trim.condition
         title = (f"{result.aircraft}{(' condition ' + cond.condition_id) if cond.condition_id else ''} "
                  f"({cond.description or 'explicit condition'}), fcs {result.fcs}: measured derivatives, "
                  f"body axes about the c.g.")
-        written = save_aircraft_map_figures(result.map, out, exact=result.exact, verification=result.verification,
-                                            title=title)
-        written.append(write_json_atomic(out / "stability_map.json", result.to_dict()))
+        with all_or_nothing():  # the figures and the document, or none
+            written = save_aircraft_map_figures(result.map, out, exact=result.exact,
+                                                verification=result.verification, title=title)
+            written.append(write_json_atomic(out / "stability_map.json", result.to_dict()))
         report_written(args, written)
     return 0
 

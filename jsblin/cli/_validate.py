@@ -44,15 +44,16 @@ def write_validation(validation: Any, out_dir: Path) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from jsblin._io import write_atomic, write_json_atomic, write_text_atomic
+    from jsblin._io import all_or_nothing, make_output_dir, write_atomic, write_json_atomic, write_text_atomic
     from jsblin.plots import plot_validation
 
-    out_dir.mkdir(parents=True, exist_ok=True)
-    written = [write_json_atomic(out_dir / "validation.json", validation.to_dict()),
-               write_text_atomic(out_dir / "validation.csv", validation.csv())]
+    make_output_dir(out_dir)
     fig = plot_validation(validation)["title"][0].figure
     try:
-        written.append(write_atomic(out_dir / "validation.png", lambda tmp: fig.savefig(tmp, dpi=110)))
+        with all_or_nothing():  # the three files or none
+            written = [write_json_atomic(out_dir / "validation.json", validation.to_dict()),
+                       write_text_atomic(out_dir / "validation.csv", validation.csv()),
+                       write_atomic(out_dir / "validation.png", lambda tmp: fig.savefig(tmp, dpi=110))]
     finally:
         plt.close(fig)
     return written
@@ -64,8 +65,10 @@ def _run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.duration) and args.duration > 2.0):
         raise UsageError(f"--duration must be more than 2 s (the inputs begin at 1 s), got {args.duration:g}")
     out_dir = Path(args.output) if args.output else None
-    if out_dir is not None and out_dir.exists() and not out_dir.is_dir():
-        raise UsageError(f"-o {args.output}: exists and is not a directory")
+    if out_dir is not None:
+        from jsblin._io import check_output_dir
+
+        check_output_dir(out_dir, ("validation.json", "validation.csv", "validation.png"))
 
     from jsblin.cli._common import load_trimmed
     from jsblin.linearize import linearize
