@@ -533,6 +533,7 @@ class RuntimeModel:
 def _mass_patch(condition: FlightCondition, config: AircraftConfig) -> dict | None:
     if condition.weight_kg is None:
         return None
+    _check_mass(condition)
     if config.mac_leading_edge_x_in is None or config.mac_chord_ft is None:
         raise AircraftFileError(f"{config.source}: [mac] leading_edge_x_in and chord_ft are needed for a c.g. position")
     cg_x_in = config.mac_leading_edge_x_in + condition.cg_mac * config.mac_chord_ft * 12.0
@@ -540,6 +541,20 @@ def _mass_patch(condition: FlightCondition, config: AircraftConfig) -> dict | No
     if condition.inertia_kg_m2 is not None:
         patch["inertia_slug_ft2"] = [i / KG_M2_PER_SLUG_FT2 for i in condition.inertia_kg_m2]
     return patch
+
+
+def _check_mass(condition: FlightCondition) -> None:
+    """Refuse mass properties no airplane has before they reach JSBSim or the cache (a NaN
+    weight would be written into the runtime copy and fail inside JSBSim, naming nothing)."""
+    checks = [("weight_kg", condition.weight_kg, True), ("cg_mac", condition.cg_mac, False)]
+    if condition.inertia_kg_m2 is not None:
+        checks += [(f"inertia_kg_m2[{i}] ({n})", v, n != "ixz")
+                   for i, (n, v) in enumerate(zip(("ixx", "iyy", "izz", "ixz"), condition.inertia_kg_m2))]
+    for name, value, positive in checks:
+        ok = isinstance(value, (int, float)) and math.isfinite(value) and (value > 0 or not positive)
+        if not ok:
+            raise UsageError(f"condition {condition.condition_id or condition.description!r}: {name} must be a finite "
+                             f"number{' > 0' if positive else ''}, got {value!r}", parameter="condition")
 
 
 def _location_in(elem: ET.Element) -> tuple[float, float, float]:
