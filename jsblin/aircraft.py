@@ -28,6 +28,7 @@ from dataclasses import asdict, dataclass, field
 from importlib import resources
 from pathlib import Path
 
+from jsblin._args import check_choice, check_has, check_path, check_text
 from jsblin.aircraft_schema import check_aircraft_document
 from jsblin.conditions import FlightCondition, mach_to_vc_kt, vc_kt_to_mach
 from jsblin.errors import AircraftFileError, ModelLoadError, UnknownNameError, UsageError
@@ -395,6 +396,8 @@ def resolve_config(name: str, root: str | os.PathLike | None = None) -> tuple[Ai
     A name with a jsblin folder uses it (its model is looked up under ``root`` or the
     wheel); any other name must be a JSBSim model under the root.
     """
+    check_text(name, "name")
+    check_path(root, "root", none=True)
     jroot = jsbsim_root(root)
     if name in known_aircraft():
         config = load_config(name)
@@ -420,6 +423,10 @@ def named_condition(config: AircraftConfig, condition_id: str, *, cg: str | None
     hold : str
         ``"mach"`` or ``"vc"``.
     """
+    check_has(config, "config", "an AircraftConfig (from jsblin.resolve_config)", ("conditions", "mass_properties"))
+    check_text(condition_id, "condition_id")
+    check_text(cg, "cg", none=True)
+    check_choice(hold, "hold", ("mach", "vc"))
     if not config.conditions:
         raise UsageError(f"aircraft {config.name!r} has no named conditions; "
                          "use --altitude-ft H (--mach M | --vc-kts V)")

@@ -199,6 +199,12 @@ def explicit_condition(aircraft: str, *, altitude_ft: float | None, mach: float 
     UsageError
         A missing altitude or speed, both speeds, or a value out of range.
     """
+    from jsblin._args import check_real, check_text
+
+    check_text(aircraft, "aircraft")
+    for name, value in (("altitude_ft", altitude_ft), ("mach", mach), ("vc_kt", vc_kt), ("gamma_deg", gamma_deg)):
+        if value is not None:
+            check_real(value, name)  # the type and finiteness here; the ranges below
     if altitude_ft is None:
         raise UsageError("--altitude-ft is required with explicit flags (or use --condition ID)")
     if mach is None and vc_kt is None:

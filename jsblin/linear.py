@@ -465,6 +465,8 @@ def load_json(path: str | os.PathLike) -> LinearModel:
         The file is missing, is not JSON, or is not a jsblin model (the message names
         the file and the missing key).
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path must be a file path (str or os.PathLike), got {type(path).__name__}")
     try:
         with open(path, encoding="utf-8") as fh:
             doc = json.load(fh)

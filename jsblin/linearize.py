@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from jsblin._args import check_choice, check_has, check_int
 from jsblin.jacobian import (
     ColumnRecord,
     adaptive_jacobian,
@@ -115,6 +116,11 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     from jsblin.errors import UsageError
     from jsblin.linear import to_axes
 
+    check_has(session, "session", "a jsblin Session (jsblin.Session)", ("evaluate", "controls", "with_states"))
+    check_has(trim_point, "trim_point", "a jsblin TrimPoint (from jsblin.trim)", ("x", "u", "condition"))
+    check_choice(check_int(points, "points"), "points", (3, 5, 7))
+    check_choice(axes, "axes", ("body", "stability", "wind"))
+    check_choice(steps, "steps", STEP_MODES)
     check_step_scale(step_scale)
     if steps not in STEP_MODES:
         raise UsageError(f"steps must be one of {', '.join(STEP_MODES)}; got {steps!r}", parameter="steps")
@@ -315,6 +321,9 @@ class ModelAnalysis:
 
 def analyze_model(model: LinearModel, condition=None) -> ModelAnalysis:
     """Modes, flying qualities (when ``condition`` is given) and error warnings of a model."""
+    check_has(model, "model", "a LinearModel (from jsblin.linearize)", ("A", "B", "states", "x0"))
+    if condition is not None:
+        check_has(condition, "condition", "a FlightCondition", ("altitude_m", "condition_id"))
     from jsblin.modes import modes
     from jsblin.qualities import flight_phase_category, flying_qualities
 

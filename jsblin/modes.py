@@ -519,6 +519,9 @@ def modes(model: Any, *, scaling: str = "speed") -> ModeTable:
     -------
     ModeTable
     """
+    from jsblin._args import check_has
+
+    check_has(model, "model", "a LinearModel (A, states, x0)", ("A", "states", "x0"))
     states = tuple(model.states)
     if scaling == "steps":
         steps = dict(getattr(model, "steps", {}) or {})

@@ -51,6 +51,7 @@ Table II's nine; their steps are chosen here in the same spirit, each with its r
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Sequence
@@ -92,6 +93,8 @@ _ALTITUDE_STEP_MIN_M = 1.0
 
 def check_step_scale(step_scale: float) -> float:
     """``step_scale`` if it is in (0, :data:`MAX_STEP_SCALE`), else a UsageError naming it."""
+    if isinstance(step_scale, bool) or not isinstance(step_scale, numbers.Real):
+        raise TypeError(f"step_scale must be a real number, got {type(step_scale).__name__} {step_scale!r}")
     if not (math.isfinite(step_scale) and 0 < step_scale < MAX_STEP_SCALE):
         raise UsageError(f"step_scale must be between 0 and {MAX_STEP_SCALE:g}, got {step_scale:g}",
                          parameter="step_scale")

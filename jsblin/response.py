@@ -439,6 +439,9 @@ def _read_input_csv(path_text: str, spec: str) -> tuple[tuple[float, ...], tuple
         lines = path.read_text(encoding="utf-8").splitlines()
     except OSError as exc:
         raise UsageError(f"--input {spec!r}: cannot read {path_text!r}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise UsageError(f"--input {spec!r}: {path_text!r} is not a UTF-8 text CSV (byte {exc.start} is "
+                         f"0x{exc.object[exc.start]:02x}); allowed: lines of TIME,VALUE") from None
     times: list[float] = []
     values: list[float] = []
     first_row = True
@@ -494,6 +497,9 @@ def parse_input_spec(text: str, controls: Sequence[Any], *,
     UnknownNameError
         For a control the aircraft does not have.
     """
+    from jsblin._args import check_text
+
+    check_text(text, "text")
     spec = text.strip()
     body, start_s = spec, 0.0
     m = re.match(r"^(.*)@([^@:]+)$", spec)
@@ -981,6 +987,15 @@ def run_response(session: Any, trim_point: Any, model: Any, specs: Sequence[Inpu
     -------
     ResponseRun
     """
+    from jsblin._args import check_has, check_real
+
+    check_has(session, "session", "a jsblin Session (jsblin.Session)", ("simulate", "states", "controls"))
+    check_has(trim_point, "trim_point", "a jsblin TrimPoint (from jsblin.trim)", ("x", "u"))
+    check_has(model, "model", "a LinearModel (from jsblin.linearize)", ("A", "B", "states"))
+    if isinstance(specs, (str, bytes)) or not all(hasattr(s, "control") for s in specs):
+        raise TypeError(f"specs must be a sequence of InputSpec (from jsblin.parse_input_spec), got {specs!r}")
+    check_real(duration_s, "duration_s")
+    check_real(dt_s, "dt_s", none=True)
     if reference not in REFERENCES:
         raise UsageError(f"reference must be one of {', '.join(REFERENCES)}, got {reference!r}")
     if dt_s is None:

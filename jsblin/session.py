@@ -401,6 +401,13 @@ class Session:
                  with_states: tuple[str, ...] = ()):
         import jsbsim
 
+        from jsblin._args import check_choice, check_has, check_path
+
+        check_has(config, "config", "an AircraftConfig (from jsblin.resolve_config)", ("controls", "jsbsim_model"))
+        check_path(root, "root")
+        check_has(condition, "condition", "a FlightCondition (jsblin.named_condition or explicit_condition)",
+                  ("altitude_m", "weight_kg"))
+        check_choice(fcs, "fcs", ("on", "off"))
         if not (isinstance(dt_s, (int, float)) and math.isfinite(dt_s) and 0.0 < dt_s <= 0.1):
             raise UsageError(f"--dt must be between 0 and 0.1 s, got {dt_s}")
         self.dt_s = float(dt_s)

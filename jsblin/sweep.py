@@ -50,6 +50,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
+from jsblin._args import check_path
 from jsblin._io import check_output_dir, make_output_dir, write_text_atomic
 from jsblin._json import jsonable
 from jsblin.errors import JsblinError, UsageError
@@ -333,6 +334,8 @@ def build_points(aircraft: str, *, conditions: str | Sequence[str] | None = None
 
     from jsblin.extra_states import parse_with
 
+    if not isinstance(aircraft, str):
+        raise TypeError(f"aircraft must be a string, got {type(aircraft).__name__}")
     with_states = parse_with(",".join(with_states))
     config, jroot = resolve_config(aircraft, root)
     root_text = None if root is None else str(jroot)
@@ -1070,8 +1073,14 @@ def run_sweep(points: Sequence[SweepPoint], out_dir: str | os.PathLike, *, worke
     """
     if sum(x is not None for x in (workers, scheduler, executor)) > 1:
         raise UsageError("give one of --workers, --scheduler (and an executor), not several")
-    if workers is not None and (not isinstance(workers, int) or workers < 0):
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int)):
+        raise TypeError(f"workers must be an integer or None, got {type(workers).__name__} {workers!r}")
+    if workers is not None and workers < 0:
         raise UsageError(f"--workers must be 0 or more, got {workers!r}")
+    if isinstance(points, (str, bytes)) or not isinstance(points, Sequence) \
+            or not all(isinstance(p, SweepPoint) for p in points):
+        raise TypeError(f"points must be a sequence of SweepPoint (from jsblin.build_points), got {points!r:.80}")
+    check_path(out_dir, "out_dir")
     names = [p.name for p in points]
     if len(set(names)) != len(names):
         raise UsageError("sweep points must have unique names")

@@ -552,6 +552,10 @@ def trim(session: Session, *, strict: bool = False, log: Callable[[str], None] |
         No trim within the tolerances; the message names the axis with the largest
         residual, its value, and the control that ran out.
     """
+    from jsblin._args import check_bool, check_has
+
+    check_has(session, "session", "a jsblin Session (jsblin.Session)", ("evaluate", "controls", "condition"))
+    check_bool(strict, "strict")
     # Newton may pass through states where the model overflows; such steps are rejected and a
     # trim that ends there is reported as not finite, so numpy's warnings would only be noise
     # on stderr beside the one-line error.

@@ -23,6 +23,20 @@ class ArgumentParser(argparse.ArgumentParser):
         self.exit(2, f"jsblin {self.prog.split(' ', 1)[-1]}: error: {message}\n"
                   if self.prog != "jsblin" else f"jsblin: error: {message}\n")
 
+    def parse_known_args(self, args=None, namespace=None):  # noqa: D102 - argparse's contract
+        # An empty value ('' or blanks) is refused, never read as "not given": `--amplitudes ''`
+        # silently ran without the amplitudes asked for.
+        namespace, extras = super().parse_known_args(args, namespace)
+        for action in self._actions:
+            if action.dest in (argparse.SUPPRESS, "help") or isinstance(action, argparse._SubParsersAction):  # noqa: SLF001
+                continue
+            value = getattr(namespace, action.dest, None)
+            items = value if isinstance(value, (list, tuple)) else [value]
+            if any(isinstance(v, str) and not v.strip() for v in items) and value != action.default:
+                name = "/".join(action.option_strings) or action.metavar or action.dest
+                self.error(f"{name}: empty value; give one (see --help)")
+        return namespace, extras
+
 
 class VersionAction(argparse.Action):
     """``--version``: jsblin's version and the JSBSim it drives, then exit 0.

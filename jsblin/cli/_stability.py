@@ -153,6 +153,9 @@ def _run_map(args: argparse.Namespace) -> int:
         from jsblin.cli._stability_aircraft import run
 
         return run(args)
+    if args.verify is not None:  # not ignored: there is no JSBSim model to re-fly
+        raise UsageError(f"--verify re-flies boundary points of a JSBSim aircraft; {args.aircraft!r} is a "
+                         "lateral-derivative data set, whose map the Routh-Hurwitz check verifies exactly")
 
     params = parse_params(args.params)
     limits = parse_float_list(args.limits, "--limits", 4) if args.limits else None

@@ -38,7 +38,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
     add_condition_flags(parser, positional=False)
     g = parser.add_argument_group("stability map of a JSBSim aircraft")
-    g.add_argument("--verify", type=int, default=5, metavar="N",
+    g.add_argument("--verify", type=int, default=None, metavar="N",
                    help="re-trim and re-linearize the patched aircraft at N points of the traced boundary "
                         "and report the largest real part of its lateral roots there (default 5; 0: skip)")
     g.add_argument("--points", type=int, choices=(3, 5, 7), default=5,
@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     with progress(args, f"stability-map {args.aircraft}") as bar:
         result = aircraft_stability_map(session, params=params, limits=limits,
                                         lines=parse_lines(_DEFAULT_LINES if args.lines is None else args.lines),
-                                        tolerance=getattr(args, "tolerance", None), verify=args.verify,
+                                        tolerance=getattr(args, "tolerance", None), verify=5 if args.verify is None else args.verify,
                                         points=args.points, strict=args.strict, steps=args.steps,
                                         progress=bar.update)
     if args.json:

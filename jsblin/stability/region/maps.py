@@ -14,6 +14,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from jsblin._args import check_has, check_int, check_real, check_reals
 from jsblin.errors import UsageError
 from jsblin.stability.movement import RootSolver
 from jsblin.stability.polynomial import CharacteristicEquation
@@ -91,6 +92,19 @@ def stability_map(eq: CharacteristicEquation, x: str, y: str, limits: Sequence[f
         Bad limits (order, finiteness, base point outside), x == y, an unknown line kind,
         or no stability boundary reachable along the abscissa from an unstable base point.
     """
+    check_has(eq, "eq", "a CharacteristicEquation (jsblin.stability)", ("index", "point"))
+    for name, value in (("x", x), ("y", y)):
+        if not isinstance(value, str):
+            raise TypeError(f"{name} must be a parameter name (str), got {type(value).__name__} {value!r}")
+    check_reals(limits, "limits", length=4)
+    check_real(tolerance, "tolerance", lo=0.0, open_lo=True, unit="1/s", none=True)
+    check_real(zone_re, "zone_re", lo=0.0, open_lo=True, unit="1/s", none=True)
+    for name, value in (("step", step), ("min_step", min_step), ("max_step", max_step), ("zone", zone)):
+        check_real(value, name, lo=0.0, hi=1.0, open_lo=True)
+    if isinstance(lines, str) or not all(isinstance(k, str) for k in lines):
+        raise TypeError(f"lines must be a sequence of line kinds (str), got {lines!r}")
+    for name, value in (("line_count", line_count), ("ring", ring), ("max_steps", max_steps)):
+        check_int(value, name, lo=1)
     i, j = eq.index(x), eq.index(y)
     if i == j:
         raise UsageError(f"the map needs two different parameters, got {x} twice")
