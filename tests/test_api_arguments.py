@@ -1,9 +1,11 @@
 """The public Python functions check their arguments: TypeError or UsageError naming the parameter.
 
-Source: issue 16 item 5 (``jsblin.linearize(None, None)`` raised AttributeError,
+Source: issue 16 item 5 (``linearize(None, None)`` raised AttributeError,
 ``stability_map(..., [0,1,0,1])`` "substring not found", ``tolerance=-1`` "zone_re must
 be positive, got None", ``step_scale='1'`` was accepted) and "What to build" item 5.
-Each case asserts the exception class and that the message names the parameter.
+Each case asserts the exception class and that the message names the parameter. The
+functions named like their modules (linearize, trim, modes) are imported from the modules:
+once a submodule is imported, ``jsblin.linearize`` is the module, not the function.
 """
 
 from __future__ import annotations
@@ -15,6 +17,9 @@ import pytest
 
 import jsblin
 from jsblin.errors import UsageError
+from jsblin.linearize import analyze_model, linearize
+from jsblin.modes import modes
+from jsblin.trim import trim
 from jsblin.stability.polynomial import CharacteristicEquation
 from jsblin.stability.region import stability_map
 
@@ -58,16 +63,16 @@ def test_usage_errors_carry_the_parameter_for_the_cli():
 
 
 @pytest.mark.parametrize("parameter, call", [
-    ("session", lambda c: jsblin.linearize(None, None)),
-    ("session", lambda c: jsblin.trim(None)),
+    ("session", lambda c: linearize(None, None)),
+    ("session", lambda c: trim(None)),
     ("name", lambda c: jsblin.resolve_config(737)),
     ("config", lambda c: jsblin.named_condition(None, "V")),
     ("condition_id", lambda c: jsblin.named_condition(c, 5)),
     ("cg", lambda c: jsblin.named_condition(c, "V", cg=0.2)),
     ("altitude_ft", lambda c: jsblin.explicit_condition("737", altitude_ft="1", mach=0.5, vc_kt=None,
                                                         gamma_deg=None)),
-    ("model", lambda c: jsblin.modes("x")),
-    ("model", lambda c: jsblin.analyze_model(None)),
+    ("model", lambda c: modes("x")),
+    ("model", lambda c: analyze_model(None)),
     ("config", lambda c: jsblin.Session(None, None, None, "on")),
     ("text", lambda c: jsblin.parse_input_spec(None, [])),
     ("session", lambda c: jsblin.run_response(None, None, None, [], 5.0)),
@@ -92,6 +97,6 @@ def test_linearize_checks_values_before_the_work(trimmed):
                                 ({"step_scale": "1"}, TypeError, "step_scale"), ({"steps": "x"}, UsageError, "steps"),
                                 ({"points": 5.0}, TypeError, "points")):
         with pytest.raises(error, match=rf"\b{name}\b"):
-            jsblin.linearize(session, tp, **kwargs)
+            linearize(session, tp, **kwargs)
     with pytest.raises(TypeError, match="trim_point"):
-        jsblin.linearize(session, None)
+        linearize(session, None)
