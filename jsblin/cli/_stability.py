@@ -56,7 +56,7 @@ def add_parser(subparsers: Any) -> None:
     smap.add_argument("--limits", metavar="XMIN,XMAX,YMIN,YMAX",
                       help="the limit rectangle, absolute values (default: +-max(0.3, 1.5 |base|) per parameter)")
     smap.add_argument("--lines", metavar="KINDS",
-                      help="lines inside the region, comma-separated: damping, frequency, lambda")
+                      help="lines inside the region, comma-separated: damping, frequency, lambda; or none")
     smap.add_argument("--tolerance", type=float, metavar="TOL", help="error tolerance, 1/s")
     add_output_dir(smap)
     add_output_flags(smap, "print stability_map.json on stdout instead of the summary")
@@ -139,7 +139,10 @@ def parse_params(text: str) -> tuple[str, str]:
 
 
 def parse_lines(text: str) -> tuple[str, ...]:
-    """``--lines KINDS`` as a tuple of kinds (the library checks them)."""
+    """``--lines KINDS`` as a tuple of kinds (the library checks them); ``none``: no lines (an empty
+    value is refused by the parser, never read as "none")."""
+    if text.strip().lower() == "none":
+        return ()
     return tuple(k.strip() for k in text.split(",") if k.strip())
 
 
