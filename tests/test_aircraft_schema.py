@@ -80,3 +80,27 @@ def test_bad_aircraft_file_is_one_line_naming_file_and_key(mutated, run_cli, tmp
         assert str(path) in err and re.search(rf"\b{re.escape(key)}\b", err), err
         assert out == ""
     assert not (tmp_path / "cache" / "runtime").exists() or not any((tmp_path / "cache" / "runtime").iterdir())
+
+
+_LATERAL_CASES = [
+    ("negative Ixx", "ixx_slug_ft2 = 29950.0", "ixx_slug_ft2 = -29950.0", "ixx_slug_ft2"),
+    ("zero span", "span_ft = 38.41", "span_ft = 0", "span_ft"),
+    ("NaN mass", "mass_slug = 1215.0", "mass_slug = nan", "mass_slug"),
+    ("derivative as a string", "Cnb = 0.0808", 'Cnb = "x"', "Cnb"),
+    ("Ixz too large", "ixz_slug_ft2 = 5241.0", "ixz_slug_ft2 = 90000.0", "ixz_slug_ft2"),
+]
+
+
+@pytest.mark.parametrize("what, old, new, key", _LATERAL_CASES, ids=[c[0] for c in _LATERAL_CASES])
+def test_bad_lateral_data_set_is_one_line_naming_file_and_key(tmp_path, monkeypatch, run_cli, what, old, new, key):
+    """The twin-jet fighter's data set (AEDC-TR-75 sec. 5.4) mutated under $JSBLIN_AIRCRAFT_PATH: `jsblin
+    root-locus` exits 2 with one line naming the user's file (not the shipped one) and the key."""
+    text = aircraft_file("twinjet-fighter").read_text(encoding="utf-8")
+    assert old in text, old
+    folder = tmp_path / "twinjet-fighter"
+    folder.mkdir()
+    path = folder / "aircraft.toml"
+    path.write_text(text.replace(old, new, 1), encoding="utf-8")
+    monkeypatch.setenv("JSBLIN_AIRCRAFT_PATH", str(tmp_path))
+    status, out, err = run_cli(["root-locus", "twinjet-fighter", "--param", "Clb"])
+    assert status == 2 and err.count("\n") == 1 and str(path) in err and key in err, err

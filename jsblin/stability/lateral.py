@@ -523,13 +523,28 @@ def lateral_aircraft_names() -> list[str]:
     return names
 
 
-def _number(table: Mapping, key: str, where: str) -> float:
+def _number(table: Mapping, key: str, where: str, positive: bool = False) -> float:
+    if not isinstance(table, Mapping):
+        raise AircraftFileError(f"{where}: must be a table, got {table!r}")
     if key not in table:
         raise AircraftFileError(f"{where}: missing key {key!r}")
     value = table[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise AircraftFileError(f"{where}: {key!r} must be a finite number, got {value!r}")
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or (positive and not value > 0):
+        raise AircraftFileError(f"{where}: {key!r} must be a finite number{' > 0' if positive else ''}, "
+                                f"got {value!r}")
     return float(value)
+
+
+def _roots(ref, where: str) -> tuple[complex, ...]:
+    raw = ref.get("roots", []) if isinstance(ref, Mapping) else None
+    ok = isinstance(raw, list) and all(
+        isinstance(r, list) and len(r) == 2
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in r) for r in raw)
+    if not ok:
+        raise AircraftFileError(f"{where} [reference]: roots must be a list of [re, im] pairs of finite numbers, "
+                                f"got {raw!r}")
+    return tuple(complex(float(r[0]), float(r[1])) for r in raw)
 
 
 def load_lateral_aircraft(name: str) -> LateralAircraft:
@@ -548,7 +563,7 @@ def load_lateral_aircraft(name: str) -> LateralAircraft:
     if name not in known:
         raise UnknownNameError(f"unknown lateral aircraft {name!r}; allowed: {', '.join(known)}")
     path = aircraft_file(name)
-    where = f"aircraft/{name}/aircraft.toml"
+    where = str(path)
     try:
         doc = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
@@ -557,17 +572,22 @@ def load_lateral_aircraft(name: str) -> LateralAircraft:
     deriv = doc.get("derivatives", {})
     derivatives = {k: _number(deriv, k, f"{where} [derivatives]") for k in LATERAL_DERIVATIVES}
     ref = doc.get("reference", {})
-    roots = tuple(complex(float(r[0]), float(r[1])) for r in ref.get("roots", []))
+    roots = _roots(ref, where)
+    ixx, izz = (_number(mass, k, f"{where} [mass]", positive=True) for k in ("ixx_slug_ft2", "izz_slug_ft2"))
+    ixz = _number(mass, "ixz_slug_ft2", f"{where} [mass]")
+    if ixz * ixz >= ixx * izz:  # the x-z block of an inertia tensor is positive definite
+        raise AircraftFileError(f"{where} [mass]: ixz_slug_ft2^2 must be below ixx_slug_ft2 * izz_slug_ft2, "
+                                f"got ixz={ixz!r}")
     return LateralAircraft(
         name=str(doc.get("name", name)),
-        mass_kg=_number(mass, "mass_slug", f"{where} [mass]") * KG_PER_SLUG,
-        ixx_kg_m2=_number(mass, "ixx_slug_ft2", f"{where} [mass]") * KG_M2_PER_SLUG_FT2,
-        izz_kg_m2=_number(mass, "izz_slug_ft2", f"{where} [mass]") * KG_M2_PER_SLUG_FT2,
-        ixz_kg_m2=_number(mass, "ixz_slug_ft2", f"{where} [mass]") * KG_M2_PER_SLUG_FT2,
-        wing_area_m2=_number(geo, "wing_area_ft2", f"{where} [geometry]") * M_PER_FT**2,
-        span_m=_number(geo, "span_ft", f"{where} [geometry]") * M_PER_FT,
-        qbar_pa=_number(cond, "qbar_psf", f"{where} [condition]") * PA_PER_PSF,
-        airspeed_m_s=_number(cond, "airspeed_ft_s", f"{where} [condition]") * M_PER_FT,
+        mass_kg=_number(mass, "mass_slug", f"{where} [mass]", positive=True) * KG_PER_SLUG,
+        ixx_kg_m2=ixx * KG_M2_PER_SLUG_FT2,
+        izz_kg_m2=izz * KG_M2_PER_SLUG_FT2,
+        ixz_kg_m2=ixz * KG_M2_PER_SLUG_FT2,
+        wing_area_m2=_number(geo, "wing_area_ft2", f"{where} [geometry]", positive=True) * M_PER_FT**2,
+        span_m=_number(geo, "span_ft", f"{where} [geometry]", positive=True) * M_PER_FT,
+        qbar_pa=_number(cond, "qbar_psf", f"{where} [condition]", positive=True) * PA_PER_PSF,
+        airspeed_m_s=_number(cond, "airspeed_ft_s", f"{where} [condition]", positive=True) * M_PER_FT,
         alpha_rad=_number(cond, "alpha_deg", f"{where} [condition]") * RAD_PER_DEG,
         theta_rad=_number(cond, "theta_deg", f"{where} [condition]") * RAD_PER_DEG,
         derivatives=derivatives,
