@@ -225,6 +225,7 @@ def store_entry(key: str, spec: dict, top_xml: str, fill: Callable[[Path], dict]
         _make_private(tmp)
         doc = {"spec": spec, "patch": patch, "files": _inventory(tmp)}
         (tmp / MANIFEST).write_text(json.dumps(doc, indent=1), encoding="utf-8")
+        os.chmod(tmp / MANIFEST, 0o600)
         for _ in range(3):
             try:
                 os.rename(tmp, dest)

@@ -148,8 +148,8 @@ def test_broken_entry_is_rebuilt_and_the_run_succeeds(cache, damage, run_cli):
 
 
 def test_cache_directories_are_created_0700_under_any_umask(cache):
-    """Under umask 000 the cache root, runtime/ and the entry are created 0700 (issue 16 item 1:
-    the root followed the umask, 0777)."""
+    """Under umask 000 the cache root, runtime/ and the entry are created 0700 and the entry's files 0600
+    (issue 16 item 1: the root followed the umask, 0777)."""
     old = os.umask(0)
     try:
         rt = _runtime()
@@ -157,6 +157,8 @@ def test_cache_directories_are_created_0700_under_any_umask(cache):
         os.umask(old)
     for path in (cache, cache / "runtime", Path(rt.root)):
         assert stat.S_IMODE(os.stat(path).st_mode) == 0o700, path
+    assert stat.S_IMODE(os.stat(_top_xml(rt)).st_mode) == 0o600
+    assert stat.S_IMODE(os.stat(Path(rt.root) / MANIFEST).st_mode) == 0o600
 
 
 @pytest.mark.parametrize("where", ["root", "entry"])
@@ -182,21 +184,42 @@ def test_entry_owned_by_another_user_is_refused(cache):
         _runtime()
 
 
+_KILLED_BUILD = """
+import sys, time
+import jsblin.runtime_cache as rc
+from jsblin.aircraft import build_runtime, named_condition, resolve_config
+
+real = rc.tempfile.mkdtemp
+
+def stuck(*a, **k):
+    path = real(*a, **k)
+    print(path, flush=True)
+    time.sleep(120)  # killed here, inside the build
+
+rc.tempfile.mkdtemp = stuck
+config, root = resolve_config("737")
+build_runtime(config, root, named_condition(config, "IV"), "on")
+"""
+
+
 def test_killed_build_leaves_no_temporary_entry(cache):
-    """A build killed with SIGKILL inside its temporary directory (issue 16 item 2) leaves it behind;
-    the next load removes it, and keeps a live process's."""
+    """A real build killed with SIGKILL inside its temporary directory (issue 16 item 2) leaves that
+    directory; the next build removes it and keeps a live process's temporary entry, and the cache then
+    holds exactly the entries built."""
     rt = _runtime()  # makes the cache
     runtime = cache / "runtime"
-    code = (f"import os, time, tempfile; d = tempfile.mkdtemp(prefix=f'.abc.{{os.getpid()}}.', dir={str(runtime)!r}); "
-            "open(os.path.join(d, 'x'), 'w').write('half'); print(d, flush=True); time.sleep(60)")
-    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
-    dead_dir = Path(child.stdout.readline().strip())
-    live_dir = Path(runtime / f".abc.{os.getpid()}.live")
+    child = subprocess.Popen([sys.executable, "-c", _KILLED_BUILD], stdout=subprocess.PIPE, text=True,
+                             env={**os.environ, "JSBLIN_CACHE": str(cache)})
+    try:
+        dead_dir = Path(child.stdout.readline().strip())
+        assert dead_dir.parent == runtime and dead_dir.is_dir(), dead_dir
+    finally:
+        child.kill()
+        child.wait()
+        child.stdout.close()
+    live_dir = runtime / f".{'0' * 24}.{os.getpid()}.live"
     live_dir.mkdir()
-    assert dead_dir.is_dir()
-    child.kill()
-    child.wait()
-    child.stdout.close()
-    _runtime()
+    rt_iv = _runtime("IV")
     assert not dead_dir.exists() and live_dir.is_dir()
-    assert sorted(p.name for p in runtime.iterdir() if not p.name.startswith(".")) == [Path(rt.root).name]
+    assert sorted(p.name for p in runtime.iterdir() if not p.name.startswith(".")) == sorted(
+        {Path(rt.root).name, Path(rt_iv.root).name})
