@@ -308,6 +308,10 @@ def parse_config_file(path: Path) -> AircraftConfig:
         doc = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
         raise AircraftFileError(f"{path}: {exc}") from None
+    except UnicodeDecodeError as exc:
+        raise AircraftFileError(f"{path}: not UTF-8 text (byte {exc.start}); an aircraft.toml is TOML") from None
+    except OSError as exc:
+        raise AircraftFileError(f"{path}: cannot be read ({exc.strerror or type(exc).__name__})") from None
     where = str(path)
     name = _need(doc, "name", where, str)
     kind = doc.get("kind", "jsbsim")

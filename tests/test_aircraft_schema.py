@@ -104,3 +104,16 @@ def test_bad_lateral_data_set_is_one_line_naming_file_and_key(tmp_path, monkeypa
     monkeypatch.setenv("JSBLIN_AIRCRAFT_PATH", str(tmp_path))
     status, out, err = run_cli(["root-locus", "twinjet-fighter", "--param", "Clb"])
     assert status == 2 and err.count("\n") == 1 and str(path) in err and key in err, err
+
+
+def test_aircraft_file_that_is_not_text_is_one_line(tmp_path, monkeypatch, run_cli):
+    """An aircraft.toml of binary bytes: `jsblin conditions` and `jsblin stability-map` (which scans every
+    folder for data sets) exit 2 with one line naming the file, no UnicodeDecodeError traceback."""
+    folder = tmp_path / "737"
+    folder.mkdir()
+    path = folder / "aircraft.toml"
+    path.write_bytes(b"\xff\xfe" + bytes(range(256)))
+    monkeypatch.setenv("JSBLIN_AIRCRAFT_PATH", str(tmp_path))
+    for argv in (["conditions", "737"], ["stability-map", "737", "--condition", "VI", "--params", "Cnb,Clb"]):
+        status, out, err = run_cli(argv)
+        assert status == 2 and err.count("\n") == 1 and str(path) in err and "UTF-8" in err, err

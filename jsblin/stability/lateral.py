@@ -516,8 +516,8 @@ def lateral_aircraft_names() -> list[str]:
     for name in known_aircraft():
         try:
             doc = tomllib.loads(aircraft_file(name).read_text(encoding="utf-8"))
-        except tomllib.TOMLDecodeError:
-            continue
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError, OSError):
+            continue  # not readable as a data set: the JSBSim-aircraft reader names what is wrong
         if doc.get("kind") == "lateral-derivatives":
             names.append(name)
     return names
@@ -568,6 +568,8 @@ def load_lateral_aircraft(name: str) -> LateralAircraft:
         doc = tomllib.loads(path.read_text(encoding="utf-8"))
     except tomllib.TOMLDecodeError as exc:
         raise AircraftFileError(f"{where}: {exc}") from None
+    except (UnicodeDecodeError, OSError) as exc:
+        raise AircraftFileError(f"{where}: cannot be read as TOML ({type(exc).__name__})") from None
     mass, geo, cond = doc.get("mass", {}), doc.get("geometry", {}), doc.get("condition", {})
     deriv = doc.get("derivatives", {})
     derivatives = {k: _number(deriv, k, f"{where} [derivatives]") for k in LATERAL_DERIVATIVES}
