@@ -199,12 +199,14 @@ def explicit_condition(aircraft: str, *, altitude_ft: float | None, mach: float 
     UsageError
         A missing altitude or speed, both speeds, or a value out of range.
     """
-    from jsblin._args import check_real, check_text
+    import numbers
+
+    from jsblin._args import check_text
 
     check_text(aircraft, "aircraft")
     for name, value in (("altitude_ft", altitude_ft), ("mach", mach), ("vc_kt", vc_kt), ("gamma_deg", gamma_deg)):
-        if value is not None:
-            check_real(value, name)  # the type and finiteness here; the ranges below
+        if value is not None and (isinstance(value, bool) or not isinstance(value, numbers.Real)):
+            raise TypeError(f"{name} must be a real number, got {type(value).__name__} {value!r}")  # ranges below
     if altitude_ft is None:
         raise UsageError("--altitude-ft is required with explicit flags (or use --condition ID)")
     if mach is None and vc_kt is None:

@@ -914,14 +914,24 @@ def validity_envelope(runs_by_amplitude: Mapping[float, ResponseRun] | Sequence[
                     limit_scale=tuple(limits), status=tuple(status))
 
 
+# A run holds every sample of the nonlinear and the linear solution: 1e6 steps (2.3 h of flight
+# at JSBSim's 1/120 s) is a few hundred MB; a typo such as --duration 1e9 must not ask for 900 GB.
+MAX_RUN_STEPS = 1_000_000
+
+
 def check_timing(duration_s: float, dt_s: float) -> None:
-    """A UsageError naming ``duration_s`` or ``dt_s`` unless ``0 < 2 dt_s <= duration_s < inf``."""
+    """A UsageError naming ``duration_s`` or ``dt_s`` unless ``0 < 2 dt_s <= duration_s < inf`` and the
+    run has at most :data:`MAX_RUN_STEPS` steps."""
     if not (duration_s > 0.0 and math.isfinite(duration_s)):
         raise UsageError(f"duration_s must be a positive number of seconds, got {duration_s:g}",
                          parameter="duration_s")
     if not (dt_s > 0.0 and dt_s <= duration_s / 2.0):
         raise UsageError(f"dt_s must be > 0 s and at most half of duration_s, got {dt_s:g} s",
                          parameter=("dt_s", "duration_s"))
+    if duration_s / dt_s > MAX_RUN_STEPS:
+        raise UsageError(f"duration_s of {duration_s:g} s at dt_s {dt_s:g} s is {duration_s / dt_s:.3g} steps; "
+                         f"at most {MAX_RUN_STEPS} are allowed (a shorter duration_s or a larger dt_s)",
+                         parameter=("duration_s", "dt_s"))
 
 
 def thrust_per_control_unit(model: Any) -> dict[str, float]:

@@ -166,6 +166,8 @@ from jsblin.errors import UsageError
 __all__ = [
     "AXES",
     "DURATION_S",
+    "MAX_DURATION_S",
+    "check_duration",
     "VERDICTS",
     "AxisPlan",
     "AxisValidation",
@@ -635,6 +637,20 @@ def _step_choice(session: Any, trim_point: Any, model: Any, duration_s: float, d
                             duration_s=duration_s)
 
 
+MAX_DURATION_S = 600.0  # ten minutes: several phugoid periods; every run's samples are held in memory
+
+
+def check_duration(duration_s: float) -> float:
+    """``duration_s`` if a validation can last that long: more than twice the input's start and at
+    most :data:`MAX_DURATION_S`, else a UsageError naming it (before any trim or flight)."""
+    if isinstance(duration_s, bool) or not isinstance(duration_s, (int, float)):
+        raise TypeError(f"duration_s must be a number of seconds, got {type(duration_s).__name__}")
+    if not (2 * _START_S < duration_s <= MAX_DURATION_S and math.isfinite(duration_s)):
+        raise UsageError(f"duration_s must be more than {2 * _START_S:g} s and at most {MAX_DURATION_S:g} s "
+                         f"(the validation runs), got {duration_s:g} s", parameter="duration_s")
+    return float(duration_s)
+
+
 def validation_session(session: Any, trim_point: Any, model: Any, *, duration_s: float = DURATION_S,
                        strict: bool = False) -> tuple[Any, Any, Any]:
     """The session, trim and step to validate in: reloaded at the step the rule asks for.
@@ -662,6 +678,7 @@ def validation_session(session: Any, trim_point: Any, model: Any, *, duration_s:
     (session, trim_point, jsblin.timestep.StepChoice)
         The session to fly (``session`` itself when its step is the rule's).
     """
+    check_duration(duration_s)
     step = _step_choice(session, trim_point, model, duration_s, None)
     if math.isclose(step.dt_s, session.dt_s, rel_tol=1e-12):
         return session, trim_point, step
@@ -715,8 +732,7 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
 
     if model.axes != "body":
         raise UsageError(f"validate needs the model in body axes, got {model.axes!r}")
-    if not (duration_s > 2 * _START_S and math.isfinite(duration_s)):
-        raise UsageError(f"the validation runs must last more than {2 * _START_S:g} s, got {duration_s:g} s")
+    check_duration(duration_s)
     plans = plan_inputs(session.controls, trim_point.u, model)
     if axes is not None:
         unknown = [a for a in axes if a not in AXES]

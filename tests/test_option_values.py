@@ -27,6 +27,11 @@ _RESPONSE = ["response", "737", "--condition", "VI", "--input", "elevator:double
     (["stability-map", "twinjet-fighter", "--params", "Cnb,Clb", "--verify", "2"], "--verify"),
     (["stability-map", "737", "--condition", "VI", "--params", "Cnb,Clb", "--verify", "-3"], "--verify"),
     (["stability-map", "twinjet-fighter", "--params", "Cnb,Clb", "--limits="], "--limits"),
+    # a typo's duration must not ask numpy for 900 GB (it tracebacked with _ArrayMemoryError)
+    (_RESPONSE[:-1] + ["1e9"], "--duration"),
+    (_RESPONSE + ["--dt", "1e-7"], "--dt"),
+    (["validate", "737", "--condition", "VI", "--duration", "1e7"], "--duration"),
+    (["trim", "737", "--altitude-ft", "20000", "--mach", "0.6", "--gamma-deg", "nan"], "--gamma-deg"),
 ])
 def test_empty_or_out_of_range_option_is_refused(run_cli, argv, names):
     """Each value is refused with one line naming its option (issue 16 item 5)."""

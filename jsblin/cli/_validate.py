@@ -64,6 +64,9 @@ def _run(args: argparse.Namespace) -> int:
 
     if not (math.isfinite(args.duration) and args.duration > 2.0):
         raise UsageError(f"--duration must be more than 2 s (the inputs begin at 1 s), got {args.duration:g}")
+    from jsblin.validate import check_duration
+
+    check_duration(args.duration)  # and at most validate.MAX_DURATION_S, before the trim
     out_dir = Path(args.output) if args.output else None
     if out_dir is not None:
         from jsblin._io import check_output_dir
