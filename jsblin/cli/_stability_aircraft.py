@@ -68,7 +68,8 @@ def run(args: argparse.Namespace) -> int:
     with progress(args, f"stability-map {args.aircraft}") as bar:
         result = aircraft_stability_map(session, params=params, limits=limits,
                                         lines=parse_lines(_DEFAULT_LINES if args.lines is None else args.lines),
-                                        tolerance=getattr(args, "tolerance", None), verify=5 if args.verify is None else args.verify,
+                                        tolerance=getattr(args, "tolerance", None),
+                                        verify=5 if args.verify is None else args.verify,
                                         points=args.points, strict=args.strict, steps=args.steps,
                                         progress=bar.update)
     if args.json:
