@@ -16,9 +16,6 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
-
-from jsblin.errors import UsageError
 
 __all__ = ["add_arguments", "run"]
 
