@@ -16,7 +16,7 @@ import json
 import math
 import re
 
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from jsblin.aircraft import aircraft_file, load_config, named_condition
@@ -39,6 +39,7 @@ def _contract(status, out: str, err: str) -> None:
 
 @settings(max_examples=60, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
+@example(line=_ASSIGNMENTS[0], literal=None)  # the name removed: refused
 @given(line=st.sampled_from(_ASSIGNMENTS), literal=st.sampled_from(_LITERALS + [None]))
 def test_mutated_aircraft_file_keeps_the_contract(tmp_path_factory, run_cli, monkeypatch, line, literal):
     """One `key = value` line of the 737's aircraft.toml replaced by another literal (or removed):
@@ -76,6 +77,8 @@ _NUMBER_TEXT = st.one_of(
 
 @settings(max_examples=12, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
+@example(flag="--cg", value="0.2")  # both outcomes always run: a whole result ...
+@example(flag="--step-scale", value="nan")  # ... and a refusal
 @given(flag=st.sampled_from(["--step-scale", "--cg", "--points", "--altitude-ft", "--mach"]),
        value=st.one_of(_NUMBER_TEXT, st.sampled_from(["0.5", "0.2", "3", "7", "20000", "0.6"])))
 def test_mutated_command_line_number_keeps_the_contract(tmp_path_factory, run_cli, flag, value):
