@@ -51,7 +51,7 @@ from pathlib import Path
 from typing import Any, Callable, Sequence
 
 from jsblin._args import check_path
-from jsblin._io import check_output_dir, make_output_dir, write_text_atomic
+from jsblin._io import all_or_nothing, check_output_dir, make_output_dir, write_text_atomic
 from jsblin._json import jsonable
 from jsblin.errors import JsblinError, UsageError
 from jsblin.steady import LEVEL, SteadyFlight
@@ -1331,5 +1331,6 @@ def format_summary(summary: SweepSummary, *, table: bool = True) -> str:
 
 
 def _write_summary(out: Path, summary: SweepSummary) -> None:
-    write_text_atomic(out / SUMMARY_CSV, summary_csv(summary))
-    write_text_atomic(out / SUMMARY_TXT, format_summary(summary) + "\n")
+    with all_or_nothing():  # the two summaries agree: both or neither
+        write_text_atomic(out / SUMMARY_CSV, summary_csv(summary))
+        write_text_atomic(out / SUMMARY_TXT, format_summary(summary) + "\n")
