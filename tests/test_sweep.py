@@ -364,7 +364,9 @@ def test_killed_sweep_resumes_with_nothing_lost_and_nothing_repeated(tmp_path):
            "0.45:0.7:0.05", "-o", str(out), "--workers", "2", "--quiet", "--no-figure"]
     total = 9 * 6
     env = dict(os.environ, PYTHONPATH=str(REPO))
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env)
+    # its own process group, so the workers the killed parent orphans can be reaped after the check
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env,
+                            start_new_session=True)
     deadline = time.monotonic() + 60
     while len(list(out.glob(f"*/{MODEL_FILE}"))) < 8:
         assert proc.poll() is None, proc.stderr.read().decode()
@@ -372,6 +374,10 @@ def test_killed_sweep_resumes_with_nothing_lost_and_nothing_repeated(tmp_path):
         time.sleep(0.005)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
     first = _outputs(out)
     assert 8 <= len(first) < total, "the first run was to be stopped part-way"
     assert len({run for run, _, _ in first.values()}) == 1
