@@ -17,6 +17,10 @@ every kind has an entry in each:
 
 Kinds
 -----
+``engines``
+    one state per turbine, its N2 [%] (``engine<i>_n2``, after the others): see
+    :mod:`jsblin.engine_states`. Their names depend on the aircraft, so
+    :func:`state_names` leaves them out and the session adds them.
 ``altitude``
     ``h`` [m], the height above sea level (JSBSim's ``position/h-sl-ft``), whose rate is
     ``h_dot = u sin(theta) - v sin(phi) cos(theta) - w cos(phi) cos(theta)`` on a flat
@@ -57,6 +61,9 @@ class ExtraState:
         height for speed, ``g dh = V du``, weighs ``dh`` as much as ``du / V``).
     description : str
         One line for help texts.
+    per_engine : bool
+        The kind stands for one state per engine of the aircraft (``engines``): its names
+        and units are the session's (:mod:`jsblin.engine_states`), not ``name``/``unit``.
     """
 
     kind: str
@@ -66,12 +73,16 @@ class ExtraState:
     mode: str
     scale: str
     description: str
+    per_engine: bool = False
 
 
 EXTRA_STATES: dict[str, ExtraState] = {
     "altitude": ExtraState(kind="altitude", name="h", unit="m", axis="lon", mode="height",
                            scale="energy_height",
                            description="h [m], height above sea level, as the 10th state (after psi)"),
+    "engines": ExtraState(kind="engines", name="", unit="", axis="lon", mode="engine_spool", scale="none",
+                          description="each turbine's N2 [%] (engine<i>_n2), the throttle as input",
+                          per_engine=True),
 }
 """The registry: kind -> :class:`ExtraState`, in the order the states follow psi."""
 
@@ -120,15 +131,18 @@ def parse_with(text: str) -> tuple[str, ...]:
 
 def state_names(with_states=()) -> tuple[str, ...]:
     """The state names of a model with these extra states: the nine body-axis states, then theirs."""
-    return BODY_STATES + tuple(e.name for e in resolve_with(with_states))
+    return BODY_STATES + tuple(e.name for e in resolve_with(with_states) if not e.per_engine)
 
 
 def state_units(with_states=()) -> tuple[str, ...]:
     """The SI units of :func:`state_names`."""
-    return BODY_STATE_UNITS + tuple(e.unit for e in resolve_with(with_states))
+    return BODY_STATE_UNITS + tuple(e.unit for e in resolve_with(with_states) if not e.per_engine)
 
 
 def kinds_of_states(states) -> tuple[str, ...]:
     """The kinds whose states appear among ``states`` (names), in registry order."""
+    from jsblin.engine_states import is_engine_state
+
     names = set(states)
-    return tuple(e.kind for e in EXTRA_STATES.values() if e.name in names)
+    engines = any(is_engine_state(n) for n in names)
+    return tuple(e.kind for e in EXTRA_STATES.values() if (engines if e.per_engine else e.name in names))

@@ -128,8 +128,14 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     u0 = np.asarray(trim_point.u, dtype=float)
     n, m = x0.size, u0.size
     sx = appendix_b_state_steps(*x0[:9], scale=step_scale)
-    sh = extra_state_steps(session.with_states, sx)
+    sh = extra_state_steps(tuple(k for k in session.with_states if k != "engines"), sx)
     su = control_steps([(c.min, c.max) for c in session.controls], scale=step_scale)
+    engines = tuple(getattr(session, "engine_states", ()))
+    if engines:
+        # An N2 step of the throttle's step (N2_ss is linear in the throttle command).
+        thr = session.controls[session.throttle_index]
+        sh = np.concatenate([sh, [su[session.throttle_index] / thr.per_property * d.n2_span_pct
+                                  for d in session.engine_dynamics]])
     z0 = np.concatenate([x0, u0])
     step_sizes = np.concatenate([sx.as_array(), sh, su])
     lower = np.concatenate([np.full(n, -math.inf), [c.min for c in session.controls]])
@@ -159,6 +165,19 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     input_steps = dict(zip(inputs, su.tolist()))
     k = session.throttle_index
     dT_scale = None
+    thrust_column = None
+    if k is not None and engines:
+        # The throttle drives the engine rows alone; the thrust acts through the engine states.
+        # The quasi-static thrust column (the nine-state model's) is xdot per N at the engines'
+        # steady state; the throttle's column stays per unit throttle.
+        e = np.arange(n - len(engines), n)
+        de = -np.linalg.solve(J[np.ix_(e, e)], J[e, n + k])  # steady engine states per unit throttle
+        dxdot = J[:n, n + k] + J[:n, e] @ de
+        dT = float(J[n, n + k] + J[n, e] @ de)
+        if math.isfinite(dT) and abs(dT) > 1e-9:
+            thrust_column = {"states": list(session.states), "xdot_per_n": (dxdot / dT).tolist(),
+                             "thrust_n_per_throttle": dT}
+        k = None
     if k is not None and not (math.isfinite(J[n, n + k]) and abs(J[n, n + k]) > 1e-9):
         # No thrust slope at the trim (a turbine at idle in a glide: FGTurbine's trim-phase thrust
         # grows as the throttle squared from idle): the column stays per unit of the throttle.
@@ -210,6 +229,8 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
             "fcs": session.fcs,
             "step_scale": step_scale,
             "with_states": list(session.with_states),
+            **({"engines": [d.to_dict() for d in session.engine_dynamics],
+                "thrust_column": thrust_column} if engines else {}),
             "appendix_b": {"phi_used_rad": sx.phi_used_rad, "guards": list(sx.guards),
                            "delta_vt_m_s": sx.delta_vt_m_s, "delta_alpha_rad": sx.delta_alpha_rad,
                            "delta_beta_rad": sx.delta_beta_rad},
@@ -221,8 +242,8 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
             "passes": {k: passes[k] for k in ("max", "mean", "method", "unconverged")},
             "error_estimate": estimate_doc,
             "step_mode": steps,
-            "columns": _column_records(records, tuple(session.states) + tuple(inputs), n, session.throttle_index,
-                                       dT_scale),
+            "columns": _column_records(records, tuple(session.states) + tuple(inputs), n,
+                                       None if engines else session.throttle_index, dT_scale),
             "runtime_model": {"root": str(session.runtime.root), "patch": session.runtime.patch},
         },
     )

@@ -60,6 +60,7 @@ import numpy as np
 from jsblin.aircraft import AircraftConfig, Control, RuntimeModel, build_runtime
 from jsblin.carryover import PassPlan, plan_passes
 from jsblin.conditions import FlightCondition
+from jsblin.engine_states import measure_dynamics, turbine_engines
 from jsblin.errors import ModelLoadError, PropertyError, UsageError
 from jsblin.extra_states import resolve_with, state_names, state_units
 from jsblin.linear import BODY_STATES
@@ -456,12 +457,20 @@ class Session:
         self._pos_nodes = [self._node(p) for p in ("ic/lat-geod-rad", "ic/long-gc-rad", "ic/h-sl-ft")]
         self._xdot_nodes = [self._node(p) for p in _XDOT]
         self._state_nodes = [self._node(p) for p in _STATE]
-        io = [_EXTRA_IO[e.kind] for e in extras]
+        io = [_EXTRA_IO[e.kind] for e in extras if not e.per_engine]
         self._extra_io = io
         self._extra_ic_nodes = [self._node(x.ic) for x in io]
         self._state_nodes += [self._node(x.value) for x in io]
         self._xdot_nodes += [self._node(x.rate) for x in io]
-        self._si = np.concatenate([_SI, [x.si for x in io]])
+        # --with engines: one state per turbine after the others (jsblin.engine_states); the
+        # zero-dt evaluation reads no rate of theirs, the session computes it.
+        self.engine_states = turbine_engines(self) if "engines" in self.with_states else ()
+        self._engine_dynamics = None  # measured at the trim (engine_trim_values)
+        self.states = self.states + tuple(e.name for e in self.engine_states)
+        self.state_units = self.state_units + tuple(e.unit for e in self.engine_states)
+        self._state_nodes += [self._node(e.value_property) for e in self.engine_states]
+        self._engine_throttle_nodes = [self._node(e.throttle_property) for e in self.engine_states]
+        self._si = np.concatenate([_SI, [x.si for x in io], np.ones(len(self.engine_states))])
         self._control_nodes = [[self._node(p) for p in c.properties] for c in self.controls]
         self._held_controls = [(name, self._node(name).set_double_value, value) for name, value in held]
         self._thrust_nodes = [[self._node(p) for p in c.thrust_properties] for c in self.controls]
@@ -709,7 +718,9 @@ class Session:
         states at their values at the session's condition (``h`` = its altitude)."""
         # One array from one list: the trim builds a state for every residual.
         body = x_body.tolist() if isinstance(x_body, np.ndarray) else list(x_body)
-        return np.array(body + [io.at_condition(self) for io in self._extra_io], dtype=float)
+        # Engine states not given: at the steady state of the controls (see _hold_engines).
+        return np.array(body + [io.at_condition(self) for io in self._extra_io]
+                        + [math.nan] * len(self.engine_states), dtype=float)
 
     def set_controls(self, u: np.ndarray) -> None:
         """Write the controls (control units, in ``self.controls`` order)."""
@@ -813,9 +824,12 @@ class Session:
     def _derivatives(self, x: np.ndarray, u: np.ndarray) -> list[float]:
         """:meth:`xdot` as a list of floats (:meth:`xdot` and :meth:`evaluate` make one array of it)."""
         self.set_controls(u)
+        engine_rates = self._hold_engines(x, u) if self.engine_states else None
         self._write_state(x)
         settled = self._settle()
         xd = settled.tolist() if settled is not None else self._read_xdot_list()
+        if engine_rates is not None:
+            xd.extend(engine_rates)
         if self._turboprop_engines:
             tp, tq, tr = self._torque_rates.tolist()
             xd[5] += tp
@@ -823,6 +837,61 @@ class Session:
             xd[6] += tr
         self._remove_horizon_turn(x, xd)
         return xd
+
+    def _hold_engines(self, x, u) -> list[float]:
+        """Put each turbine's thrust at its N2 state for this evaluation; their N2 rates (%/s).
+
+        The engine's own throttle command is set to the one whose steady N2 is the state, so
+        FGTurbine's zero-dt ``Trim()`` computes the thrust of that N2 (see
+        :mod:`jsblin.engine_states`). Engine entries that are not finite (a state built by
+        :meth:`full_state` during the trim) mean the engines' steady state for ``u``: the
+        throttle acts directly and the rates are zero.
+        """
+        n = len(self.engine_states)
+        values = np.asarray(x, dtype=float)[-n:]
+        if self._engine_dynamics is None or not np.all(np.isfinite(values)):
+            return [0.0] * n
+        k = self.throttle_index
+        cmd = float(u[k]) / self.controls[k].per_property
+        rates = []
+        for node, dyn, n2 in zip(self._engine_throttle_nodes, self._engine_dynamics, values.tolist()):
+            node.set_double_value(dyn.throttle_of_n2(n2))
+            rates.append(dyn.n2_rate_pct_s(n2, cmd))
+        return rates
+
+    def engine_steady_values(self, x: np.ndarray, u: np.ndarray) -> list[float]:
+        """Each engine state's value (N2, %) at FGPropulsion's steady state for ``(x, u)``.
+
+        Runs JSBSim's steady-state solve (0.5-s steps until the thrust is steady), after which
+        FGTurbine's N2 is the throttle's target; later zero-dt evaluations are not moved by
+        it (FGTurbine's zero-dt phase reads the throttle alone).
+        """
+        self.set_controls(u)
+        self._write_state(x)
+        self._fdm.run_ic()
+        self._fdm.get_propulsion().get_steady_state()
+        return [self.get_property(e.value_property) for e in self.engine_states]
+
+    def engine_trim_values(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """``x`` with the engine states at their steady values for the trim ``(x, u)``, and
+        the engines' dynamics measured there (:func:`jsblin.engine_states.measure_dynamics`);
+        ``x`` itself for a session without engine states."""
+        if not self.engine_states:
+            return x
+        n = len(self.engine_states)
+        body = np.array(x, dtype=float)
+        body[-n:] = math.nan
+        self._engine_dynamics = measure_dynamics(self, body, u)
+        out = body.copy()
+        k = self.throttle_index
+        cmd = float(u[k]) / self.controls[k].per_property
+        out[-n:] = [d.steady_n2_pct(cmd) for d in self._engine_dynamics]
+        return out
+
+    @property
+    def engine_dynamics(self):
+        """The engines' dynamics measured at the last trim (:class:`jsblin.engine_states.EngineDynamics`), or ()."""
+        return self._engine_dynamics or ()
 
     def _transport_rate(self, v_north: float, v_east: float) -> tuple[float, float, float]:
         """The local NED frame's turn rate (north, east, down components), rad/s, for a

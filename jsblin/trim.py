@@ -673,6 +673,8 @@ def _trim(session: Session, strict: bool, log: Callable[[str], None] | None) -> 
         raise TrimError(f"no trim at {cond.description or 'this condition'}: {axis} residual {value:+.3g} {unit} "
                         f"(allowed {_TOL[RESIDUAL_NAMES.index(axis)]:g}){lim}", axis, value)
     x, u, gamma_flown = problem.unpack(z)
+    # --with engines: the engine states at their steady values, their dynamics measured here.
+    x = session.engine_trim_values(x, u)
     xdot = session.xdot(x, u)
     load_factors = session.body_load_factors()
     _check_propellers_steady(session)
@@ -828,6 +830,13 @@ def _round_earth_note(session: Session, x: np.ndarray) -> str:
             f"are relative to the horizon")
 
 
+def _units_of(names) -> tuple[str, ...]:
+    """The units of a trim's states: the kinds' (:func:`state_units`), then the engine states' (%)."""
+    from jsblin.engine_states import is_engine_state
+
+    return state_units(kinds_of_states(names)) + tuple("%" for n in names if is_engine_state(n))
+
+
 def format_trim(tp: TrimPoint) -> str:
     """The trim summary as aligned text (what ``jsblin trim`` prints)."""
     from jsblin._text import format_table
@@ -856,7 +865,7 @@ def format_trim(tp: TrimPoint) -> str:
         rows.append(["cg_mac", f"{c.cg_mac:.3f}", f"{tp.mass.cg_mac:.4f}"])
     held = "Mach" if c.hold == "mach" else "calibrated airspeed"
     lines.append(format_table(["", "asked" if c.condition_id is None else "table", f"achieved (held {held})"], rows, "lrr"))
-    srows = [[n, f"{v:.6g}", u] for n, v, u in zip(tp.state_names, tp.x, state_units(kinds_of_states(tp.state_names)))]
+    srows = [[n, f"{v:.6g}", u] for n, v, u in zip(tp.state_names, tp.x, _units_of(tp.state_names))]
     srows += [["alpha", f"{tp.alpha_deg:.4f}", "deg"], ["beta", f"{tp.beta_deg:.4f}", "deg"],
               ["qbar", f"{tp.qbar_pa:.1f}", "Pa"]]
     lines.append(format_table(["state", "value", "unit"], srows, "lrl"))
