@@ -89,6 +89,7 @@ from typing import Any, Iterator, Mapping, Sequence
 import numpy as np
 
 from jsblin.errors import UnknownNameError, UsageError
+from jsblin.engine_states import engine_of_state, is_engine_state
 from jsblin.extra_states import EXTRA_STATES
 from jsblin.units import G0_M_S2
 
@@ -134,8 +135,24 @@ _STATES = {
     "r_s": ("lat", "r"),
 }
 # Extra states (jsblin.extra_states): their role is the name of the mode they add.
-_EXTRA = {e.name: e for e in EXTRA_STATES.values()}
+_EXTRA = {e.name: e for e in EXTRA_STATES.values() if not e.per_engine}
 _STATES.update({e.name: (e.axis, e.mode) for e in _EXTRA.values()})
+
+
+class _StateTable(dict):
+    """``_STATES`` that also knows the engine states (``engine<i>_n2``, :mod:`jsblin.engine_states`),
+    whose names depend on the aircraft: each joins the longitudinal axis with a role of its own."""
+
+    def __missing__(self, key):
+        if is_engine_state(key):
+            return ("lon", f"engine_{engine_of_state(key)}_spool")
+        raise KeyError(key)
+
+    def __contains__(self, key):
+        return dict.__contains__(self, key) or is_engine_state(key)
+
+
+_STATES = _StateTable(_STATES)
 _VELOCITIES = frozenset({"u", "w", "v", "vt", "u_s", "w_s"})
 _ENERGY_HEIGHTS = frozenset(e.name for e in _EXTRA.values() if e.scale == "energy_height")
 _ALIASES = {"ub": "u", "wb": "w", "qb": "q", "vb": "v", "pb": "p", "rb": "r", "v_t": "vt", "vtrue": "vt"}
@@ -492,7 +509,9 @@ def analyze_modes(
             )
         )
     order = {nm: i for i, nm in enumerate(MODE_NAMES)}
-    out.sort(key=lambda m: (order[m.name], -max(abs(x) for x in m.eigenvalues)))
+    # Engine modes (engine_<i>_spool) sit where MODE_NAMES has the engines' place, by engine.
+    out.sort(key=lambda m: (order.get(m.name, order["engine_spool"]), m.name,
+                            -max(abs(x) for x in m.eigenvalues)))
     return ModeTable(
         modes=tuple(out),
         states=states,
@@ -692,6 +711,16 @@ def _name_extra(lon_items, lat_items, index):
         best = max(range(len(reals)), key=lambda k: (share[k], -reals[k].magnitude))
         out.append((extra.mode, [reals[best]], False, _sig(share[best]), extra.axis))
         group.remove(reals[best])
+    # Each engine state adds its spool root (real, of the longitudinal group it is put in).
+    for name in [c for c in index if is_engine_state(c)]:
+        reals = [it for it in lon_items if not it.complex]
+        if not reals:
+            continue
+        axis = [index[c] for c in index if _STATES[c][0] == "lon"]
+        share = [it.energy[index[name]] / max(float(it.energy[axis].sum()), 1e-300) for it in reals]
+        best = max(range(len(reals)), key=lambda k: (share[k], -reals[k].magnitude))
+        out.append((_STATES[name][1], [reals[best]], False, _sig(share[best]), "lon"))
+        lon_items.remove(reals[best])
     return out
 
 
