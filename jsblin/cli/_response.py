@@ -93,14 +93,17 @@ def _load_model(args: argparse.Namespace) -> tuple[Any, Any, Any]:
     return session, trim_point, model
 
 
-def _shown_states(args: argparse.Namespace) -> tuple[str, ...]:
+def _shown_states(args: argparse.Namespace, model: Any = None) -> tuple[str, ...]:
+    from jsblin.engine_states import is_engine_state
     from jsblin.extra_states import state_names
 
-    known = state_names(args.with_states)
+    # The engine states' names depend on the aircraft: the model's, once it is loaded.
+    known = tuple(model.states) if model is not None else state_names(args.with_states)
+    engines = "engines" in args.with_states
     states = known
     if args.states:
         states = tuple(s.strip() for s in args.states.split(",") if s.strip())
-        bad = [s for s in states if s not in known]
+        bad = [s for s in states if s not in known and not (engines and model is None and is_engine_state(s))]
         if bad or not states:
             raise UnknownNameError(f"--states takes names from {','.join(known)}, got {args.states!r}")
     return states
@@ -152,6 +155,7 @@ def _run(args: argparse.Namespace) -> int:
                                  thrust_per_control_unit, validity_envelope)
 
     session, trim_point, model = _load_model(args)
+    states = _shown_states(args, model)
     step = _step(args, session, model, args.dt)
     flown = getattr(session, "dt_s", step.dt_s)
     if flown != step.dt_s:  # the session was loaded for another step: check the one it flies
