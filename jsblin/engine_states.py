@@ -44,7 +44,7 @@ import numpy as np
 from jsblin.errors import UsageError
 
 __all__ = ["EngineState", "EngineDynamics", "REFERENCE_THROTTLE_STEP", "turbine_engines", "state_name",
-           "is_engine_state", "engine_of_state", "measure_dynamics"]
+           "is_engine_state", "engine_of_state", "mode_of_state", "unit_of_state", "measure_dynamics"]
 
 REFERENCE_THROTTLE_STEP = 0.05
 """The throttle step (fraction of travel) whose thrust impulse the N2 lag matches: ``validate``'s."""
@@ -68,11 +68,17 @@ class EngineState:
     name : str
         The state's name (``"engine0_n2"``).
     unit : str
-        ``"%"`` (N2 in percent of its maximum, JSBSim's unit).
+        ``"%"`` (N2 in percent of its maximum, JSBSim's unit) or ``"rpm"``.
     mode : str
-        The name of the root it adds (``"engine_0_spool"``).
-    value_property, throttle_property : str
-        Where JSBSim holds it in flight and the engine's throttle command.
+        The name of the root it adds (``"engine_0_spool"``, ``"engine_0_propeller"``).
+    value_property : str
+        Where JSBSim holds it in flight.
+    knob_property : str
+        What jsblin writes to place it for an evaluation: the engine's throttle command (N2:
+        the command whose steady N2 it is) or FGPiston's static friction (RPM: the friction
+        at which FGPropulsion's steady-state solve ends at that RPM).
+    quantity : str
+        ``"n2"`` (a turbine's N2) or ``"rpm"`` (a piston engine's propeller RPM).
     """
 
     engine: int
@@ -80,7 +86,8 @@ class EngineState:
     unit: str
     mode: str
     value_property: str
-    throttle_property: str
+    knob_property: str
+    quantity: str = "n2"
 
 
 @dataclass(frozen=True)
@@ -121,22 +128,45 @@ class EngineDynamics:
         return dict(self.__dict__)
 
 
-def state_name(engine: int) -> str:
-    """The N2 state's name for JSBSim engine ``engine``."""
-    return f"engine{int(engine)}_n2"
+_QUANTITIES = {"n2": ("%", "spool"), "rpm": ("rpm", "propeller")}
+
+
+def state_name(engine: int, quantity: str = "n2") -> str:
+    """The state's name for JSBSim engine ``engine``: ``engine<i>_n2`` or ``engine<i>_rpm``."""
+    return f"engine{int(engine)}_{quantity}"
+
+
+def _split(name: str) -> tuple[int, str] | None:
+    text = str(name)
+    head, _, quantity = text.rpartition("_")
+    if quantity in _QUANTITIES and head.startswith("engine") and head[6:].isdigit():
+        return int(head[6:]), quantity
+    return None
 
 
 def is_engine_state(name: str) -> bool:
-    """Whether ``name`` is an engine state's name (``engine<i>_n2``)."""
-    text = str(name)
-    return text.startswith("engine") and text.endswith("_n2") and text[6:-3].isdigit()
+    """Whether ``name`` is an engine state's name (``engine<i>_n2``, ``engine<i>_rpm``)."""
+    return _split(name) is not None
 
 
 def engine_of_state(name: str) -> int:
     """The engine index of an engine state's name."""
-    if not is_engine_state(name):
-        raise UsageError(f"{name!r} is not an engine state (engine<i>_n2)")
-    return int(str(name)[6:-3])
+    parts = _split(name)
+    if parts is None:
+        raise UsageError(f"{name!r} is not an engine state (engine<i>_n2 or engine<i>_rpm)")
+    return parts[0]
+
+
+def mode_of_state(name: str) -> str:
+    """The name of the root an engine state adds: ``engine_<i>_spool`` or ``engine_<i>_propeller``."""
+    engine = engine_of_state(name)
+    return f"engine_{engine}_{_QUANTITIES[_split(name)[1]][1]}"
+
+
+def unit_of_state(name: str) -> str:
+    """An engine state's unit: ``%`` (N2) or ``rpm``."""
+    engine_of_state(name)
+    return _QUANTITIES[_split(name)[1]][0]
 
 
 def turbine_engines(session) -> tuple[EngineState, ...]:
@@ -156,13 +186,22 @@ def turbine_engines(session) -> tuple[EngineState, ...]:
     for i in range(session.n_engines):
         base = f"propulsion/engine[{i}]/"
         has_prop = session.has_property(base + "propeller-rpm")
-        turbine = session.has_property(base + "n2") and not session.has_property(base + "ielu_intervent")
+        turboprop = session.has_property(base + "ielu_intervent")
+        turbine = session.has_property(base + "n2") and not turboprop
+        # FGPiston alone ties friction-hp (its StaticFriction_HP), the knob that places the RPM.
+        piston = session.has_property(base + "friction-hp")
         throttle = f"fcs/throttle-cmd-norm[{i}]"
-        if turbine and not has_prop and session.has_property(throttle):
-            out.append(EngineState(engine=i, name=state_name(i), unit="%", mode=f"engine_{i}_spool",
-                                   value_property=base + "n2", throttle_property=throttle))
+        if not session.has_property(throttle):
+            kinds.append("engine without a throttle command")
+        elif turbine and not has_prop:
+            out.append(EngineState(engine=i, name=state_name(i, "n2"), unit="%", mode=f"engine_{i}_spool",
+                                   value_property=base + "n2", knob_property=throttle))
+        elif piston and has_prop:
+            out.append(EngineState(engine=i, name=state_name(i, "rpm"), unit="rpm", mode=f"engine_{i}_propeller",
+                                   value_property=base + "propeller-rpm", knob_property=base + "friction-hp",
+                                   quantity="rpm"))
         else:
-            kinds.append("propeller" if has_prop else "engine without N2")
+            kinds.append("turboprop" if turboprop else "turbine-driven propeller" if has_prop else "engine without N2")
     if not out:
         have = ", ".join(sorted(set(kinds))) or "no engines"
         raise UsageError(f"--with engines: {session.config.name} has no turbine (FGTurbine) whose N2 jsblin can make "
@@ -179,25 +218,32 @@ def measure_dynamics(session, x: np.ndarray, u: np.ndarray) -> tuple[EngineDynam
     of a flight of a copy loaded at the session's step (:meth:`Session.at_step`), so this
     session's models are not moved.
     """
+    turbine = [j for j, e in enumerate(session.engine_states) if e.quantity == "n2"]
+    if not turbine:
+        return ()
+    turbines = [session.engine_states[j] for j in turbine]
     k = session.throttle_index
     if k is None:
         raise UsageError(f"--with engines: {session.config.name} has no throttle control", parameter="with_states")
     control = session.controls[k]
     thr0 = float(u[k])
-    lower = thr0 - _SLOPE_DTHROTTLE * control.range if thr0 - _SLOPE_DTHROTTLE * control.range >= control.min \
-        else thr0 + _SLOPE_DTHROTTLE * control.range
+    lower = thr0 - _SLOPE_DTHROTTLE * control.range
+    if lower < control.min:
+        lower = thr0 + _SLOPE_DTHROTTLE * control.range
     u_lo = np.array(u, dtype=float)
     u_lo[k] = lower
-    n2_0 = session.engine_steady_values(x, u)
-    n2_1 = session.engine_steady_values(x, u_lo)
+    steady0 = session.engine_steady_values(x, u)
+    steady1 = session.engine_steady_values(x, u_lo)
+    n2_0 = [steady0[j] for j in turbine]
+    n2_1 = [steady1[j] for j in turbine]
     cmd0, cmd1 = thr0 / control.per_property, lower / control.per_property
     copy = session.at_step(session.dt_s)
     u_flight = np.tile(np.asarray(u, dtype=float), (2, 1))
     u_flight[0, k] = thr0 - _RATE_DTHROTTLE * control.range
-    props = tuple(e.value_property for e in session.engine_states)
+    props = tuple(e.value_property for e in turbines)
     _, n2 = copy.simulate_recording(x, u_flight, props)
     out = []
-    for j, e in enumerate(session.engine_states):
+    for j, e in enumerate(turbines):
         span = (n2_0[j] - n2_1[j]) / (cmd0 - cmd1)
         rate = (n2[1, j] - n2[0, j]) / session.dt_s
         if not (math.isfinite(span) and span > 0.0 and math.isfinite(rate) and rate > 0.0):

@@ -44,6 +44,10 @@ STEP_MODES = ("adaptive", "appendix-b")
 model is not smooth inside a column's stencil) or ``appendix-b`` (the seed's steps exactly)."""
 
 
+RPM_STEP_FRACTION = 2e-3
+"""The step of a propeller-RPM state (``--with engines``), a fraction of its trim RPM."""
+
+
 def _one_sided(f, z0: np.ndarray, j: int, h: float, direction: int) -> tuple[np.ndarray, np.ndarray]:
     """Three-point one-sided derivative of ``f`` along ``z_j`` and its error estimate
     (:func:`jsblin.jacobian.one_sided_derivative` on three fresh evaluations, the centre
@@ -134,8 +138,11 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     if engines:
         # An N2 step of the throttle's step (N2_ss is linear in the throttle command).
         thr = session.controls[session.throttle_index]
-        sh = np.concatenate([sh, [su[session.throttle_index] / thr.per_property * d.n2_span_pct
-                                  for d in session.engine_dynamics]])
+        spans = {d.engine: d.n2_span_pct for d in session.engine_dynamics}
+        # A propeller's RPM: a step of RPM_STEP_FRACTION of its trim RPM (Appendix B has none).
+        sh = np.concatenate([sh, [su[session.throttle_index] / thr.per_property * spans[e.engine]
+                                  if e.quantity == "n2" else RPM_STEP_FRACTION * abs(x0[n - len(engines) + j])
+                                  for j, e in enumerate(engines)]])
     z0 = np.concatenate([x0, u0])
     step_sizes = np.concatenate([sx.as_array(), sh, su])
     lower = np.concatenate([np.full(n, -math.inf), [c.min for c in session.controls]])

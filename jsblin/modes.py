@@ -89,7 +89,7 @@ from typing import Any, Iterator, Mapping, Sequence
 import numpy as np
 
 from jsblin.errors import UnknownNameError, UsageError
-from jsblin.engine_states import engine_of_state, is_engine_state
+from jsblin.engine_states import is_engine_state, mode_of_state
 from jsblin.extra_states import EXTRA_STATES
 from jsblin.units import G0_M_S2
 
@@ -145,7 +145,7 @@ class _StateTable(dict):
 
     def __missing__(self, key):
         if is_engine_state(key):
-            return ("lon", f"engine_{engine_of_state(key)}_spool")
+            return ("lon", mode_of_state(key))
         raise KeyError(key)
 
     def __contains__(self, key):
@@ -551,7 +551,10 @@ def modes(model: Any, *, scaling: str = "speed") -> ModeTable:
     if scaling != "speed":
         raise UsageError(f"scaling must be 'speed' or 'steps', got {scaling!r}")
     speed = trim_speed_from_x0(states, model.x0)
-    table = analyze_modes(model.A, states, trim_speed_m_s=speed)
+    # Engine states (N2 in %, RPM) relative to their trim values, as velocities are to V.
+    x0 = np.asarray(model.x0, dtype=float).ravel()
+    engines = {st: abs(float(v)) for st, v in zip(states, x0) if is_engine_state(st) and abs(float(v)) > 0.0}
+    table = analyze_modes(model.A, states, trim_speed_m_s=speed, state_scales=engines or None)
     return replace(table, trim_speed_source="x0") if table.trim_speed_source == "given" else table
 
 

@@ -94,6 +94,12 @@ _STEADY_STEP_S = 0.5  # FGPropulsion::GetSteadyState's time step
 # stop when xdot moves less than this (relative to 1 + |xdot|) and, at the contraction
 # rate seen, would move less than that in all the passes to come.
 _PASS_TOL = 1e-12
+# Placing a propeller at its RPM state (Session._place_propellers): the secant on the engine's
+# static friction stops at this RPM error relative to the RPM, or after this many solves; its
+# first slope is a guess (a few rpm per hp) that the secant replaces.
+_PLACE_TOL = 1e-10
+_PLACE_MAX = 12
+_PLACE_SLOPE0_RPM_PER_HP = 5.0
 _PASSES_MAX = 60
 DEFAULT_DT_S = 1.0 / 120.0
 # WGS84 as JSBSim has it (FGInertial: semi-major and semi-minor axes, ft).
@@ -465,11 +471,16 @@ class Session:
         # --with engines: one state per turbine after the others (jsblin.engine_states); the
         # zero-dt evaluation reads no rate of theirs, the session computes it.
         self.engine_states = turbine_engines(self) if "engines" in self.with_states else ()
-        self._engine_dynamics = None  # measured at the trim (engine_trim_values)
+        self._engine_dynamics = None  # the turbines', measured at the trim (engine_trim_values)
+        self._engines_ready = False  # engine states may be held (after a trim placed them)
+        self._holding_rpm = False  # inside an evaluation whose propellers are placed at their states
+        self._rpm_states = [j for j, e in enumerate(self.engine_states) if e.quantity == "rpm"]
         self.states = self.states + tuple(e.name for e in self.engine_states)
         self.state_units = self.state_units + tuple(e.unit for e in self.engine_states)
         self._state_nodes += [self._node(e.value_property) for e in self.engine_states]
-        self._engine_throttle_nodes = [self._node(e.throttle_property) for e in self.engine_states]
+        self._engine_knob_nodes = [self._node(e.knob_property) for e in self.engine_states]
+        self._friction0 = [self._engine_knob_nodes[j].get_double_value() for j in self._rpm_states]
+        self._rpm_nodes = [self._node(self.engine_states[j].value_property) for j in self._rpm_states]
         self._si = np.concatenate([_SI, [x.si for x in io], np.ones(len(self.engine_states))])
         self._control_nodes = [[self._node(p) for p in c.properties] for c in self.controls]
         self._held_controls = [(name, self._node(name).set_double_value, value) for name, value in held]
@@ -826,10 +837,21 @@ class Session:
         self.set_controls(u)
         engine_rates = self._hold_engines(x, u) if self.engine_states else None
         self._write_state(x)
-        settled = self._settle()
+        held_rpm = engine_rates is not None and len(engine_rates) > len(self.engine_states)
+        if held_rpm:
+            self._place_propellers([float(x[len(x) - len(self.engine_states) + j]) for j in self._rpm_states])
+        self._holding_rpm = held_rpm
+        try:
+            settled = self._settle()
+        finally:
+            self._holding_rpm = False
         xd = settled.tolist() if settled is not None else self._read_xdot_list()
         if engine_rates is not None:
-            xd.extend(engine_rates)
+            if held_rpm:
+                rates = {r.engine: r.rate_rpm_s for r in self.propeller_rpm_rates()}
+                for j in self._rpm_states:
+                    engine_rates[j] = rates.get(self.engine_states[j].engine, 0.0)
+            xd.extend(engine_rates[:len(self.engine_states)])
         if self._turboprop_engines:
             tp, tq, tr = self._torque_rates.tolist()
             xd[5] += tp
@@ -849,15 +871,74 @@ class Session:
         """
         n = len(self.engine_states)
         values = np.asarray(x, dtype=float)[-n:]
-        if self._engine_dynamics is None or not np.all(np.isfinite(values)):
+        if not self._engines_ready or not np.all(np.isfinite(values)):
             return [0.0] * n
         k = self.throttle_index
         cmd = float(u[k]) / self.controls[k].per_property
+        dynamics = {d.engine: d for d in self._engine_dynamics}
         rates = []
-        for node, dyn, n2 in zip(self._engine_throttle_nodes, self._engine_dynamics, values.tolist()):
-            node.set_double_value(dyn.throttle_of_n2(n2))
-            rates.append(dyn.n2_rate_pct_s(n2, cmd))
-        return rates
+        for state, node, value in zip(self.engine_states, self._engine_knob_nodes, values.tolist()):
+            if state.quantity == "n2":
+                dyn = dynamics[state.engine]
+                node.set_double_value(dyn.throttle_of_n2(value))
+                rates.append(dyn.n2_rate_pct_s(value, cmd))
+            else:
+                rates.append(math.nan)  # filled after the evaluation (propeller_rpm_rates)
+        # The last entry says whether propellers are held (NaN), for _derivatives.
+        return rates + ([math.nan] if self._rpm_states else [])
+
+    def _place_propellers(self, rpms: list[float]) -> None:
+        """Put each piston engine's propeller at the RPM ``rpms`` (its state), with the manifold
+        pressure at its steady value for that RPM, the state and controls just written.
+
+        JSBSim cannot set a propeller's RPM, and FGPiston's manifold pressure stays where it
+        is at dt = 0. FGPropulsion's steady-state solve puts both at their equilibrium; with
+        the engine's static friction (``friction-hp``, which only subtracts from its power)
+        moved, that equilibrium is at another RPM. The friction that ends at ``rpms`` is found
+        by the secant method (each engine's steady RPM depends on its own friction alone),
+        then put back, so the zero-dt evaluation that follows computes the engine's power at
+        its own friction, this RPM and this manifold pressure.
+        """
+        fdm = self._fdm
+        prop = fdm.get_propulsion()
+        fdm.run_ic()  # the engines' inputs (throttle position, air data) of this state
+        knobs = [self._engine_knob_nodes[j] for j in self._rpm_states]
+        friction = list(self._friction0)
+
+        def steady() -> list[float]:
+            last = None
+            for _ in range(_STEADY_SOLVES_MAX):
+                prop.get_steady_state()
+                now = [n.get_double_value() for n in self._rpm_nodes]
+                if last is not None and all(abs(a - b) <= 1e-12 * (1.0 + abs(a)) for a, b in zip(now, last)):
+                    break
+                last = now
+            return now
+
+        try:
+            for node, f in zip(knobs, friction):
+                node.set_double_value(f)
+            now = steady()
+            previous = None
+            for _ in range(_PLACE_MAX):
+                err = [a - b for a, b in zip(now, rpms)]
+                if all(abs(e) <= _PLACE_TOL * max(abs(b), 1.0) for e, b in zip(err, rpms)):
+                    return
+                new = []
+                for j, (f, e) in enumerate(zip(friction, err)):
+                    if previous is None or previous[0][j] == f or previous[1][j] == now[j]:
+                        slope = -_PLACE_SLOPE0_RPM_PER_HP  # more friction, fewer rpm
+                    else:
+                        slope = (now[j] - previous[1][j]) / (f - previous[0][j])
+                    new.append(f - e / slope)
+                previous = (friction, now)
+                friction = new
+                for node, f in zip(knobs, friction):
+                    node.set_double_value(f)
+                now = steady()
+        finally:
+            for node, f in zip(knobs, self._friction0):
+                node.set_double_value(f)
 
     def engine_steady_values(self, x: np.ndarray, u: np.ndarray) -> list[float]:
         """Each engine state's value (N2, %) at FGPropulsion's steady state for ``(x, u)``.
@@ -881,11 +962,16 @@ class Session:
         n = len(self.engine_states)
         body = np.array(x, dtype=float)
         body[-n:] = math.nan
+        self._engines_ready = False
         self._engine_dynamics = measure_dynamics(self, body, u)
-        out = body.copy()
+        dynamics = {d.engine: d for d in self._engine_dynamics}
         k = self.throttle_index
         cmd = float(u[k]) / self.controls[k].per_property
-        out[-n:] = [d.steady_n2_pct(cmd) for d in self._engine_dynamics]
+        self.xdot(body, u)  # the propellers at their steady RPM for the trim
+        out = body.copy()
+        out[-n:] = [dynamics[e.engine].steady_n2_pct(cmd) if e.quantity == "n2" else self.get_property(e.value_property)
+                    for e in self.engine_states]
+        self._engines_ready = True
         return out
 
     @property
@@ -993,7 +1079,7 @@ class Session:
         passes = 2
         # The last xdot read while settling, when nothing has run since (None: not read).
         settled = None
-        if self._propeller_engines:
+        if self._propeller_engines and not self._holding_rpm:
             prop = fdm.get_propulsion()
             before = self.read_xdot()
             for _ in range(_STEADY_SOLVES_MAX):

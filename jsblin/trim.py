@@ -831,10 +831,10 @@ def _round_earth_note(session: Session, x: np.ndarray) -> str:
 
 
 def _units_of(names) -> tuple[str, ...]:
-    """The units of a trim's states: the kinds' (:func:`state_units`), then the engine states' (%)."""
-    from jsblin.engine_states import is_engine_state
+    """The units of a trim's states: the kinds' (:func:`state_units`), then the engine states'."""
+    from jsblin.engine_states import is_engine_state, unit_of_state
 
-    return state_units(kinds_of_states(names)) + tuple("%" for n in names if is_engine_state(n))
+    return state_units(kinds_of_states(names)) + tuple(unit_of_state(n) for n in names if is_engine_state(n))
 
 
 def format_trim(tp: TrimPoint) -> str:
