@@ -132,7 +132,7 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     u0 = np.asarray(trim_point.u, dtype=float)
     n, m = x0.size, u0.size
     sx = appendix_b_state_steps(*x0[:9], scale=step_scale)
-    sh = extra_state_steps(tuple(k for k in session.with_states if k != "engines"), sx)
+    sh = extra_state_steps(session.with_states, sx)
     su = control_steps([(c.min, c.max) for c in session.controls], scale=step_scale)
     engines = tuple(getattr(session, "engine_states", ()))
     if engines:

@@ -716,7 +716,10 @@ def _name_extra(lon_items, lat_items, index):
         group.remove(reals[best])
     # Each engine state adds its spool root (real, of the longitudinal group it is put in).
     for name in [c for c in index if is_engine_state(c)]:
-        reals = [it for it in lon_items if not it.complex]
+        # Identical engines give (nearly) equal roots, which eig may return as a pair whose
+        # imaginary part is rounding: such a pair is one engine mode too.
+        reals = [it for it in lon_items if not it.complex
+                 or all(abs(x.imag) <= 1e-3 * abs(x.real) for x in it.lams)]
         if not reals:
             continue
         axis = [index[c] for c in index if _STATES[c][0] == "lon"]

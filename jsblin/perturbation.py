@@ -328,8 +328,11 @@ def extra_state_steps(with_states, state_steps: StateSteps, g_m_s2: float = G0_M
 
     Returns
     -------
-    ndarray, shape (len(with_states),)
+    ndarray, shape (number of kinds in ``with_states`` that are not per-engine,)
     """
     from jsblin.extra_states import resolve_with
 
-    return np.array([_EXTRA_STEPS[e.kind](state_steps, g_m_s2) for e in resolve_with(with_states)], dtype=float)
+    # Per-engine kinds (``engines``) have one state per engine, whose steps the linearization
+    # takes from the session (jsblin.linearize); they have none here.
+    return np.array([_EXTRA_STEPS[e.kind](state_steps, g_m_s2) for e in resolve_with(with_states)
+                     if not e.per_engine], dtype=float)

@@ -47,9 +47,12 @@ def test_every_kind_is_known_to_the_layers_that_need_it():
     mode namer accepts (exact; the session's side is checked by building sessions below)."""
     sx = appendix_b_state_steps(200.0, 5.0, 0.0, 0.02, 0.0, 0.0, 0.0, 0.0, 0.0)
     for kind, e in EXTRA_STATES.items():
-        assert extra_state_steps((kind,), sx).shape == (1,)
+        # A per-engine kind (engines) has one state per engine, named and stepped by the
+        # session (tests/test_engine_states.py checks those).
+        assert extra_state_steps((kind,), sx).shape == ((0,) if e.per_engine else (1,))
         assert e.mode in MODE_NAMES
-        assert canonical_state(e.name) == e.name
+        if not e.per_engine:
+            assert canonical_state(e.name) == e.name
     assert "height" in MODE_NAMES
 
 

@@ -25,6 +25,10 @@ PROPERTY_NAMES_ALLOWED = {
     # which properties a model's files read from the previous zero-dt pass: the analysis
     # of the model's XML is in JSBSim's own names (it never imports jsbsim)
     "carryover.py",
+    # the engines' own states (--with engines): which engine model JSBSim built and the
+    # properties of its state and of what places it, read and written through the session
+    # (it never imports jsbsim)
+    "engine_states.py",
 }
 # The prefixes of JSBSim's property tree that jsblin's code has used.
 _PROPERTY = re.compile(r"(ic|aero|fcs|velocities|accelerations|propulsion|inertia|metrics|forces|moments"
