@@ -522,19 +522,23 @@ def beyond_the_states(session: Any, trim_point: Any, model: Any, run: Any, du_mo
             f"more than in the unforced flight ({percent(worst_share)} of its excursion); fed that difference, the "
             f"linear model follows within {percent(v_fed)} on {s_fed}")
     found = []
+    remedies = []
     target = d_picks[:, c]
     lag = forced["rpm_lag"] - unforced["rpm_lag"]
     if lag.size and float(np.max(np.abs(lag))) > 0.0:
         found.append(f"the propellers' RPM, held at its steady value by the zero-dt evaluations, trails it "
                      f"in the flight by up to {float(np.max(np.abs(lag))):.3g} rpm (a fit of the difference on "
                      f"it: R^2 {_r_squared(lag, target):.3f})")
+        remedies.append("--with engines (the piston engines' propeller RPM as states)")
     climb = (forced["alt_m"] - unforced["alt_m"])[:, None]
     if float(np.max(np.abs(climb))) > 0.0:
         found.append(f"the altitude, held at the trim's, moves {float(np.max(np.abs(climb))):.3g} m "
                      f"(R^2 {_r_squared(climb, target):.3f})")
+        remedies.append("--with altitude")
     if found:
         text += ": " + "; ".join(found)
-    return text + "; a limitation of the 9-state model (issue 14 adds such states)"
+    # The state the fit names first is the one to add.
+    return text + "; a limitation of the 9-state model" + (f"; add it with {remedies[0]}" if remedies else "")
 
 
 def _r_squared(columns: np.ndarray, target: np.ndarray) -> float:
