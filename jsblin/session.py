@@ -520,6 +520,8 @@ class Session:
         config = self.config
         self.condition = condition
         self.alt_m = condition.altitude_m
+        # Engine states are placed only after a trim at this condition has measured them.
+        self._engines_ready, self._engine_dynamics = False, None
         for i in range(self.n_engines):
             self.set_property(f"propulsion/engine[{i}]/set-running", 1)
         if self._propeller_engines:

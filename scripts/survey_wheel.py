@@ -29,7 +29,11 @@ hang), so one bad model costs only its own row. Progress goes to stderr.
 Usage::
 
     python scripts/survey_wheel.py [--root DIR] [--aircraft A,B,...] [--jobs N]
-                                   [--timeout S] [--csv FILE] [--json FILE]
+                                   [--timeout S] [--csv FILE] [--json FILE] [--with KIND[,KIND...]]
+
+``--with engines`` flies every model with the engines' own states (turbine N2, piston
+propellers' RPM; :mod:`jsblin.engine_states`); a model that has none of them gets its row
+with the reason.
 """
 
 from __future__ import annotations
@@ -91,7 +95,7 @@ def _models(root: Path) -> list[str]:
 # ---------------------------------------------------------------- one aircraft (child)
 
 
-def _one(name: str, root: str | None) -> dict:
+def _one(name: str, root: str | None, with_states: tuple[str, ...] = ()) -> dict:
     """Find a condition, trim, linearize and validate ``name``: the survey row as a dict."""
     from jsblin.aircraft import resolve_config
     from jsblin.conditions import explicit_condition, vc_kt_to_mach
@@ -105,7 +109,7 @@ def _one(name: str, root: str | None) -> dict:
     row: dict = {"aircraft": name, "condition": "", "trim": "", "verdict": "", "axes": {}, "reasons": []}
     config, jroot = resolve_config(name, root)
     first = explicit_condition(config.name, altitude_ft=_LADDER[0][0], vc_kt=100.0, mach=None, gamma_deg=None)
-    session = Session(config, jroot, first, config.default_fcs)
+    session = Session(config, jroot, first, config.default_fcs, with_states=with_states)
     weight_lb = session.get_property("inertia/weight-lbs")
     wing_ft2 = session.get_property("metrics/Sw-sqft")
     tried = []
@@ -160,9 +164,9 @@ def _one(name: str, root: str | None) -> dict:
     return row
 
 
-def _child(name: str, root: str | None, out: str) -> int:
+def _child(name: str, root: str | None, out: str, with_states: tuple[str, ...] = ()) -> int:
     try:
-        row = _one(name, root)
+        row = _one(name, root, with_states)
     except Exception as exc:  # the row says what broke; the survey goes on
         first = (str(exc).splitlines() or [""])[0]
         row = {"aircraft": name, "condition": "", "trim": f"error: {type(exc).__name__}: {first}"[:200],
@@ -175,13 +179,15 @@ def _child(name: str, root: str | None, out: str) -> int:
 # ---------------------------------------------------------------- the survey (parent)
 
 
-def _run_one(name: str, root: str | None, timeout_s: float) -> dict:
+def _run_one(name: str, root: str | None, timeout_s: float, with_text: str = "") -> dict:
     fd, out = tempfile.mkstemp(prefix=f"survey-{name}-", suffix=".json")
     os.close(fd)
     t0 = time.perf_counter()
     cmd = [sys.executable, os.path.abspath(__file__), "--one", name, "--result", out]
     if root:
         cmd += ["--root", root]
+    if with_text:
+        cmd += ["--with", with_text]
     try:
         proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=timeout_s)
         try:
@@ -277,11 +283,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout", type=float, default=300.0, help="seconds per aircraft (default 300)")
     ap.add_argument("--csv", metavar="FILE", help="write the table as CSV")
     ap.add_argument("--json", metavar="FILE", help="write every row (with the reasons and conditions tried) as JSON")
+    ap.add_argument("--with", dest="with_states", default="", metavar="KIND[,KIND...]",
+                    help="extra states of every model, as the commands' --with (altitude, engines); a model "
+                         "without such a state is reported with the reason")
     ap.add_argument("--one", help=argparse.SUPPRESS)
     ap.add_argument("--result", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
+    from jsblin.errors import JsblinError
+    from jsblin.extra_states import parse_with
+
+    try:
+        with_states = parse_with(args.with_states)
+    except JsblinError as exc:
+        ap.error(f"--with: {exc}")
     if args.one:
-        return _child(args.one, args.root, args.result)
+        return _child(args.one, args.root, args.result, with_states)
     if args.jobs < 1 or not args.timeout > 0:
         ap.error("--jobs must be >= 1 and --timeout > 0")
     if args.root:
@@ -311,7 +327,7 @@ def main(argv: list[str] | None = None) -> int:
     done = 0
 
     def work(name: str) -> dict:
-        return _run_one(name, args.root, args.timeout)
+        return _run_one(name, args.root, args.timeout, ",".join(with_states))
 
     # jsblin's one progress line: drawn on a terminal only, so a redirected log holds the result
     # lines alone, without carriage returns
