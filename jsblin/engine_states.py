@@ -44,7 +44,8 @@ import numpy as np
 from jsblin.errors import UsageError
 
 __all__ = ["EngineState", "EngineDynamics", "REFERENCE_THROTTLE_STEP", "turbine_engines", "state_name",
-           "is_engine_state", "engine_of_state", "mode_of_state", "unit_of_state", "measure_dynamics"]
+           "is_engine_state", "engine_of_state", "mode_of_state", "unit_of_state", "measure_dynamics",
+           "measure_map_lags", "place_pistons"]
 
 REFERENCE_THROTTLE_STEP = 0.05
 """The throttle step (fraction of travel) whose thrust impulse the N2 lag matches: ``validate``'s."""
@@ -128,7 +129,7 @@ class EngineDynamics:
         return dict(self.__dict__)
 
 
-_QUANTITIES = {"n2": ("%", "spool"), "rpm": ("rpm", "propeller")}
+_QUANTITIES = {"n2": ("%", "spool"), "rpm": ("rpm", "propeller"), "map": ("Pa", "manifold")}
 
 
 def state_name(engine: int, quantity: str = "n2") -> str:
@@ -183,6 +184,7 @@ def turbine_engines(session) -> tuple[EngineState, ...]:
     """
     out = []
     kinds = []
+    boosted = _boosted_engines(session)
     for i in range(session.n_engines):
         base = f"propulsion/engine[{i}]/"
         has_prop = session.has_property(base + "propeller-rpm")
@@ -196,10 +198,14 @@ def turbine_engines(session) -> tuple[EngineState, ...]:
         elif turbine and not has_prop:
             out.append(EngineState(engine=i, name=state_name(i, "n2"), unit="%", mode=f"engine_{i}_spool",
                                    value_property=base + "n2", knob_property=throttle))
+        elif piston and has_prop and i in boosted:
+            kinds.append("supercharged piston")
         elif piston and has_prop:
             out.append(EngineState(engine=i, name=state_name(i, "rpm"), unit="rpm", mode=f"engine_{i}_propeller",
                                    value_property=base + "propeller-rpm", knob_property=base + "friction-hp",
                                    quantity="rpm"))
+            out.append(EngineState(engine=i, name=state_name(i, "map"), unit="Pa", mode=f"engine_{i}_manifold",
+                                   value_property=base + "map-pa", knob_property=throttle, quantity="map"))
         else:
             kinds.append("turboprop" if turboprop else "turbine-driven propeller" if has_prop else "engine without N2")
     if not out:
@@ -254,3 +260,182 @@ def measure_dynamics(session, x: np.ndarray, u: np.ndarray) -> tuple[EngineDynam
         out.append(EngineDynamics(engine=e.engine, idle_n2_pct=float(n2_0[j] - span * cmd0), n2_span_pct=float(span),
                                   rate_pct_s=float(rate), tau_s=float(tau)))
     return tuple(out)
+
+
+def _boosted_engines(session) -> set[int]:
+    """Indices of the engines whose file declares supercharger speeds (``<numboostspeeds>`` > 0):
+    their ``map-pa`` is the boosted pressure, not FGPiston's lagged ``TMAP``."""
+    import xml.etree.ElementTree as ET
+
+    xml = session.runtime.root / "aircraft" / session.runtime.model / f"{session.runtime.model}.xml"
+    try:
+        top = ET.parse(xml).getroot()
+    except (OSError, ET.ParseError):
+        return set()
+    dirs = [xml.parent / "Engines", session.runtime.root / "engine", xml.parent]
+    out = set()
+    for i, engine in enumerate(top.iter("engine")):
+        name = engine.get("file")
+        if not name:
+            continue
+        path = next((d / n for d in dirs for n in (name + ".xml", name) if (d / n).is_file()), None)
+        try:
+            text = ET.parse(path).getroot().findtext("numboostspeeds") if path is not None else None
+        except (OSError, ET.ParseError):
+            text = None
+        try:
+            if text is not None and float(text) > 0:
+                out.add(i)
+        except ValueError:
+            pass
+    return out
+
+
+# Placing a piston engine (place_pistons): FGPropulsion's steady-state solve is repeated until
+# the RPM and manifold pressure move less than _STEADY_TOL relative (at most _STEADY_MAX
+# solves); the knobs are searched until both are within _PLACE_TOL of their states (at most
+# _PLACE_MAX solves per search). The first secant slope of the friction is a guess the method
+# replaces; the Jacobian of the two-knob search starts from differences of these sizes.
+_STEADY_TOL = 1e-12
+_STEADY_MAX = 8
+_PLACE_TOL = 1e-10
+_PLACE_MAX = 12
+_SLOPE0_RPM_PER_HP = 5.0
+_DTHROTTLE = 1e-3
+_DFRICTION_HP = 0.5
+
+
+def _pistons(session) -> tuple[list, list]:
+    states = session.engine_states
+    return ([e for e in states if e.quantity == "rpm"], [e for e in states if e.quantity == "map"])
+
+
+def _solve(session, rpm_states, map_states, throttles, frictions) -> tuple[list[float], list[float]]:
+    """Each piston engine's (RPM, manifold pressure) at FGPropulsion's steady state with these
+    throttle commands and static frictions, at the state and controls written."""
+    for e, t in zip(map_states, throttles):
+        session.set_property(e.knob_property, t)
+    for e, f in zip(rpm_states, frictions):
+        session.set_property(e.knob_property, f)
+    fdm = session.fdm
+    fdm.run_ic()  # the engines' inputs (throttle positions, air data) of this state
+    prop = fdm.get_propulsion()
+    last = None
+    for _ in range(_STEADY_MAX):
+        prop.get_steady_state()
+        now = [session.get_property(e.value_property) for e in rpm_states + map_states]
+        if last is not None and all(abs(a - b) <= _STEADY_TOL * (1.0 + abs(a)) for a, b in zip(now, last)):
+            break
+        last = now
+    n = len(rpm_states)
+    return now[:n], now[n:]
+
+
+def _close(values, targets) -> bool:
+    return all(abs(a - b) <= _PLACE_TOL * max(abs(b), 1.0) for a, b in zip(values, targets))
+
+
+def place_pistons(session, rpms: list[float], maps: list[float] | None) -> list[float]:
+    """Put each piston engine's propeller RPM and manifold pressure at their states for a
+    zero-dt evaluation, the aircraft's state and controls just written; the manifold
+    pressures' targets at these controls and RPMs (what FGPiston's lag moves them towards).
+
+    JSBSim cannot set a propeller's RPM, and FGPiston's manifold pressure ``TMAP`` does not
+    move at dt = 0 (its lag multiplies by the step) and cannot be written. FGPropulsion's
+    steady-state solve puts both at the equilibrium of the engine's throttle and of its static
+    friction (``friction-hp``, which only subtracts from the engine's power). So:
+
+    1. with the controls' throttle, the friction at which the steady RPM is the state (the
+       secant method; each engine's steady state depends on its own knobs alone): the
+       manifold pressure is then its target at this throttle and RPM;
+    2. throttle and friction together (Newton's method, Jacobian from differences, Broyden
+       updates) until RPM and manifold pressure are both at their states.
+
+    The knobs are put back after (the zero-dt evaluation that follows computes the engine's
+    power with its own friction, at this RPM and manifold pressure; the throttle acts at
+    dt = 0 only on the manifold pressure's target).
+    """
+    rpm_states, map_states = _pistons(session)
+    f0 = list(session.piston_friction0)
+    t0 = [session.get_property(e.knob_property) for e in map_states]
+    try:
+        frictions = list(f0)
+        r, m = _solve(session, rpm_states, map_states, t0, frictions)
+        previous = None
+        for _ in range(_PLACE_MAX):
+            if _close(r, rpms):
+                break
+            new = []
+            for j, (f, rv, target) in enumerate(zip(frictions, r, rpms)):
+                if previous is None or previous[0][j] == f or previous[1][j] == rv:
+                    slope = -_SLOPE0_RPM_PER_HP  # more friction, fewer rpm
+                else:
+                    slope = (rv - previous[1][j]) / (f - previous[0][j])
+                new.append(f - (rv - target) / slope)
+            previous = (frictions, r)
+            frictions = new
+            r, m = _solve(session, rpm_states, map_states, t0, frictions)
+        targets = list(m)
+        if maps is None or (_close(r, rpms) and _close(m, maps)):
+            return targets
+        # 2: both knobs, per engine a 2x2 Newton step.
+        throttles = list(t0)
+        z = [np.array([t, f]) for t, f in zip(throttles, frictions)]
+        F = [np.array([a - b, c - d]) for a, b, c, d in zip(r, rpms, m, maps)]
+        r_t, m_t = _solve(session, rpm_states, map_states, [t + _DTHROTTLE for t in throttles], frictions)
+        r_f, m_f = _solve(session, rpm_states, map_states, throttles, [f + _DFRICTION_HP for f in frictions])
+        J = [np.array([[(r_t[j] - r[j]) / _DTHROTTLE, (r_f[j] - r[j]) / _DFRICTION_HP],
+                       [(m_t[j] - m[j]) / _DTHROTTLE, (m_f[j] - m[j]) / _DFRICTION_HP]]) for j in range(len(z))]
+        for _ in range(_PLACE_MAX):
+            step = [-np.linalg.solve(Jj, Fj) for Jj, Fj in zip(J, F)]
+            z_new = [zj + sj for zj, sj in zip(z, step)]
+            r, m = _solve(session, rpm_states, map_states, [float(v[0]) for v in z_new], [float(v[1]) for v in z_new])
+            F_new = [np.array([a - b, c - d]) for a, b, c, d in zip(r, rpms, m, maps)]
+            for j in range(len(z)):
+                dz, dF = step[j], F_new[j] - F[j]
+                if float(dz @ dz) > 0.0:
+                    J[j] = J[j] + np.outer(dF - J[j] @ dz, dz) / float(dz @ dz)
+            z, F = z_new, F_new
+            if _close(r, rpms) and _close(m, maps):
+                break
+        return targets
+    finally:
+        for e, t in zip(map_states, t0):
+            session.set_property(e.knob_property, t)
+        for e, f in zip(rpm_states, f0):
+            session.set_property(e.knob_property, f)
+
+
+def measure_map_lags(session, x: np.ndarray, u: np.ndarray) -> dict[int, float]:
+    """FGPiston's manifold-pressure lag (s) of each piston engine with a state, measured with
+    JSBSim at the trim ``(x, u)`` (engine states not finite: at their steady state).
+
+    One step of a flight of a copy (:meth:`Session.at_step`) after a throttle step of 0.02 of
+    travel moves the manifold pressure by ``(target - MAP) dt / lag``; the target (at the new
+    throttle and the trim's RPM) comes from :func:`place_pistons` in this session.
+    """
+    rpm_states, map_states = _pistons(session)
+    if not map_states:
+        return {}
+    k = session.throttle_index
+    control = session.controls[k]
+    u1 = np.array(u, dtype=float)
+    u1[k] = u[k] + 0.02 * control.range if u[k] + 0.02 * control.range <= control.max else u[k] - 0.02 * control.range
+    session.xdot(x, u)
+    rpm0 = [session.get_property(e.value_property) for e in rpm_states]
+    session.set_controls(u1)
+    session.xdot(x, u1)  # the state and controls written (the steady RPM moves: placed back next)
+    targets = place_pistons(session, rpm0, None)
+    copy = session.at_step(session.dt_s)
+    _, flown = copy.simulate_recording(x, np.vstack([u, u1]), tuple(e.value_property for e in map_states))
+    out = {}
+    for j, e in enumerate(map_states):
+        moved = flown[1, j] - flown[0, j]
+        lag = session.dt_s * (targets[j] - flown[0, j]) / moved if moved != 0.0 else math.nan
+        if not (math.isfinite(lag) and lag > 0.0):
+            raise UsageError(f"--with engines: engine {e.engine}'s manifold pressure does not follow the throttle in "
+                             f"flight (it moved {moved:.4g} Pa in one step towards {targets[j]:.6g} Pa)",
+                             parameter="with_states")
+        out[e.engine] = float(lag)
+    session.xdot(x, u)
+    return out

@@ -46,6 +46,8 @@ model is not smooth inside a column's stencil) or ``appendix-b`` (the seed's ste
 
 RPM_STEP_FRACTION = 2e-3
 """The step of a propeller-RPM state (``--with engines``), a fraction of its trim RPM."""
+MAP_STEP_FRACTION = 1e-3
+"""The step of a manifold-pressure state (``--with engines``), a fraction of its trim value."""
 
 
 def _one_sided(f, z0: np.ndarray, j: int, h: float, direction: int) -> tuple[np.ndarray, np.ndarray]:
@@ -142,6 +144,7 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
         # A propeller's RPM: a step of RPM_STEP_FRACTION of its trim RPM (Appendix B has none).
         sh = np.concatenate([sh, [su[session.throttle_index] / thr.per_property * spans[e.engine]
                                   if e.quantity == "n2" else RPM_STEP_FRACTION * abs(x0[n - len(engines) + j])
+                                  if e.quantity == "rpm" else MAP_STEP_FRACTION * abs(x0[n - len(engines) + j])
                                   for j, e in enumerate(engines)]])
     z0 = np.concatenate([x0, u0])
     step_sizes = np.concatenate([sx.as_array(), sh, su])

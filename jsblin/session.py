@@ -60,7 +60,7 @@ import numpy as np
 from jsblin.aircraft import AircraftConfig, Control, RuntimeModel, build_runtime
 from jsblin.carryover import PassPlan, plan_passes
 from jsblin.conditions import FlightCondition
-from jsblin.engine_states import measure_dynamics, turbine_engines
+from jsblin.engine_states import measure_dynamics, measure_map_lags, place_pistons, turbine_engines
 from jsblin.errors import ModelLoadError, PropertyError, UsageError
 from jsblin.extra_states import resolve_with, state_names, state_units
 from jsblin.linear import BODY_STATES
@@ -94,12 +94,6 @@ _STEADY_STEP_S = 0.5  # FGPropulsion::GetSteadyState's time step
 # stop when xdot moves less than this (relative to 1 + |xdot|) and, at the contraction
 # rate seen, would move less than that in all the passes to come.
 _PASS_TOL = 1e-12
-# Placing a propeller at its RPM state (Session._place_propellers): the secant on the engine's
-# static friction stops at this RPM error relative to the RPM, or after this many solves; its
-# first slope is a guess (a few rpm per hp) that the secant replaces.
-_PLACE_TOL = 1e-10
-_PLACE_MAX = 12
-_PLACE_SLOPE0_RPM_PER_HP = 5.0
 _PASSES_MAX = 60
 DEFAULT_DT_S = 1.0 / 120.0
 # WGS84 as JSBSim has it (FGInertial: semi-major and semi-minor axes, ft).
@@ -475,12 +469,14 @@ class Session:
         self._engines_ready = False  # engine states may be held (after a trim placed them)
         self._holding_rpm = False  # inside an evaluation whose propellers are placed at their states
         self._rpm_states = [j for j, e in enumerate(self.engine_states) if e.quantity == "rpm"]
+        self._map_states = [j for j, e in enumerate(self.engine_states) if e.quantity == "map"]
+        self._map_lags: dict[int, float] = {}  # FGPiston's manifold-pressure lag by engine, s
         self.states = self.states + tuple(e.name for e in self.engine_states)
         self.state_units = self.state_units + tuple(e.unit for e in self.engine_states)
         self._state_nodes += [self._node(e.value_property) for e in self.engine_states]
         self._engine_knob_nodes = [self._node(e.knob_property) for e in self.engine_states]
-        self._friction0 = [self._engine_knob_nodes[j].get_double_value() for j in self._rpm_states]
-        self._rpm_nodes = [self._node(self.engine_states[j].value_property) for j in self._rpm_states]
+        # FGPiston's static friction as loaded: what placing a piston engine moves and puts back.
+        self.piston_friction0 = [self._engine_knob_nodes[j].get_double_value() for j in self._rpm_states]
         self._si = np.concatenate([_SI, [x.si for x in io], np.ones(len(self.engine_states))])
         self._control_nodes = [[self._node(p) for p in c.properties] for c in self.controls]
         self._held_controls = [(name, self._node(name).set_double_value, value) for name, value in held]
@@ -841,7 +837,10 @@ class Session:
         self._write_state(x)
         held_rpm = engine_rates is not None and len(engine_rates) > len(self.engine_states)
         if held_rpm:
-            self._place_propellers([float(x[len(x) - len(self.engine_states) + j]) for j in self._rpm_states])
+            # Each piston engine's propeller RPM and manifold pressure at their states.
+            base = len(x) - len(self.engine_states)
+            map_targets = place_pistons(self, [float(x[base + j]) for j in self._rpm_states],
+                                        [float(x[base + j]) for j in self._map_states])
         self._holding_rpm = held_rpm
         try:
             settled = self._settle()
@@ -853,6 +852,9 @@ class Session:
                 rates = {r.engine: r.rate_rpm_s for r in self.propeller_rpm_rates()}
                 for j in self._rpm_states:
                     engine_rates[j] = rates.get(self.engine_states[j].engine, 0.0)
+                for j, target in zip(self._map_states, map_targets):
+                    lag = self._map_lags[self.engine_states[j].engine]
+                    engine_rates[j] = (target - float(x[base + j])) / lag
             xd.extend(engine_rates[:len(self.engine_states)])
         if self._turboprop_engines:
             tp, tq, tr = self._torque_rates.tolist()
@@ -889,59 +891,6 @@ class Session:
         # The last entry says whether propellers are held (NaN), for _derivatives.
         return rates + ([math.nan] if self._rpm_states else [])
 
-    def _place_propellers(self, rpms: list[float]) -> None:
-        """Put each piston engine's propeller at the RPM ``rpms`` (its state), with the manifold
-        pressure at its steady value for that RPM, the state and controls just written.
-
-        JSBSim cannot set a propeller's RPM, and FGPiston's manifold pressure stays where it
-        is at dt = 0. FGPropulsion's steady-state solve puts both at their equilibrium; with
-        the engine's static friction (``friction-hp``, which only subtracts from its power)
-        moved, that equilibrium is at another RPM. The friction that ends at ``rpms`` is found
-        by the secant method (each engine's steady RPM depends on its own friction alone),
-        then put back, so the zero-dt evaluation that follows computes the engine's power at
-        its own friction, this RPM and this manifold pressure.
-        """
-        fdm = self._fdm
-        prop = fdm.get_propulsion()
-        fdm.run_ic()  # the engines' inputs (throttle position, air data) of this state
-        knobs = [self._engine_knob_nodes[j] for j in self._rpm_states]
-        friction = list(self._friction0)
-
-        def steady() -> list[float]:
-            last = None
-            for _ in range(_STEADY_SOLVES_MAX):
-                prop.get_steady_state()
-                now = [n.get_double_value() for n in self._rpm_nodes]
-                if last is not None and all(abs(a - b) <= 1e-12 * (1.0 + abs(a)) for a, b in zip(now, last)):
-                    break
-                last = now
-            return now
-
-        try:
-            for node, f in zip(knobs, friction):
-                node.set_double_value(f)
-            now = steady()
-            previous = None
-            for _ in range(_PLACE_MAX):
-                err = [a - b for a, b in zip(now, rpms)]
-                if all(abs(e) <= _PLACE_TOL * max(abs(b), 1.0) for e, b in zip(err, rpms)):
-                    return
-                new = []
-                for j, (f, e) in enumerate(zip(friction, err)):
-                    if previous is None or previous[0][j] == f or previous[1][j] == now[j]:
-                        slope = -_PLACE_SLOPE0_RPM_PER_HP  # more friction, fewer rpm
-                    else:
-                        slope = (now[j] - previous[1][j]) / (f - previous[0][j])
-                    new.append(f - e / slope)
-                previous = (friction, now)
-                friction = new
-                for node, f in zip(knobs, friction):
-                    node.set_double_value(f)
-                now = steady()
-        finally:
-            for node, f in zip(knobs, self._friction0):
-                node.set_double_value(f)
-
     def engine_steady_values(self, x: np.ndarray, u: np.ndarray) -> list[float]:
         """Each engine state's value (N2, %) at FGPropulsion's steady state for ``(x, u)``.
 
@@ -966,6 +915,7 @@ class Session:
         body[-n:] = math.nan
         self._engines_ready = False
         self._engine_dynamics = measure_dynamics(self, body, u)
+        self._map_lags = measure_map_lags(self, body, u)
         dynamics = {d.engine: d for d in self._engine_dynamics}
         k = self.throttle_index
         cmd = float(u[k]) / self.controls[k].per_property
