@@ -89,7 +89,7 @@ from typing import Any, Iterator, Mapping, Sequence
 import numpy as np
 
 from jsblin.errors import UnknownNameError, UsageError
-from jsblin.engine_states import is_engine_state, mode_of_state
+from jsblin.engine_states import engine_of_state, is_engine_state, mode_of_state
 from jsblin.extra_states import EXTRA_STATES
 from jsblin.units import G0_M_S2
 
@@ -714,19 +714,31 @@ def _name_extra(lon_items, lat_items, index):
         best = max(range(len(reals)), key=lambda k: (share[k], -reals[k].magnitude))
         out.append((extra.mode, [reals[best]], False, _sig(share[best]), extra.axis))
         group.remove(reals[best])
-    # Each engine state adds its spool root (real, of the longitudinal group it is put in).
-    for name in [c for c in index if is_engine_state(c)]:
-        # Identical engines give (nearly) equal roots, which eig may return as a pair whose
-        # imaginary part is rounding: such a pair is one engine mode too.
-        reals = [it for it in lon_items if not it.complex
-                 or all(abs(x.imag) <= 1e-3 * abs(x.real) for x in it.lams)]
-        if not reals:
-            continue
-        axis = [index[c] for c in index if _STATES[c][0] == "lon"]
-        share = [it.energy[index[name]] / max(float(it.energy[axis].sum()), 1e-300) for it in reals]
-        best = max(range(len(reals)), key=lambda k: (share[k], -reals[k].magnitude))
-        out.append((_STATES[name][1], [reals[best]], False, _sig(share[best]), "lon"))
-        lon_items.remove(reals[best])
+    # Each engine adds its own roots: a turbine's N2 a real spool root, a piston engine's RPM
+    # and manifold pressure a real pair or a complex one. A root (or pair) is the engine's when
+    # that engine's states carry most of its longitudinal energy; it is named after the state
+    # that carries the most (identical engines give nearly equal roots, which eig may return
+    # as a pair whose imaginary part is rounding: one engine mode too).
+    engines: dict[int, list[str]] = {}
+    for c in index:
+        if is_engine_state(c):
+            engines.setdefault(engine_of_state(c), []).append(c)
+    axis = [index[c] for c in index if _STATES[c][0] == "lon"]
+    for engine, names in sorted(engines.items()):
+        cols = [index[c] for c in names]
+        wanted = len(names)
+        while wanted > 0:
+            share = [float(it.energy[cols].sum()) / max(float(it.energy[axis].sum()), 1e-300) for it in lon_items]
+            if not share:
+                break
+            best = max(range(len(lon_items)), key=lambda k: (share[k], -lon_items[k].magnitude))
+            if share[best] < 0.5:
+                break
+            item = lon_items[best]
+            top = max(names, key=lambda c: float(item.energy[index[c]]))
+            out.append((_STATES[top][1], [item], False, _sig(share[best]), "lon"))
+            lon_items.remove(item)
+            wanted -= len(item.lams)
     return out
 
 

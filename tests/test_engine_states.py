@@ -142,14 +142,9 @@ def test_without_turbines_or_pistons_the_kind_says_why(test_root):
 
 # ------------------------------------------------------------------ a piston engine's propeller
 
-@pytest.mark.slow
-def test_c172p_propeller_rpm_root_matches_jsbsim_flight(jsblin_cache):
-    """The c172p's propeller: the RPM row's own slope A[rpm, rpm] (zero-dt evaluations with
-    the propeller placed at its RPM) against the RPM decay JSBSim integrates in flight after
-    a step of the engine's static friction (0.5 hp) at fixed throttle, from the trim: the
-    RPM's time constant fitted on its first 1.5 s (log of the distance to the end value
-    against time, least squares). Tolerance 5 % (the airframe moves the RPM slowly too, and
-    FGPiston's manifold pressure follows the RPM with its 1-s lag)."""
+@pytest.fixture(scope="module")
+def engines_c172p(jsblin_cache):
+    """The piston c172p at 5000 ft, 80 kt with --with engines: (session, trim, model)."""
     from jsblin.aircraft import resolve_config
     from jsblin.conditions import explicit_condition
     from jsblin.linearize import linearize
@@ -160,29 +155,35 @@ def test_c172p_propeller_rpm_root_matches_jsbsim_flight(jsblin_cache):
     cond = explicit_condition(config.name, altitude_ft=5000.0, vc_kt=80.0, mach=None, gamma_deg=None)
     session = Session(config, root, cond, config.default_fcs, with_states=("engines",))
     tp = trim(session)
-    model = linearize(session, tp)
-    i = model.states.index("engine0_rpm")
-    tau_model = -1.0 / model.A[i, i]
-    # JSBSim's flight: start steady, then raise the friction and fly 3 s at 120 Hz.
-    session.simulate(tp.x, np.tile(tp.u, (2, 1)))
-    fdm = session.fdm
-    friction = "propulsion/engine[0]/friction-hp"
-    f0 = session.get_property(friction)
-    session.set_property(friction, f0 + 0.5)
-    fdm.set_trim_status(False)
-    try:
-        rpm = []
-        for _ in range(360):
-            fdm.run()
-            rpm.append(session.get_property("propulsion/engine[0]/propeller-rpm"))
-    finally:
-        session.set_property(friction, f0)
-        fdm.set_trim_status(True)
-    rpm = np.array(rpm)
-    t = np.arange(1, rpm.size + 1) * session.dt_s
-    # the end value: the RPM's own equilibrium, extrapolated from the last second's slow drift
-    late = t > 2.0
-    end = np.polyval(np.polyfit(t[late], rpm[late], 1), t)
-    use = t < 1.5
-    slope = np.polyfit(t[use], np.log(np.abs(rpm[use] - end[use]) + 1e-300), 1)[0]
-    assert -1.0 / slope == pytest.approx(tau_model, rel=0.05)
+    return session, tp, linearize(session, tp)
+
+
+def test_c172p_piston_states_and_their_lag(engines_c172p):
+    """A piston engine has two states, its propeller's RPM and its manifold pressure [Pa],
+    steady at the trim (rates within 1e-9 of their size); the manifold pressure's own slope
+    is -1/lag with FGPiston's default lag of 1 s (the c172p's engine file sets none), measured
+    here in one JSBSim step; tolerance 1e-6."""
+    session, tp, model = engines_c172p
+    assert model.states[9:] == ("engine0_rpm", "engine0_map")
+    assert model.state_units[9:] == ("rpm", "Pa")
+    assert abs(tp.xdot[9]) <= 1e-9 * tp.x[9] and abs(tp.xdot[10]) <= 1e-9 * tp.x[10]
+    assert model.A[10, 10] == pytest.approx(-1.0, rel=1e-6)
+
+
+def test_c172p_engine_states_follow_jsbsim_after_a_throttle_step(engines_c172p):
+    """A 1 % throttle step from the trim, flown 5 s in JSBSim (its manifold-pressure lag and
+    propeller RPM integrated in flight) and in the linear model: the RPM and the manifold
+    pressure follow within 3 % normalized RMS, u and q within 1 % (measured: 1.5 %, 1.2 %,
+    0.3 %, 0.3 %). Without the engine states the nine-state model puts the thrust at its
+    steady value at once; the mode table names the engine's pair engine_0_propeller."""
+    from jsblin.modes import modes
+    from jsblin.response import parse_input_spec, run_mismatch, run_response
+
+    session, tp, model = engines_c172p
+    spec = parse_input_spec("throttle:step:0.01@0.5s", session.controls)
+    mm = {m.state: m for m in run_mismatch(run_response(session, tp, model, [spec], 5.0))}
+    assert mm["engine0_rpm"].normalized_rms <= 0.03
+    assert mm["engine0_map"].normalized_rms <= 0.03
+    assert mm["u"].normalized_rms <= 0.01 and mm["q"].normalized_rms <= 0.01
+    names = [m.name for m in modes(model).modes]
+    assert "engine_0_propeller" in names
