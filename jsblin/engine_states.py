@@ -358,6 +358,8 @@ def place_pistons(session, rpms: list[float], maps: list[float] | None) -> list[
     rpm_states, map_states = _pistons(session)
     f0 = list(session.piston_friction0)
     t0 = [session.get_property(e.knob_property) for e in map_states]
+    # The knobs' Jacobians of the last placement (they barely change about a trim): a warm start.
+    cache = session.piston_jacobians
     try:
         frictions = list(f0)
         r, m = _solve(session, rpm_states, map_states, t0, frictions)
@@ -368,7 +370,8 @@ def place_pistons(session, rpms: list[float], maps: list[float] | None) -> list[
             new = []
             for j, (f, rv, target) in enumerate(zip(frictions, r, rpms)):
                 if previous is None or previous[0][j] == f or previous[1][j] == rv:
-                    slope = -_SLOPE0_RPM_PER_HP  # more friction, fewer rpm
+                    # more friction, fewer rpm: the last placement's slope, or a guess
+                    slope = cache[j][0, 1] if j in cache else -_SLOPE0_RPM_PER_HP
                 else:
                     slope = (rv - previous[1][j]) / (f - previous[0][j])
                 new.append(f - (rv - target) / slope)
@@ -382,10 +385,13 @@ def place_pistons(session, rpms: list[float], maps: list[float] | None) -> list[
         throttles = list(t0)
         z = [np.array([t, f]) for t, f in zip(throttles, frictions)]
         F = [np.array([a - b, c - d]) for a, b, c, d in zip(r, rpms, m, maps)]
-        r_t, m_t = _solve(session, rpm_states, map_states, [t + _DTHROTTLE for t in throttles], frictions)
-        r_f, m_f = _solve(session, rpm_states, map_states, throttles, [f + _DFRICTION_HP for f in frictions])
-        J = [np.array([[(r_t[j] - r[j]) / _DTHROTTLE, (r_f[j] - r[j]) / _DFRICTION_HP],
-                       [(m_t[j] - m[j]) / _DTHROTTLE, (m_f[j] - m[j]) / _DFRICTION_HP]]) for j in range(len(z))]
+        if all(j in cache for j in range(len(z))):
+            J = [cache[j].copy() for j in range(len(z))]
+        else:
+            r_t, m_t = _solve(session, rpm_states, map_states, [t + _DTHROTTLE for t in throttles], frictions)
+            r_f, m_f = _solve(session, rpm_states, map_states, throttles, [f + _DFRICTION_HP for f in frictions])
+            J = [np.array([[(r_t[j] - r[j]) / _DTHROTTLE, (r_f[j] - r[j]) / _DFRICTION_HP],
+                           [(m_t[j] - m[j]) / _DTHROTTLE, (m_f[j] - m[j]) / _DFRICTION_HP]]) for j in range(len(z))]
         for _ in range(_PLACE_MAX):
             step = [-np.linalg.solve(Jj, Fj) for Jj, Fj in zip(J, F)]
             z_new = [zj + sj for zj, sj in zip(z, step)]
@@ -398,6 +404,8 @@ def place_pistons(session, rpms: list[float], maps: list[float] | None) -> list[
             z, F = z_new, F_new
             if _close(r, rpms) and _close(m, maps):
                 break
+        for j, Jj in enumerate(J):
+            cache[j] = Jj
         return targets
     finally:
         for e, t in zip(map_states, t0):

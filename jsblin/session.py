@@ -477,6 +477,8 @@ class Session:
         self._engine_knob_nodes = [self._node(e.knob_property) for e in self.engine_states]
         # FGPiston's static friction as loaded: what placing a piston engine moves and puts back.
         self.piston_friction0 = [self._engine_knob_nodes[j].get_double_value() for j in self._rpm_states]
+        # jsblin.engine_states.place_pistons's warm start: each piston engine's knob Jacobian.
+        self.piston_jacobians: dict[int, np.ndarray] = {}
         self._si = np.concatenate([_SI, [x.si for x in io], np.ones(len(self.engine_states))])
         self._control_nodes = [[self._node(p) for p in c.properties] for c in self.controls]
         self._held_controls = [(name, self._node(name).set_double_value, value) for name, value in held]
