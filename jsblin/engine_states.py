@@ -198,21 +198,23 @@ def turbine_engines(session) -> tuple[EngineState, ...]:
         elif turbine and not has_prop:
             out.append(EngineState(engine=i, name=state_name(i, "n2"), unit="%", mode=f"engine_{i}_spool",
                                    value_property=base + "n2", knob_property=throttle))
-        elif piston and has_prop and i in boosted:
-            kinds.append("supercharged piston")
         elif piston and has_prop:
             out.append(EngineState(engine=i, name=state_name(i, "rpm"), unit="rpm", mode=f"engine_{i}_propeller",
                                    value_property=base + "propeller-rpm", knob_property=base + "friction-hp",
                                    quantity="rpm"))
+            if i in boosted:
+                # map-pa is the boosted (and clipped) pressure, not the lagged TMAP: the
+                # manifold pressure stays at its steady value for the RPM (quasi-static).
+                continue
             out.append(EngineState(engine=i, name=state_name(i, "map"), unit="Pa", mode=f"engine_{i}_manifold",
                                    value_property=base + "map-pa", knob_property=throttle, quantity="map"))
         else:
             kinds.append("turboprop" if turboprop else "turbine-driven propeller" if has_prop else "engine without N2")
     if not out:
         have = ", ".join(sorted(set(kinds))) or "no engines"
-        raise UsageError(f"--with engines: {session.config.name} has no turbine (FGTurbine) whose N2 jsblin can make "
-                         f"a state (it has: {have}); propeller RPM and piston manifold pressure cannot be set for "
-                         f"an evaluation in JSBSim 1.3, so they are not states yet", parameter="with_states")
+        raise UsageError(f"--with engines: {session.config.name} has no engine whose states jsblin models "
+                         f"(FGTurbine's N2, FGPiston's propeller RPM and manifold pressure; it has: {have})",
+                         parameter="with_states")
     return tuple(out)
 
 
@@ -371,7 +373,8 @@ def place_pistons(session, rpms: list[float], maps: list[float] | None) -> list[
             for j, (f, rv, target) in enumerate(zip(frictions, r, rpms)):
                 if previous is None or previous[0][j] == f or previous[1][j] == rv:
                     # more friction, fewer rpm: the last placement's slope, or a guess
-                    slope = cache[j][0, 1] if j in cache else -_SLOPE0_RPM_PER_HP
+                    engine = rpm_states[j].engine
+                    slope = cache[engine][0, 1] if engine in cache else -_SLOPE0_RPM_PER_HP
                 else:
                     slope = (rv - previous[1][j]) / (f - previous[0][j])
                 new.append(f - (rv - target) / slope)
@@ -379,33 +382,45 @@ def place_pistons(session, rpms: list[float], maps: list[float] | None) -> list[
             frictions = new
             r, m = _solve(session, rpm_states, map_states, t0, frictions)
         targets = list(m)
-        if maps is None or (_close(r, rpms) and _close(m, maps)):
+        if maps is None or not map_states or (_close(r, rpms) and _close(m, maps)):
             return targets
-        # 2: both knobs, per engine a 2x2 Newton step.
-        throttles = list(t0)
-        z = [np.array([t, f]) for t, f in zip(throttles, frictions)]
-        F = [np.array([a - b, c - d]) for a, b, c, d in zip(r, rpms, m, maps)]
-        if all(j in cache for j in range(len(z))):
-            J = [cache[j].copy() for j in range(len(z))]
+        # 2: both knobs of each engine with a manifold-pressure state, a 2x2 Newton step each;
+        # the others keep the friction found above (each engine's steady state is its own).
+        pos = [next(j for j, e in enumerate(rpm_states) if e.engine == me.engine) for me in map_states]
+
+        def solve(z: list) -> tuple[list[float], list[float]]:
+            f = list(frictions)
+            for p, zj in zip(pos, z):
+                f[p] = float(zj[1])
+            return _solve(session, rpm_states, map_states, [float(zj[0]) for zj in z], f)
+
+        def residual(r: list[float], m: list[float]) -> list:
+            return [np.array([r[p] - rpms[p], m[k] - maps[k]]) for k, p in enumerate(pos)]
+
+        z = [np.array([t, frictions[p]]) for t, p in zip(t0, pos)]
+        F = residual(r, m)
+        if all(me.engine in cache for me in map_states):
+            J = [cache[me.engine].copy() for me in map_states]
         else:
-            r_t, m_t = _solve(session, rpm_states, map_states, [t + _DTHROTTLE for t in throttles], frictions)
-            r_f, m_f = _solve(session, rpm_states, map_states, throttles, [f + _DFRICTION_HP for f in frictions])
-            J = [np.array([[(r_t[j] - r[j]) / _DTHROTTLE, (r_f[j] - r[j]) / _DFRICTION_HP],
-                           [(m_t[j] - m[j]) / _DTHROTTLE, (m_f[j] - m[j]) / _DFRICTION_HP]]) for j in range(len(z))]
+            r_t, m_t = solve([zj + [_DTHROTTLE, 0.0] for zj in z])
+            r_f, m_f = solve([zj + [0.0, _DFRICTION_HP] for zj in z])
+            J = [np.array([[(r_t[p] - r[p]) / _DTHROTTLE, (r_f[p] - r[p]) / _DFRICTION_HP],
+                           [(m_t[k] - m[k]) / _DTHROTTLE, (m_f[k] - m[k]) / _DFRICTION_HP]])
+                 for k, p in enumerate(pos)]
         for _ in range(_PLACE_MAX):
-            step = [-np.linalg.solve(Jj, Fj) for Jj, Fj in zip(J, F)]
-            z_new = [zj + sj for zj, sj in zip(z, step)]
-            r, m = _solve(session, rpm_states, map_states, [float(v[0]) for v in z_new], [float(v[1]) for v in z_new])
-            F_new = [np.array([a - b, c - d]) for a, b, c, d in zip(r, rpms, m, maps)]
-            for j in range(len(z)):
-                dz, dF = step[j], F_new[j] - F[j]
+            step = [-np.linalg.solve(Jk, Fk) for Jk, Fk in zip(J, F)]
+            z_new = [zk + sk for zk, sk in zip(z, step)]
+            r, m = solve(z_new)
+            F_new = residual(r, m)
+            for k in range(len(z)):
+                dz, dF = step[k], F_new[k] - F[k]
                 if float(dz @ dz) > 0.0:
-                    J[j] = J[j] + np.outer(dF - J[j] @ dz, dz) / float(dz @ dz)
+                    J[k] = J[k] + np.outer(dF - J[k] @ dz, dz) / float(dz @ dz)
             z, F = z_new, F_new
             if _close(r, rpms) and _close(m, maps):
                 break
-        for j, Jj in enumerate(J):
-            cache[j] = Jj
+        for me, Jk in zip(map_states, J):
+            cache[me.engine] = Jk
         return targets
     finally:
         for e, t in zip(map_states, t0):

@@ -136,7 +136,7 @@ def test_without_turbines_or_pistons_the_kind_says_why(test_root):
 
     config, root = resolve_config("jsblin-turboprop", test_root)
     cond = explicit_condition(config.name, altitude_ft=5000.0, vc_kt=120.0, mach=None, gamma_deg=None)
-    with pytest.raises(UsageError, match=r"--with engines: .* \(it has: turboprop\)"):
+    with pytest.raises(UsageError, match=r"--with engines: jsblin-turboprop has no engine whose states jsblin models .*; it has: turboprop\)"):
         Session(config, root, cond, config.default_fcs, with_states=("engines",))
 
 
