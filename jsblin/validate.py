@@ -882,11 +882,15 @@ def validate(session: Any, trim_point: Any, model: Any, *, duration_s: float = D
                                            f"outside the {plan.axis}'s own motion: the input moves {row} at first "
                                            f"order in its size whichever way {col} goes, and {row} comes back into "
                                            f"the {plan.axis}'s motion at second order")
+                    elif plan.shape == "step" and "engines" in getattr(session, "with_states", ()):
+                        reasons.append(f"the mismatch does not shrink with the amplitude ({s}: {percent(v_half)} at half "
+                                       f"the input, {percent(v_full)} at the full one): a thrust or engine slope that "
+                                       f"is not the local one, or engine dynamics beyond the model's engine states")
                     elif plan.shape == "step":
                         reasons.append(f"the mismatch does not shrink with the amplitude ({s}: {percent(v_half)} at half "
                                        f"the input, {percent(v_full)} at the full one): the engine's own dynamics "
-                                       f"(spool-up, propeller speed), which the 9-state model has not, or a thrust "
-                                       f"slope that is not the local one")
+                                       f"(spool-up, propeller speed), which the 9-state model has not (--with engines "
+                                       f"adds them), or a thrust slope that is not the local one")
                     else:
                         reasons.append(f"the mismatch does not shrink with the amplitude ({s}: {percent(v_half)} at half "
                                        f"the input, {percent(v_full)} at the full one): the model's slopes are not the "
