@@ -271,7 +271,9 @@ def _point_name(aircraft: str, condition_id: str | None, cg: str | None, weight_
     if with_states:
         from jsblin.extra_states import state_names
 
-        parts.append("with-" + "-".join(state_names(with_states)[9:]))
+        # per-engine kinds (engines) have no fixed state names: the kind stands for them
+        parts.append("with-" + "-".join(state_names(with_states)[9:]
+                                        + tuple(k for k in with_states if k == "engines")))
     name = "_".join(parts)
     return "".join(c if c.isalnum() or c in "._-+" else "-" for c in name)
 
