@@ -1,37 +1,41 @@
-"""The engines' own states (``--with engines``): each turbine's N2, with the throttle as input.
+"""The engines' own states (``--with engines``), with the throttle as input.
 
-In a zero-dt evaluation JSBSim's engines sit at the steady state of their throttle
-(FGTurbine's ``Trim()`` phase computes the thrust straight from the throttle), so the
-nine-state model's thrust follows a throttle change at once. In flight FGTurbine moves N2
-towards ``IdleN2 + throttle (MaxN2 - IdleN2)`` and the thrust follows N2
-(``idle + mil N2norm^2``, ``N2norm = (N2 - IdleN2) / (MaxN2 - IdleN2)``). ``--with engines``
-makes each turbine's N2 [%] a state, named ``engine<i>_n2``:
+In a zero-dt evaluation JSBSim's engines sit at the steady state of their throttle, so the
+nine-state model's thrust follows a throttle change at once; in flight the engines lag.
+``--with engines`` adds, after the other states, per engine:
 
-- **Its column** (how the aircraft responds to N2 at fixed throttle) comes from the same
-  zero-dt evaluations as the rest of A: the engine's own throttle command is set, for that
-  evaluation, to the one whose steady N2 is the state (``N2norm``), so JSBSim's own
-  ``Trim()`` computes the thrust of that N2 (it is the only path from N2 to the forces in
-  FGTurbine: ``Trim()`` and ``Run()`` share ``thrust(N2norm)``).
-- **Its row** is ``dN2/dt = (N2_ss(throttle) - N2) / tau``. ``N2_ss`` is JSBSim's: two
-  runs of FGPropulsion's steady-state solve at the trim throttle and 0.1 below give
-  ``IdleN2`` and ``MaxN2 - IdleN2`` as the engine has them. FGTurbine does not lag N2, it
-  moves it at a limited rate (``Seek()``: ``delay / (1 + 3 (1 - n)^3 + (1 - sigma))`` %/s
-  up, three times that down, ``delay = 90 / (BPR + 3)``), whose small-signal lag is zero.
-  The rate ``R`` is measured in one JSBSim step from the trim (the throttle 0.01 below it,
-  then back), and ``tau = dN2 / (2 R)`` for the reference throttle step of
-  :data:`REFERENCE_THROTTLE_STEP` (5 % of travel, ``validate``'s): the first-order lag that
-  misses the same thrust impulse as JSBSim's ramp of ``dN2 / R`` s (an area of
-  ``dN2^2 / (2 R)`` under the N2 error either way). ``provenance["engines"]`` records
-  ``R``, ``tau`` and the steady-state constants.
-- **The throttle's column** of B is then the N2 rows' ``(MaxN2 - IdleN2) / tau`` alone;
-  the quasi-static thrust column (xdot per N of thrust at the engines' steady state, the
-  nine-state model's ``thrust`` input) stays in ``provenance["thrust_column"]``.
+- **a turbine's N2** [%] (``engine<i>_n2``, FGTurbine without a propeller). FGTurbine's
+  thrust depends on N2 alone (``idle + mil N2norm^2``, ``N2norm = (N2 - IdleN2) / (MaxN2 -
+  IdleN2)``; N1 is display only). *Its column:* for the evaluation the engine's own throttle
+  command is set to the one whose steady N2 is the state, so JSBSim's zero-dt ``Trim()``
+  computes the thrust of that N2 (``Trim()`` and ``Run()`` share ``thrust(N2norm)``).
+  *Its row:* ``dN2/dt = (N2_ss(throttle) - N2) / tau``, with ``N2_ss`` from two runs of
+  FGPropulsion's steady-state solve (``IdleN2`` and ``MaxN2 - IdleN2`` as the engine has
+  them). FGTurbine does not lag N2, it moves it at a limited rate (``Seek()``: ``delay /
+  (1 + 3 (1 - n)^3 + (1 - sigma))`` %/s up, three times that down, ``delay = 90 / (BPR + 3)``),
+  whose small-signal lag is zero; the rate ``R`` is measured in one JSBSim step from the
+  trim, and ``tau = dN2 / (2 R)`` for the throttle step :data:`REFERENCE_THROTTLE_STEP` (5 %
+  of travel, ``validate``'s): the first-order lag that misses the same thrust impulse as
+  JSBSim's ramp (an N2 error area of ``dN2^2 / (2 R)`` either way).
+- **a piston engine's propeller RPM** (``engine<i>_rpm``) **and manifold pressure** [Pa]
+  (``engine<i>_map``, FGPiston driving a propeller). JSBSim cannot set either: the RPM is
+  read-only, and FGPiston's ``TMAP`` does not move at dt = 0 (its lag multiplies by the
+  step). :func:`place_pistons` puts them at their states through FGPropulsion's
+  steady-state solve, with the engine's throttle and static friction (``friction-hp``,
+  which only subtracts from its power) as knobs, then puts the knobs back; the zero-dt
+  evaluation then gives the forces and FGPropeller's excess torque over Ixx, the RPM's
+  rate. The manifold pressure's rate is ``(target - MAP) / lag``: its target at the
+  controls' throttle and this RPM from the same solve, the lag measured in one JSBSim step
+  (:func:`measure_map_lags`). A supercharged engine's ``map-pa`` is the boosted, clipped
+  pressure, not ``TMAP``: it has the RPM state only, its manifold pressure at its steady
+  value for the RPM.
 
-FGTurbine's N1 does not enter its thrust (only N2 does), so it is not a state. Propellers
-are not modelled here: JSBSim exposes no way to set a propeller's RPM (``propeller-rpm``
-is read-only) and FGPiston's manifold pressure ``TMAP`` stays frozen at dt = 0 (its lag
-multiplies by the time step) and cannot be written, so their states cannot be placed
-for an evaluation; an aircraft with no turbine gets a one-line error saying so.
+The throttle's column of B then acts on the engine rows alone; the quasi-static thrust
+column (xdot per N at the engines' steady state, the nine-state model's ``thrust`` input)
+is kept in ``provenance["thrust_column"]`` and ``provenance["engines"]`` records the
+turbines' measured dynamics. FGTurboProp (no power at dt = 0) and turbine-driven
+propellers have no engine state yet: an aircraft with none of the kinds above gets a
+one-line error naming what it has.
 """
 
 from __future__ import annotations

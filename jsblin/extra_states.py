@@ -18,8 +18,9 @@ every kind has an entry in each:
 Kinds
 -----
 ``engines``
-    one state per turbine, its N2 [%] (``engine<i>_n2``, after the others): see
-    :mod:`jsblin.engine_states`. Their names depend on the aircraft, so
+    the engines' own states after the others: a turbine's N2 [%] (``engine<i>_n2``), a
+    piston engine's propeller RPM (``engine<i>_rpm``) and manifold pressure [Pa]
+    (``engine<i>_map``): see :mod:`jsblin.engine_states`. Their names depend on the aircraft, so
     :func:`state_names` leaves them out and the session adds them.
 ``altitude``
     ``h`` [m], the height above sea level (JSBSim's ``position/h-sl-ft``), whose rate is
@@ -81,7 +82,9 @@ EXTRA_STATES: dict[str, ExtraState] = {
                            scale="energy_height",
                            description="h [m], height above sea level, as the 10th state (after psi)"),
     "engines": ExtraState(kind="engines", name="", unit="", axis="lon", mode="engine_spool", scale="none",
-                          description="each turbine's N2 [%] (engine<i>_n2), the throttle as input",
+                          description="each engine's own states after the others: a turbine's N2 [%] (engine<i>_n2), "
+                                      "a piston engine's propeller RPM (engine<i>_rpm) and manifold pressure [Pa] "
+                                      "(engine<i>_map); the throttle as input",
                           per_engine=True),
 }
 """The registry: kind -> :class:`ExtraState`, in the order the states follow psi."""

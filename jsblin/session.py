@@ -388,6 +388,8 @@ class Session:
         Their SI units.
     with_states : tuple of str
         The extra states' kinds, in state order.
+    engine_states : tuple of EngineState
+        With ``engines`` among them, the engine states (:mod:`jsblin.engine_states`), last.
     controls : tuple of Control
     runtime : RuntimeModel
     dt_s : float
@@ -835,9 +837,8 @@ class Session:
     def _derivatives(self, x: np.ndarray, u: np.ndarray) -> list[float]:
         """:meth:`xdot` as a list of floats (:meth:`xdot` and :meth:`evaluate` make one array of it)."""
         self.set_controls(u)
-        engine_rates = self._hold_engines(x, u) if self.engine_states else None
+        engine_rates, held_rpm = self._hold_engines(x, u) if self.engine_states else (None, False)
         self._write_state(x)
-        held_rpm = engine_rates is not None and len(engine_rates) > len(self.engine_states)
         if held_rpm:
             # Each piston engine's propeller RPM and manifold pressure at their states.
             base = len(x) - len(self.engine_states)
@@ -857,7 +858,7 @@ class Session:
                 for j, target in zip(self._map_states, map_targets):
                     lag = self._map_lags[self.engine_states[j].engine]
                     engine_rates[j] = (target - float(x[base + j])) / lag
-            xd.extend(engine_rates[:len(self.engine_states)])
+            xd.extend(engine_rates)
         if self._turboprop_engines:
             tp, tq, tr = self._torque_rates.tolist()
             xd[5] += tp
@@ -866,8 +867,10 @@ class Session:
         self._remove_horizon_turn(x, xd)
         return xd
 
-    def _hold_engines(self, x, u) -> list[float]:
-        """Put each turbine's thrust at its N2 state for this evaluation; their N2 rates (%/s).
+    def _hold_engines(self, x, u) -> tuple[list[float], bool]:
+        """Put each turbine's thrust at its N2 state for this evaluation: the engine states'
+        rates (N2 in %/s; NaN for the pistons', which the evaluation gives) and whether the
+        pistons are to be placed at theirs (:func:`jsblin.engine_states.place_pistons`).
 
         The engine's own throttle command is set to the one whose steady N2 is the state, so
         FGTurbine's zero-dt ``Trim()`` computes the thrust of that N2 (see
@@ -878,7 +881,7 @@ class Session:
         n = len(self.engine_states)
         values = np.asarray(x, dtype=float)[-n:]
         if not self._engines_ready or not np.all(np.isfinite(values)):
-            return [0.0] * n
+            return [0.0] * n, False
         k = self.throttle_index
         cmd = float(u[k]) / self.controls[k].per_property
         dynamics = {d.engine: d for d in self._engine_dynamics}
@@ -890,8 +893,7 @@ class Session:
                 rates.append(dyn.n2_rate_pct_s(value, cmd))
             else:
                 rates.append(math.nan)  # filled after the evaluation (propeller_rpm_rates)
-        # The last entry says whether propellers are held (NaN), for _derivatives.
-        return rates + ([math.nan] if self._rpm_states else [])
+        return rates, bool(self._rpm_states)
 
     def engine_steady_values(self, x: np.ndarray, u: np.ndarray) -> list[float]:
         """Each engine state's value (N2, %) at FGPropulsion's steady state for ``(x, u)``.
