@@ -268,7 +268,8 @@ def add_linearize_flags(parser: argparse.ArgumentParser, *, extra_states: bool =
         return
     from jsblin.extra_states import EXTRA_STATES
 
-    kinds = "; ".join(f"{k}: {e.description}" for k, e in EXTRA_STATES.items())
+    # argparse %-expands argument help: a unit such as N2 [%] is written '%%' there.
+    kinds = "; ".join(f"{k}: {e.description}" for k, e in EXTRA_STATES.items()).replace("%", "%%")
     parser.add_argument("--with", dest="with_states", type=_with_states, default=(), metavar="KIND[,KIND...]",
                         help=f"extra states after the nine body-axis ones, a comma list ({kinds})")
 
