@@ -731,9 +731,11 @@ class Session:
         states at their values at the session's condition (``h`` = its altitude)."""
         # One array from one list: the trim builds a state for every residual.
         body = x_body.tolist() if isinstance(x_body, np.ndarray) else list(x_body)
-        # Engine states not given: at the steady state of the controls (see _hold_engines).
-        return np.array(body + [io.at_condition(self) for io in self._extra_io]
-                        + [math.nan] * len(self.engine_states), dtype=float)
+        extra = [io.at_condition(self) for io in self._extra_io]
+        if self.engine_states:
+            # Not given: at the steady state of the controls (see _hold_engines).
+            extra += [math.nan] * len(self.engine_states)
+        return np.array(body + extra, dtype=float)
 
     def set_controls(self, u: np.ndarray) -> None:
         """Write the controls (control units, in ``self.controls`` order)."""
@@ -836,12 +838,33 @@ class Session:
 
     def _derivatives(self, x: np.ndarray, u: np.ndarray) -> list[float]:
         """:meth:`xdot` as a list of floats (:meth:`xdot` and :meth:`evaluate` make one array of it)."""
+        if self.engine_states:
+            return self._derivatives_with_engines(x, u)
         self.set_controls(u)
-        engine_rates, held_rpm = self._hold_engines(x, u) if self.engine_states else (None, False)
         self._write_state(x)
+        settled = self._settle()
+        xd = settled.tolist() if settled is not None else self._read_xdot_list()
+        self._finish(x, xd)
+        return xd
+
+    def _finish(self, x: np.ndarray, xd: list[float]) -> None:
+        """The turboprops' missing torque, and the horizon's turn taken out of the Euler rates (in place)."""
+        if self._turboprop_engines:
+            tp, tq, tr = self._torque_rates.tolist()
+            xd[5] += tp
+            xd[2] += tq
+            xd[6] += tr
+        self._remove_horizon_turn(x, xd)
+
+    def _derivatives_with_engines(self, x: np.ndarray, u: np.ndarray) -> list[float]:
+        """:meth:`_derivatives` of a session with engine states (kept apart so the plain path
+        costs nothing more): the engines placed at their states, their rates appended."""
+        self.set_controls(u)
+        engine_rates, held_rpm = self._hold_engines(x, u)
+        self._write_state(x)
+        base = len(x) - len(self.engine_states)
         if held_rpm:
             # Each piston engine's propeller RPM and manifold pressure at their states.
-            base = len(x) - len(self.engine_states)
             map_targets = place_pistons(self, [float(x[base + j]) for j in self._rpm_states],
                                         [float(x[base + j]) for j in self._map_states])
         self._holding_rpm = held_rpm
@@ -850,21 +873,15 @@ class Session:
         finally:
             self._holding_rpm = False
         xd = settled.tolist() if settled is not None else self._read_xdot_list()
-        if engine_rates is not None:
-            if held_rpm:
-                rates = {r.engine: r.rate_rpm_s for r in self.propeller_rpm_rates()}
-                for j in self._rpm_states:
-                    engine_rates[j] = rates.get(self.engine_states[j].engine, 0.0)
-                for j, target in zip(self._map_states, map_targets):
-                    lag = self._map_lags[self.engine_states[j].engine]
-                    engine_rates[j] = (target - float(x[base + j])) / lag
-            xd.extend(engine_rates)
-        if self._turboprop_engines:
-            tp, tq, tr = self._torque_rates.tolist()
-            xd[5] += tp
-            xd[2] += tq
-            xd[6] += tr
-        self._remove_horizon_turn(x, xd)
+        if held_rpm:
+            rates = {r.engine: r.rate_rpm_s for r in self.propeller_rpm_rates()}
+            for j in self._rpm_states:
+                engine_rates[j] = rates.get(self.engine_states[j].engine, 0.0)
+            for j, target in zip(self._map_states, map_targets):
+                lag = self._map_lags[self.engine_states[j].engine]
+                engine_rates[j] = (target - float(x[base + j])) / lag
+        xd.extend(engine_rates)
+        self._finish(x, xd)
         return xd
 
     def _hold_engines(self, x, u) -> tuple[list[float], bool]:
