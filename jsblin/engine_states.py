@@ -47,7 +47,7 @@ import numpy as np
 
 from jsblin.errors import UsageError
 
-__all__ = ["EngineState", "EngineDynamics", "REFERENCE_THROTTLE_STEP", "turbine_engines", "state_name",
+__all__ = ["EngineState", "EngineDynamics", "REFERENCE_THROTTLE_STEP", "find_engine_states", "state_name",
            "is_engine_state", "engine_of_state", "mode_of_state", "unit_of_state", "measure_dynamics",
            "measure_map_lags", "place_pistons"]
 
@@ -174,12 +174,12 @@ def unit_of_state(name: str) -> str:
     return _QUANTITIES[_split(name)[1]][0]
 
 
-def turbine_engines(session) -> tuple[EngineState, ...]:
-    """The engine states of the session's aircraft: one per FGTurbine without a propeller.
-
-    FGTurbine alone ties ``n2`` and not ``ielu_intervent`` (FGTurboProp's); an engine that
-    drives a propeller has the propeller's RPM as its state instead, which jsblin cannot
-    place (see the module docstring).
+def find_engine_states(session) -> tuple[EngineState, ...]:
+    """The engine states of the session's aircraft, in engine order: a turbine's N2 (FGTurbine
+    without a propeller: it ties ``n2`` and not ``ielu_intervent``, FGTurboProp's), a piston
+    engine's propeller RPM and, unless supercharged, manifold pressure (FGPiston, which alone
+    ties ``friction-hp``). Other engines (turboprops, turbine-driven propellers, engines
+    without a per-engine throttle command) get none (see the module docstring).
 
     Raises
     ------

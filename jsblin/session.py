@@ -60,7 +60,7 @@ import numpy as np
 from jsblin.aircraft import AircraftConfig, Control, RuntimeModel, build_runtime
 from jsblin.carryover import PassPlan, plan_passes
 from jsblin.conditions import FlightCondition
-from jsblin.engine_states import measure_dynamics, measure_map_lags, place_pistons, turbine_engines
+from jsblin.engine_states import measure_dynamics, measure_map_lags, place_pistons, find_engine_states
 from jsblin.errors import ModelLoadError, PropertyError, UsageError
 from jsblin.extra_states import resolve_with, state_names, state_units
 from jsblin.linear import BODY_STATES
@@ -466,7 +466,7 @@ class Session:
         self._xdot_nodes += [self._node(x.rate) for x in io]
         # --with engines: one state per turbine after the others (jsblin.engine_states); the
         # zero-dt evaluation reads no rate of theirs, the session computes it.
-        self.engine_states = turbine_engines(self) if "engines" in self.with_states else ()
+        self.engine_states = find_engine_states(self) if "engines" in self.with_states else ()
         self._engine_dynamics = None  # the turbines', measured at the trim (engine_trim_values)
         self._engines_ready = False  # engine states may be held (after a trim placed them)
         self._holding_rpm = False  # inside an evaluation whose propellers are placed at their states
