@@ -91,6 +91,19 @@ class LinearModel:
         ``converged``, ``how``, ``residuals`` and ``properties`` (JSON-ready).
     provenance : dict
         Versions, options (``fcs``, ``step_scale``) and the runtime model used.
+    outputs, output_units : tuple of str
+        Output names and units, rows of ``C`` and ``D`` (:mod:`jsblin.outputs`): by
+        default the states themselves (``C = I``, ``D = 0``); :func:`jsblin.linearize.linearize`
+        adds ``alpha, beta, gamma, vt, nz, ny, h_dot``. An output keeps its meaning in
+        every axis system (``to_axes`` turns C into ``C S``).
+    C : ndarray, shape (k, n)
+        ``delta y = C delta x + D delta u``.
+    D : ndarray, shape (k, m)
+    y0 : ndarray, shape (k,)
+        The outputs at the trim.
+    C_error, D_error : ndarray
+        Estimated absolute errors of C and D (those of A and B carried into the load
+        factors; 0 for exact rows).
     """
 
     aircraft: str
@@ -111,6 +124,78 @@ class LinearModel:
     condition: dict[str, Any] = field(default_factory=dict)
     trim: dict[str, Any] = field(default_factory=dict)
     provenance: dict[str, Any] = field(default_factory=dict)
+    outputs: tuple[str, ...] = ()
+    output_units: tuple[str, ...] = ()
+    C: np.ndarray | None = None
+    D: np.ndarray | None = None
+    y0: np.ndarray | None = None
+    C_error: np.ndarray | None = None
+    D_error: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        n, m = len(self.states), len(self.inputs)
+        if self.C is None:  # no outputs given: the states themselves
+            values = {"outputs": tuple(self.states), "output_units": tuple(self.state_units), "C": np.eye(n),
+                      "D": np.zeros((n, m)), "y0": np.asarray(self.x0, dtype=float).copy(),
+                      "C_error": np.zeros((n, n)), "D_error": np.zeros((n, m))}
+        else:
+            k = len(self.outputs)
+            values = {"outputs": tuple(self.outputs), "output_units": tuple(self.output_units),
+                      "C": np.asarray(self.C, dtype=float),
+                      "D": np.zeros((k, m)) if self.D is None else np.asarray(self.D, dtype=float),
+                      "y0": np.full(k, np.nan) if self.y0 is None else np.asarray(self.y0, dtype=float),
+                      "C_error": np.full((k, n), np.nan) if self.C_error is None else np.asarray(self.C_error, float),
+                      "D_error": np.full((k, m), np.nan) if self.D_error is None else np.asarray(self.D_error, float)}
+            shapes = {"output_units": (k,), "C": (k, n), "D": (k, m), "y0": (k,), "C_error": (k, n),
+                      "D_error": (k, m)}
+            for key, shape in shapes.items():
+                got = (len(values[key]),) if key == "output_units" else np.shape(values[key])
+                if tuple(got) != shape:
+                    raise UsageError(f"{key} of a model with {k} outputs, {n} states and {m} inputs must have "
+                                     f"shape {shape}; got {tuple(got)}")
+        for key, value in values.items():
+            object.__setattr__(self, key, value)
+
+    def __str__(self) -> str:
+        return self._render(html_output=False)
+
+    def _repr_html_(self) -> str:
+        return self._render(html_output=True)
+
+    def _render(self, html_output: bool) -> str:
+        """The model as the command line prints it: names with units, A, B, then C and D
+        for the outputs beyond the states."""
+        from jsblin._text import matrix_block, render_blocks
+
+        rows = [f"{s}_dot" for s in self.states]
+        blocks: list = [
+            "\n".join([f"linear model of {self.aircraft}: {self.axes} axes, {self.points}-point Lagrange formula",
+                       "states: " + ", ".join(f"{s} [{u}]" for s, u in zip(self.states, self.state_units)),
+                       "inputs: " + ", ".join(f"{s} [{u}]" for s, u in zip(self.inputs, self.input_units))]),
+            matrix_block("A", self.A, rows, self.states),
+            matrix_block("B", self.B, rows, self.inputs),
+        ]
+        extra = [k for k, name in enumerate(self.outputs) if name not in self.states]
+        if extra:
+            blocks.append("outputs beyond the states: "
+                          + ", ".join(f"{self.outputs[k]} [{self.output_units[k]}]" for k in extra))
+            blocks.append(matrix_block("C", self.C[extra], [self.outputs[k] for k in extra], self.states))
+            blocks.append(matrix_block("D", self.D[extra], [self.outputs[k] for k in extra], self.inputs))
+        return render_blocks(blocks, html_output, separator="\n\n")
+
+    def longitudinal(self) -> "LinearModel":
+        """The longitudinal block (u, w, q, theta and the longitudinal extra states, such as
+        h) with its own inputs and outputs (:func:`jsblin.submodels.longitudinal`)."""
+        from jsblin.submodels import longitudinal
+
+        return longitudinal(self)
+
+    def lateral(self) -> "LinearModel":
+        """The lateral-directional block (v, p, r, phi, psi) with its own inputs and outputs
+        (:func:`jsblin.submodels.lateral`)."""
+        from jsblin.submodels import lateral
+
+        return lateral(self)
 
     def to_axes(self, axes: str) -> "LinearModel":
         """This model in ``"body"``, ``"stability"`` or ``"wind"`` axes (:func:`to_axes`)."""
@@ -126,7 +211,8 @@ class LinearModel:
         Keys: ``schema``, ``aircraft``, ``condition``, ``trim``, ``axes``, ``states``,
         ``state_units``, ``inputs``, ``input_units``, ``x0``, ``u0``, ``xdot0``, ``A``,
         ``B``, ``A_error``, ``B_error`` (rows of lists), ``jacobian`` (``points``,
-        ``steps``), ``provenance``, then the keys of ``extra`` (e.g. ``modes``).
+        ``steps``), ``provenance``, ``outputs``, ``output_units``, ``C``, ``D``, ``y0``,
+        ``C_error``, ``D_error``, then the keys of ``extra`` (e.g. ``modes``).
         Floats are Python floats (``json`` writes their shortest round-trip repr, so they
         load back bit for bit); NaN and infinities become ``null``.
 
@@ -163,6 +249,13 @@ class LinearModel:
             "B_error": _matrix_list(self.B_error),
             "jacobian": {"points": int(self.points), "steps": jsonable(dict(self.steps))},
             "provenance": jsonable(self.provenance),
+            "outputs": [str(s) for s in self.outputs],
+            "output_units": [str(s) for s in self.output_units],
+            "C": _matrix_list(self.C),
+            "D": _matrix_list(self.D),
+            "y0": _matrix_list(self.y0),
+            "C_error": _matrix_list(self.C_error),
+            "D_error": _matrix_list(self.D_error),
         }
         doc.update(jsonable(extra))
         return doc
@@ -283,7 +376,7 @@ def _to_body(model: LinearModel) -> LinearModel:
         x0=np.asarray(rec["body_x0"], dtype=float), xdot0=S @ model.xdot0,
         A=S @ model.A @ S_inv, B=S @ model.B,
         A_error=np.abs(S) @ model.A_error @ np.abs(S_inv), B_error=np.abs(S) @ model.B_error,
-        axes="body", provenance=prov,
+        axes="body", provenance=prov, C=model.C @ S_inv, C_error=model.C_error @ np.abs(S_inv),
     )
 
 
@@ -295,7 +388,8 @@ def to_axes(model: LinearModel, axes: str) -> LinearModel:
     propagated conservatively, entry by entry, as ``|S^-1| |A_error| |S|`` and
     ``|S^-1| |B_error|`` (absolute values taken elementwise): a bound on
     ``|S^-1 dA S|`` for any ``dA`` within the body-axis estimates. Eigenvalues are
-    unchanged. ``steps`` stay those of the body-axis differentiation. The result
+    unchanged. ``steps`` stay those of the body-axis differentiation. Outputs keep their
+    meaning (body ``u`` stays body ``u``): ``C_D = C S``, D unchanged. The result
     records ``S`` and the body-axis names and trim state in
     ``provenance["axes_transform"]``, so it can be converted back or onward.
 
@@ -340,15 +434,17 @@ def to_axes(model: LinearModel, axes: str) -> LinearModel:
         A_error=np.abs(S_inv) @ np.asarray(model.A_error, dtype=float) @ np.abs(S),
         B_error=np.abs(S_inv) @ np.asarray(model.B_error, dtype=float),
         axes=axes, provenance={**model.provenance, "axes_transform": record},
+        C=model.C @ S, C_error=model.C_error @ np.abs(S),
     )
 
 
 # ------------------------------------------------------------------ python-control
 
 def to_control(model: LinearModel):
-    """The model as a python-control ``StateSpace`` with named signals.
+    """The model as a python-control ``StateSpace`` with named signals and their units.
 
-    Outputs are the states themselves (``C = I``, ``D = 0``), named like them.
+    Outputs are the model's (``C``, ``D``, :mod:`jsblin.outputs`: the states, then
+    alpha, beta, gamma, vt, nz, ny, h_dot for a linearized aircraft).
 
     Parameters
     ----------
@@ -357,24 +453,31 @@ def to_control(model: LinearModel):
     Returns
     -------
     control.StateSpace
-        Continuous time, ``inputs=model.inputs``, ``outputs=model.states``,
-        ``states=model.states``, named after the aircraft and axes.
+        Continuous time, ``inputs=model.inputs``, ``outputs=model.outputs``,
+        ``states=model.states``, named after the aircraft and axes. Its ``state_units``,
+        ``input_units`` and ``output_units`` attributes map every signal name to its unit
+        (python-control has no place of its own for units; they do not survive
+        interconnection).
     """
     import control  # ~1 s to import: only when asked for
 
-    A = np.asarray(model.A, dtype=float)
-    B = np.asarray(model.B, dtype=float)
-    n, m = A.shape[0], B.shape[1]
-    return control.ss(A, B, np.eye(n), np.zeros((n, m)),
-                      inputs=list(model.inputs), outputs=list(model.states),
-                      states=list(model.states), name=f"{model.aircraft}_{model.axes}")
+    sys = control.ss(np.asarray(model.A, dtype=float), np.asarray(model.B, dtype=float),
+                     np.asarray(model.C, dtype=float), np.asarray(model.D, dtype=float),
+                     inputs=list(model.inputs), outputs=list(model.outputs),
+                     states=list(model.states), name=f"{model.aircraft}_{model.axes}")
+    sys.state_units = dict(zip(model.states, model.state_units))
+    sys.input_units = dict(zip(model.inputs, model.input_units))
+    sys.output_units = dict(zip(model.outputs, model.output_units))
+    return sys
 
 
 # ------------------------------------------------------------------------- JSON
 
 _REQUIRED = ("aircraft", "states", "state_units", "inputs", "input_units",
              "x0", "u0", "xdot0", "A", "B", "axes", "jacobian")
-_MODEL_KEYS = frozenset(_REQUIRED) | {"schema", "condition", "trim", "A_error", "B_error", "provenance"}
+_OUTPUT_KEYS = ("outputs", "output_units", "C", "D", "y0", "C_error", "D_error")
+_MODEL_KEYS = (frozenset(_REQUIRED) | {"schema", "condition", "trim", "A_error", "B_error", "provenance"}
+               | frozenset(_OUTPUT_KEYS))
 
 
 def _matrix_list(a: np.ndarray) -> list:
@@ -398,7 +501,8 @@ def model_from_dict(doc: dict[str, Any], source: str = "<dict>") -> LinearModel:
     """Rebuild a :class:`LinearModel` from :meth:`LinearModel.to_dict`'s document.
 
     Keys outside the model (``schema``, ``modes``, ...) are ignored. ``A_error`` and
-    ``B_error`` may be absent (older or foreign files): they load as NaN.
+    ``B_error`` may be absent (older or foreign files): they load as NaN. Without
+    ``outputs`` (files before issue 15) the outputs are the states.
 
     Parameters
     ----------
@@ -426,6 +530,18 @@ def model_from_dict(doc: dict[str, Any], source: str = "<dict>") -> LinearModel:
         raise UsageError(f"{source}: {n} states and {m} inputs need as many units; got "
                          f"{len(doc['state_units'])} and {len(doc['input_units'])}")
     nan_n, nan_b = np.full((n, n), np.nan), np.full((n, m), np.nan)
+    out: dict[str, Any] = {}
+    if doc.get("outputs") is not None and "C" in doc:
+        names = tuple(str(s) for s in doc["outputs"])
+        k = len(names)
+        units = tuple(str(s) for s in doc.get("output_units") or ())
+        if len(units) != k:
+            raise UsageError(f"{source}: {k} outputs need as many output_units; got {len(units)}")
+        out = {"outputs": names, "output_units": units, "C": _array(doc, "C", (k, n), source),
+               "D": _array(doc, "D", (k, m), source) if "D" in doc else np.zeros((k, m)),
+               "y0": _array(doc, "y0", (k,), source) if "y0" in doc else None,
+               "C_error": _array(doc, "C_error", (k, n), source) if "C_error" in doc else None,
+               "D_error": _array(doc, "D_error", (k, m), source) if "D_error" in doc else None}
     return LinearModel(
         aircraft=str(doc["aircraft"]),
         states=states, state_units=tuple(str(s) for s in doc["state_units"]),
@@ -438,7 +554,7 @@ def model_from_dict(doc: dict[str, Any], source: str = "<dict>") -> LinearModel:
         axes=str(doc["axes"]), points=int(jac["points"]),
         steps={str(k): (math.nan if v is None else float(v)) for k, v in (jac.get("steps") or {}).items()},
         condition=dict(doc.get("condition") or {}), trim=dict(doc.get("trim") or {}),
-        provenance=dict(doc.get("provenance") or {}),
+        provenance=dict(doc.get("provenance") or {}), **out,
     )
 
 
@@ -492,23 +608,30 @@ def _arrays(model: LinearModel) -> dict[str, np.ndarray]:
         "A_error": np.asarray(model.A_error, dtype=float), "B_error": np.asarray(model.B_error, dtype=float),
         "x0": np.asarray(model.x0, dtype=float), "u0": np.asarray(model.u0, dtype=float),
         "xdot0": np.asarray(model.xdot0, dtype=float),
+        "C": np.asarray(model.C, dtype=float), "D": np.asarray(model.D, dtype=float),
+        "y0": np.asarray(model.y0, dtype=float), "C_error": np.asarray(model.C_error, dtype=float),
+        "D_error": np.asarray(model.D_error, dtype=float),
     }
 
 
 _ARRAY_KEYS = ("A", "B", "A_error", "B_error", "x0", "u0", "xdot0")
 _NAME_KEYS = ("states", "state_units", "inputs", "input_units")
+# Written since issue 15; optional on reading (older files: the outputs are the states).
+_OUTPUT_ARRAYS = ("C", "D", "y0", "C_error", "D_error")
+_OUTPUT_NAMES = ("outputs", "output_units")
 
 
 def save_npz(model: LinearModel, path: str | os.PathLike) -> Path:
     """Write ``model`` as a NumPy ``.npz`` archive, atomically.
 
-    Arrays ``A, B, A_error, B_error, x0, u0, xdot0`` (float64); ``states,
-    state_units, inputs, input_units`` (unicode arrays); ``metadata``: a JSON string
+    Arrays ``A, B, A_error, B_error, x0, u0, xdot0, C, D, y0, C_error, D_error``
+    (float64); ``states, state_units, inputs, input_units, outputs, output_units``
+    (unicode arrays); ``metadata``: a JSON string
     with ``schema, aircraft, axes, jacobian, condition, trim, provenance``. Readable
     with ``np.load(path, allow_pickle=False)``.
     """
     arrays = _arrays(model)
-    for key in _NAME_KEYS:
+    for key in (*_NAME_KEYS, *_OUTPUT_NAMES):
         arrays[key] = np.array([str(s) for s in getattr(model, key)], dtype=str)
     arrays["metadata"] = np.array(_metadata(model))
 
@@ -548,7 +671,11 @@ def load_npz(path: str | os.PathLike) -> LinearModel:
                 if key not in files:
                     raise UsageError(f"{source}: not a jsblin linear model (missing key {key!r})")
             arrays = {k: z[k] for k in _ARRAY_KEYS}
+            if all(k in files for k in (*_OUTPUT_ARRAYS, *_OUTPUT_NAMES)):
+                arrays.update({k: z[k] for k in _OUTPUT_ARRAYS})
             names = {k: [str(s) for s in z[k].tolist()] for k in _NAME_KEYS}
+            if "outputs" in arrays:
+                names.update({k: [str(s) for s in z[k].tolist()] for k in _OUTPUT_NAMES})
             meta = str(z["metadata"])
     except UsageError:
         raise
@@ -562,18 +689,18 @@ def load_npz(path: str | os.PathLike) -> LinearModel:
 def save_mat(model: LinearModel, path: str | os.PathLike) -> Path:
     """Write ``model`` as a MATLAB ``.mat`` (v5) file via scipy.io, atomically.
 
-    Variables: ``A, B, A_error, B_error`` (double matrices), ``x0, u0, xdot0``
-    (double row vectors), ``states, state_units, inputs, input_units`` (cell arrays of
-    char), ``aircraft``, ``axes`` (char), ``points`` (double), ``step_names`` (cell),
+    Variables: ``A, B, A_error, B_error, C, D, C_error, D_error`` (double matrices),
+    ``x0, u0, xdot0, y0`` (double row vectors), ``states, state_units, inputs,
+    input_units, outputs, output_units`` (cell arrays of char), ``aircraft``, ``axes`` (char), ``points`` (double), ``step_names`` (cell),
     ``step_values`` (double row) and ``metadata_json`` (char: the JSON of
     ``schema, aircraft, axes, jacobian, condition, trim, provenance``).
     """
     import scipy.io
 
     mdict: dict[str, Any] = dict(_arrays(model))
-    for key in ("x0", "u0", "xdot0"):
+    for key in ("x0", "u0", "xdot0", "y0"):
         mdict[key] = mdict[key].reshape(1, -1)
-    for key in _NAME_KEYS:
+    for key in (*_NAME_KEYS, *_OUTPUT_NAMES):
         mdict[key] = _cell([str(s) for s in getattr(model, key)])
     mdict["aircraft"] = str(model.aircraft)
     mdict["axes"] = str(model.axes)
@@ -620,10 +747,15 @@ def load_mat(path: str | os.PathLike) -> LinearModel:
     for key in (*_ARRAY_KEYS, *_NAME_KEYS, "metadata_json"):
         if key not in d:
             raise UsageError(f"{source}: not a jsblin linear model (missing key {key!r})")
-    names = {k: [_mat_str(c) for c in np.asarray(d[k]).ravel()] for k in _NAME_KEYS}
+    with_outputs = all(k in d for k in (*_OUTPUT_ARRAYS, *_OUTPUT_NAMES))
+    names = {k: [_mat_str(c) for c in np.asarray(d[k]).ravel()]
+             for k in (*_NAME_KEYS, *(_OUTPUT_NAMES if with_outputs else ()))}
     n, m = len(names["states"]), len(names["inputs"])
     shapes = {"A": (n, n), "B": (n, m), "A_error": (n, n), "B_error": (n, m),
               "x0": (n,), "u0": (m,), "xdot0": (n,)}
+    if with_outputs:
+        k = len(names["outputs"])
+        shapes.update({"C": (k, n), "D": (k, m), "y0": (k,), "C_error": (k, n), "D_error": (k, m)})
     arrays = {}
     for key, shape in shapes.items():
         a = np.asarray(d[key], dtype=float)

@@ -19,7 +19,7 @@ provenance.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -34,6 +34,7 @@ from jsblin.jacobian import (
     one_sided_direction,
 )
 from jsblin.linear import LinearModel
+from jsblin.units import G0_M_S2
 from jsblin.perturbation import appendix_b_state_steps, check_step_scale, control_steps, extra_state_steps
 
 __all__ = ["linearize", "error_flags", "ModelAnalysis", "analyze_model", "STEP_MODES"]
@@ -83,7 +84,7 @@ def _appendix_b_jacobian(f, z0, steps, points, lower, upper):
 
 
 def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
-              axes: str = "body", steps: str = "adaptive") -> LinearModel:
+              axes: str = "body", steps: str = "adaptive", outputs=None, nz_at_m=None) -> LinearModel:
     """The linear model of the session's aircraft about ``trim_point``.
 
     Parameters
@@ -104,6 +105,12 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
         clip) takes a smaller or one-sided step (:func:`jsblin.jacobian.adaptive_jacobian`);
         ``appendix-b``: the seed's steps exactly. Either way
         ``provenance["columns"]`` records each column's step, formula and reason.
+    outputs : sequence of str, optional
+        The model's outputs (:mod:`jsblin.outputs`): default the states, then alpha, beta,
+        gamma, vt, nz, ny, h_dot (and nz_p, ny_p with ``nz_at_m``), from the same Jacobian.
+    nz_at_m : (x, y, z), optional
+        A point, m from the c.g. in body axes (x forward, y right, z down), whose load
+        factors are the outputs ``nz_p`` and ``ny_p``.
 
     Returns
     -------
@@ -122,12 +129,15 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     from jsblin.errors import UsageError
     from jsblin.linear import to_axes
 
+    from jsblin.outputs import output_set, resolve_outputs
+
     check_has(session, "session", "a jsblin Session (jsblin.Session)", ("evaluate", "controls", "with_states"))
     check_has(trim_point, "trim_point", "a jsblin TrimPoint (from jsblin.trim)", ("x", "u", "condition"))
     check_choice(check_int(points, "points"), "points", (3, 5, 7))
     check_choice(axes, "axes", ("body", "stability", "wind"))
     check_choice(steps, "steps", STEP_MODES)
     check_step_scale(step_scale)
+    resolve_outputs(session.states, outputs, nz_at_m)  # a bad name fails before the evaluations
     if steps not in STEP_MODES:
         raise UsageError(f"steps must be one of {', '.join(STEP_MODES)}; got {steps!r}", parameter="steps")
     x0 = np.asarray(trim_point.x, dtype=float)
@@ -257,6 +267,15 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
             "runtime_model": {"root": str(session.runtime.root), "patch": session.runtime.patch},
         },
     )
+    out = output_set(model.states, model.state_units, model.x0, model.xdot0, model.A, model.B,
+                     model.A_error, model.B_error, outputs=outputs, nz_at_m=nz_at_m,
+                     latitude_rad=session.latitude_rad)
+    model = replace(model, outputs=out.names, output_units=out.units, C=out.C, D=out.D, y0=out.y0,
+                    C_error=out.C_error, D_error=out.D_error,
+                    provenance={**model.provenance, "outputs": {
+                        "nz_at_m": None if nz_at_m is None else [float(c) for c in nz_at_m],
+                        "g_m_s2": G0_M_S2, "method": "jsblin.outputs: kinematic outputs analytic at the trim; "
+                                                     "load factors from the rows of A and B"}})
     return model if axes == "body" else to_axes(model, axes)
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import os
 
+from jsblin._text import format_matrix
 from jsblin.cli._common import (add_condition_flags, add_linearize_flags, add_output_dir, add_output_flags,
                                 add_verbose_flag, format_table, note, print_json, progress, report_written)
 
@@ -47,12 +48,6 @@ def _formats(text: str) -> list[str]:
     if bad or not asked:
         raise UsageError(f"--format takes a comma-separated list of {', '.join(_FORMATS)}; got {text!r}")
     return asked
-
-
-def format_matrix(name: str, matrix, rows, cols, units_rows=None) -> str:
-    """A matrix with row and column labels, as aligned text."""
-    body = [[r] + [f"{v:.6g}" for v in line] for r, line in zip(rows, matrix)]
-    return f"{name}:\n" + format_table([""] + list(cols), body, "l" + "r" * len(cols))
 
 
 def _run(args: argparse.Namespace) -> int:
