@@ -7,8 +7,13 @@ python-control nor matplotlib, and the command line pays only for what a command
 
 - Flight conditions and aircraft: :func:`resolve_config`, :func:`named_condition`,
   :func:`explicit_condition`, :class:`FlightCondition`, :class:`Session`.
-- Trim and linearization: :func:`trim`, :class:`TrimPoint`, :func:`linearize`,
-  :func:`analyze_model`, :class:`LinearModel` (``to_dict()``, files), :func:`load_json`.
+- One call from an aircraft name: :func:`trim_and_linearize`, :func:`trim` and
+  :func:`validate` (:mod:`jsblin.api`; ``trim`` also takes a loaded Session), returning
+  a :class:`LinearModel`, a :class:`TrimPoint` and a :class:`Validation` that print as the
+  command line's tables and render as HTML in a notebook.
+- Trim and linearization: :class:`TrimPoint`, :func:`linearize`,
+  :func:`analyze_model`, :class:`LinearModel` (``to_dict()``, files, outputs C and D,
+  ``longitudinal()``, ``lateral()``), :func:`load_json`.
 - Modes: :func:`modes`, :class:`ModeTable`.
 - Responses: :func:`run_response`, :func:`parse_input_spec`, :class:`ResponseRun`.
 - Stability maps (AEDC-TR-75): :func:`stability_map`, :class:`StabilityMap`.
@@ -20,6 +25,8 @@ python-control nor matplotlib, and the command line pays only for what a command
 from __future__ import annotations
 
 import importlib
+import sys
+import types
 
 from jsblin.errors import JsblinError, TrimError, UnknownNameError, UsageError
 from jsblin.linear import LinearModel
@@ -33,8 +40,12 @@ _LAZY = {
     "explicit_condition": "jsblin.conditions",
     "FlightCondition": "jsblin.conditions",
     "Session": "jsblin.session",
+    # one call
+    "trim_and_linearize": "jsblin.api",
+    "trim": "jsblin.api",
+    "validate": "jsblin.api",
+    "Validation": "jsblin.validate",
     # trim and linearization
-    "trim": "jsblin.trim",
     "TrimPoint": "jsblin.trim",
     "linearize": "jsblin.linearize",
     "analyze_model": "jsblin.linearize",
@@ -64,6 +75,21 @@ __all__ = [
     "LinearModel",
     *_LAZY,
 ]
+
+
+class _Package(types.ModuleType):
+    """The package's module type: importing a submodule whose name is also a public function
+    (``jsblin.trim``, ``jsblin.modes``, ``jsblin.validate``) must not replace the function
+    in the package's namespace, as the import system otherwise does (reach such a module by
+    ``from jsblin.trim import ...`` or ``importlib.import_module``)."""
+
+    def __setattr__(self, name: str, value) -> None:
+        if name in _LAZY and isinstance(value, types.ModuleType):
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
 
 
 def __getattr__(name: str):

@@ -388,6 +388,12 @@ class ModeTable:
         """The mode names in table order."""
         return tuple(m.name for m in self.modes)
 
+    def __str__(self) -> str:
+        return format_mode_table(self)
+
+    def _repr_html_(self) -> str:
+        return _mode_table_html(self)
+
     def to_dict(self) -> dict[str, Any]:
         """The document of ``jsblin modes --json``: ``states``, ``trim_speed_m_s``,
         ``trim_speed_source`` and ``modes`` (the list ``linear_model.json`` also holds)."""
@@ -911,6 +917,25 @@ def format_mode_table(table: ModeTable) -> str:
     A pair is printed as ``re + imj``; a split mode's second root on its own line.
     Figures have 4 significant digits; ``-`` where a figure does not apply.
     """
+    rows, header, note = _mode_rows(table)
+    widths = [max(len(header[k]), *(len(r[k]) for r in rows)) if rows else len(header[k]) for k in range(len(header))]
+    lines = ["  ".join(h.ljust(w) if k < 2 else h.rjust(w) for k, (h, w) in enumerate(zip(header, widths))).rstrip()]
+    for r in rows:
+        lines.append("  ".join(c.ljust(w) if k < 2 or k == len(r) - 1 else c.rjust(w)
+                               for k, (c, w) in enumerate(zip(r, widths))).rstrip())
+    return "\n".join(lines + ([note] if note else [])) + "\n"
+
+
+def _mode_table_html(table: ModeTable) -> str:
+    """The mode table of :func:`format_mode_table` as HTML (a notebook's view)."""
+    from jsblin._text import html_table
+
+    rows, header, note = _mode_rows(table)
+    return html_table(header, rows, "ll" + "r" * (len(header) - 3) + "l", note)
+
+
+def _mode_rows(table: ModeTable) -> tuple[list[list[str]], list[str], str]:
+    """The rows, header and footnote of the mode table."""
     rows = []
     for m in table.modes:
         flags = ",".join(f for f, on in (("split", m.split), ("mixed", m.mixed)) if on)
@@ -921,11 +946,6 @@ def format_mode_table(table: ModeTable) -> str:
         if m.split:
             rows.append(["", _eig_text(m.eigenvalues[1])] + [""] * (len(_TEXT_COLUMNS) - 2))
     header = [name for name, _ in _TEXT_COLUMNS]
-    widths = [max(len(header[k]), *(len(r[k]) for r in rows)) if rows else len(header[k]) for k in range(len(header))]
-    lines = ["  ".join(h.ljust(w) if k < 2 else h.rjust(w) for k, (h, w) in enumerate(zip(header, widths))).rstrip()]
-    for r in rows:
-        lines.append("  ".join(c.ljust(w) if k < 2 or k == len(r) - 1 else c.rjust(w)
-                               for k, (c, w) in enumerate(zip(r, widths))).rstrip())
     note = ""
     if table.trim_speed_m_s is not None:
         note = f"velocities scaled by V = {table.trim_speed_m_s:.4g} m/s ({table.trim_speed_source})"
@@ -934,7 +954,7 @@ def format_mode_table(table: ModeTable) -> str:
             note += f", {', '.join(heights)} by V^2/g = {table.trim_speed_m_s ** 2 / G0_M_S2:.4g} m"
     elif table.trim_speed_source == "state scales":
         note = "states scaled by the given state scales"
-    return "\n".join(lines + ([note] if note else [])) + "\n"
+    return rows, header, note
 
 
 _CSV_FIELDS = (

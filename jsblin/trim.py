@@ -156,6 +156,14 @@ class TrimPoint:
     state_names: tuple[str, ...] = Session.states
     steady: dict = field(default_factory=dict)
 
+    def __str__(self) -> str:
+        return format_trim(self)
+
+    def _repr_html_(self) -> str:
+        from jsblin._text import render_blocks
+
+        return render_blocks(_trim_blocks(self), html_output=True)
+
     def to_dict(self) -> dict:
         """The trim's document (``jsblin trim --json``), JSON-ready.
 
@@ -839,8 +847,14 @@ def _units_of(names) -> tuple[str, ...]:
 
 def format_trim(tp: TrimPoint) -> str:
     """The trim summary as aligned text (what ``jsblin trim`` prints)."""
-    from jsblin._text import format_table
+    from jsblin._text import render_blocks
 
+    return render_blocks(_trim_blocks(tp))
+
+
+def _trim_blocks(tp: TrimPoint) -> list:
+    """The trim summary as prose lines and ``(caption, headers, rows, align)`` tables
+    (:func:`jsblin._text.render_blocks` gives its text and its HTML)."""
     c = tp.condition
     lines = [f"{c.aircraft}  {('condition ' + c.condition_id + ': ') if c.condition_id else ''}"
              f"{c.description}  (c.g. {c.cg_label}, fcs {tp.fcs})"]
@@ -864,15 +878,15 @@ def format_trim(tp: TrimPoint) -> str:
         rows.append(["weight_kg", f"{c.weight_kg:.1f}", f"{tp.mass.weight_kg:.1f}"])
         rows.append(["cg_mac", f"{c.cg_mac:.3f}", f"{tp.mass.cg_mac:.4f}"])
     held = "Mach" if c.hold == "mach" else "calibrated airspeed"
-    lines.append(format_table(["", "asked" if c.condition_id is None else "table", f"achieved (held {held})"], rows, "lrr"))
+    lines.append(("", ["", "asked" if c.condition_id is None else "table", f"achieved (held {held})"], rows, "lrr"))
     srows = [[n, f"{v:.6g}", u] for n, v, u in zip(tp.state_names, tp.x, _units_of(tp.state_names))]
     srows += [["alpha", f"{tp.alpha_deg:.4f}", "deg"], ["beta", f"{tp.beta_deg:.4f}", "deg"],
               ["qbar", f"{tp.qbar_pa:.1f}", "Pa"]]
-    lines.append(format_table(["state", "value", "unit"], srows, "lrl"))
+    lines.append(("", ["state", "value", "unit"], srows, "lrl"))
     crow = [[n, f"{v:.6g}", u] for n, v, u in zip(tp.control_names, tp.u, tp.control_units)]
     crow += [[f"thrust engine {i}", f"{t:.1f}", "N"] for i, t in enumerate(tp.thrust_n)]
-    lines.append(format_table(["control", "value", "unit"], crow, "lrl"))
+    lines.append(("", ["control", "value", "unit"], crow, "lrl"))
     rrow = [[n, f"{v:+.2e}", "m/s^2" if n in ("u_dot", "w_dot", "v_dot") else "rad/s^2"] for n, v in tp.residuals.items()]
-    lines.append(format_table(["residual", "value", "unit"], rrow, "lrl"))
+    lines.append(("", ["residual", "value", "unit"], rrow, "lrl"))
     lines += [f"note: {n}" for n in tp.notes + c.notes if not n.startswith("table:")]
-    return "\n\n".join(lines)
+    return lines

@@ -415,8 +415,17 @@ class Validation:
         return "\n".join(lines) + "\n"
 
     def __str__(self) -> str:
-        from jsblin._text import format_table
+        from jsblin._text import render_blocks
 
+        return render_blocks(self._blocks(), separator="\n")
+
+    def _repr_html_(self) -> str:
+        from jsblin._text import render_blocks
+
+        return render_blocks(self._blocks(), html_output=True, separator="\n")
+
+    def _blocks(self) -> list:
+        """The validation table and its lines (:func:`jsblin._text.render_blocks`)."""
         head = ["axis", "input"] + list(self.states) + ["bound", "verdict"]
         rows = []
         for a in self.axes:
@@ -431,7 +440,7 @@ class Validation:
         out = [f"validation of the linear model of {self.aircraft} against JSBSim: normalized RMS mismatch over "
                f"{self.duration_s:g} s at {1.0 / self.dt_s:.4g} Hz, about JSBSim's run without input "
                f"([judged] states)",
-               format_table(head, rows, "ll" + "r" * len(self.states) + "rl")]
+               ("", head, rows, "ll" + "r" * len(self.states) + "rl")]
         if self.step is not None:
             out.append(f"  {'warning: ' if not self.step.ok else ''}{self.step.message}")
         for a in self.axes:
@@ -440,7 +449,7 @@ class Validation:
         out.append(f"verdict: {self.verdict}" + (" (JSBSim's step at the cap: its own integration error is not "
                                                  "well below the bound)" if self.step is not None
                                                  and self.step.capped else ""))
-        return "\n".join(out)
+        return out
 
 
 def _num(x: Any) -> Any:

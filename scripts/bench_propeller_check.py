@@ -17,7 +17,9 @@ _CONDITIONS = {"c172p": (5000.0, 80.0), "J3Cub": (5000.0, 57.0), "DHC6": (5000.0
 
 
 def main(argv: list[str]) -> int:
-    import jsblin.trim as trim_module
+    import importlib
+
+    trim_module = importlib.import_module("jsblin.trim")
     from jsblin.aircraft import resolve_config
     from jsblin.conditions import explicit_condition
     from jsblin.session import Session

@@ -13,7 +13,9 @@ import math
 
 import numpy as np
 
-import jsblin.trim as trim_module
+import importlib
+
+trim_module = importlib.import_module("jsblin.trim")
 from jsblin.errors import TrimError
 from jsblin.trim import RPM_RATE_TOL_PER_S, trim
 

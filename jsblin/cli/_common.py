@@ -149,6 +149,8 @@ FLAGS = {
     "load_factor": "--load-factor",
     "sideslip_deg": "--sideslip-deg",
     "engine_out": "--engine-out",
+    "outputs": "--outputs",
+    "nz_at_m": "--nz-at",
 }
 """The flag of each library parameter that a :class:`UsageError` may name."""
 
@@ -311,10 +313,10 @@ def session_from_args(args: argparse.Namespace, extra_functions: tuple = (), dt_
     Raises UsageError for contradicting or missing flags (``--condition`` with
     ``--altitude-ft``, no speed, ``--cg`` without ``--condition``...).
     """
-    from jsblin.aircraft import named_condition, resolve_config
-    from jsblin.conditions import explicit_condition
-    from jsblin.session import Session
+    from jsblin.aircraft import resolve_config
+    from jsblin.api import open_session
 
+    # The flags' own wording first (jsblin.api.open_session checks the same in parameter names).
     explicit = [f for f, v in (("--altitude-ft", args.altitude_ft), ("--mach", args.mach),
                                ("--vc-kts", args.vc_kts), ("--gamma-deg", args.gamma_deg)) if v is not None]
     if args.condition is not None and explicit:
@@ -324,22 +326,14 @@ def session_from_args(args: argparse.Namespace, extra_functions: tuple = (), dt_
         raise UsageError("--cg needs --condition (explicit flags fly the stock mass properties)")
     if args.condition is None and getattr(args, "hold", "mach") != "mach":
         raise UsageError("--hold needs --condition (with explicit flags, give --mach or --vc-kts)")
-    config, root = resolve_config(args.aircraft, args.root)
-    if args.condition is not None:
-        condition = named_condition(config, args.condition, cg=args.cg, hold=args.hold)
-    else:
-        if args.altitude_ft is None and args.mach is None and args.vc_kts is None:
-            known = config.condition_ids()
-            hint = f" or --condition ID ({', '.join(known)})" if known else ""
-            raise UsageError(f"no flight condition: give --altitude-ft H (--mach M | --vc-kts V){hint}")
-        condition = explicit_condition(config.name, altitude_ft=args.altitude_ft, mach=args.mach,
-                                       vc_kt=args.vc_kts, gamma_deg=args.gamma_deg)
-    condition = condition.with_steady(steady_from_args(args))
-    fcs = args.fcs or config.default_fcs
-    with_states = getattr(args, "with_states", ())
-    if dt_s is None:
-        return Session(config, root, condition, fcs, extra_functions, with_states=with_states)
-    return Session(config, root, condition, fcs, extra_functions, dt_s=dt_s, with_states=with_states)
+    if args.condition is None and args.altitude_ft is None and args.mach is None and args.vc_kts is None:
+        known = resolve_config(args.aircraft, args.root)[0].condition_ids()
+        hint = f" or --condition ID ({', '.join(known)})" if known else ""
+        raise UsageError(f"no flight condition: give --altitude-ft H (--mach M | --vc-kts V){hint}")
+    return open_session(args.aircraft, condition=args.condition, cg=args.cg, hold=getattr(args, "hold", "mach"),
+                        altitude_ft=args.altitude_ft, mach=args.mach, vc_kts=args.vc_kts, gamma_deg=args.gamma_deg,
+                        fcs=args.fcs, with_states=getattr(args, "with_states", ()), root=args.root,
+                        extra_functions=extra_functions, dt_s=dt_s, steady=steady_from_args(args))
 
 
 def steady_from_args(args: argparse.Namespace):
