@@ -674,7 +674,7 @@ def load_npz(path: str | os.PathLike) -> LinearModel:
             if all(k in files for k in (*_OUTPUT_ARRAYS, *_OUTPUT_NAMES)):
                 arrays.update({k: z[k] for k in _OUTPUT_ARRAYS})
             names = {k: [str(s) for s in z[k].tolist()] for k in _NAME_KEYS}
-            if "outputs" in arrays:
+            if "C" in arrays:
                 names.update({k: [str(s) for s in z[k].tolist()] for k in _OUTPUT_NAMES})
             meta = str(z["metadata"])
     except UsageError:

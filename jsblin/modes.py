@@ -556,7 +556,9 @@ def modes(model: Any, *, scaling: str = "speed") -> ModeTable:
         return analyze_modes(model.A, states, state_scales={s: abs(float(steps[s])) for s in states})
     if scaling != "speed":
         raise UsageError(f"scaling must be 'speed' or 'steps', got {scaling!r}")
-    speed = trim_speed_from_x0(states, model.x0)
+    # A sub-model (jsblin.submodels) keeps the whole model's trim speed: its x0 may hold no speed.
+    sub = (getattr(model, "provenance", None) or {}).get("submodel") or {}
+    speed = sub.get("trim_speed_m_s") or trim_speed_from_x0(states, model.x0)
     # Engine states (N2 in %, RPM) relative to their trim values, as velocities are to V.
     x0 = np.asarray(model.x0, dtype=float).ravel()
     engines = {st: abs(float(v)) for st, v in zip(states, x0) if is_engine_state(st) and abs(float(v)) > 0.0}

@@ -50,6 +50,19 @@ def axis_of_input(model: LinearModel, k: int) -> str:
     return "lon" if float(np.max(col[lon], initial=0.0)) >= float(np.max(col[lat], initial=0.0)) else "lat"
 
 
+def _trim_speed(model: LinearModel) -> float | None:
+    """The whole model's trim speed, m/s (a block's own x0 may hold none: the mode table needs it)."""
+    from jsblin.modes import trim_speed_from_x0
+
+    sub = model.provenance.get("submodel") or {}
+    if sub.get("trim_speed_m_s"):
+        return sub["trim_speed_m_s"]
+    try:
+        return trim_speed_from_x0(model.states, model.x0)
+    except UsageError:  # states the mode namer does not know
+        return None
+
+
 def _block(model: LinearModel, axis: str) -> LinearModel:
     states_of = LONGITUDINAL_STATES if axis == "lon" else LATERAL_STATES
     outputs_of = LONGITUDINAL_OUTPUTS if axis == "lon" else LATERAL_OUTPUTS
@@ -74,6 +87,7 @@ def _block(model: LinearModel, axis: str) -> LinearModel:
         outputs=tuple(model.outputs[k] for k in ys), output_units=tuple(model.output_units[k] for k in ys),
         C=model.C[oy], D=model.D[od], y0=model.y0[ys], C_error=model.C_error[oy], D_error=model.D_error[od],
         provenance={**model.provenance, "submodel": {"axis": "longitudinal" if axis == "lon" else "lateral",
+                                                     "trim_speed_m_s": _trim_speed(model),
                                                      "of_states": list(model.states),
                                                      "of_inputs": list(model.inputs)}},
     )

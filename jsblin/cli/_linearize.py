@@ -31,6 +31,14 @@ def add_parser(sub) -> None:
     p.add_argument("--format", default="json", metavar="LIST",
                    help="with -o: comma-separated formats among json,npz,mat (default json)")
     add_output_flags(p, "print the linear_model.json document on stdout (and nothing else)")
+    p.add_argument("--outputs", metavar="LIST",
+                   help="outputs of C and D, a comma list among the states and alpha, beta, gamma, vt (V), nz, ny, "
+                        "h_dot (and nz_p, ny_p with --nz-at); default all")
+    p.add_argument("--nz-at", metavar="X,Y,Z",
+                   help="a point, m from the c.g. in body axes (x forward, y right, z down), whose load factors "
+                        "are the outputs nz_p and ny_p")
+    p.add_argument("--split", action="store_true",
+                   help="also print the longitudinal and lateral blocks (A, B, C, D of each, with their inputs)")
     p.add_argument("--linearity", action="store_true",
                    help="also linearize with the 3-, 5- and 7-point formulas and report the spread of each "
                         "mode's damping and frequency (TM-78710 p. 9); spreads over 5 %% are flagged")
@@ -51,7 +59,6 @@ def _formats(text: str) -> list[str]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from jsblin.cli._common import load_trimmed
     from jsblin.trim import format_trim
     from jsblin.errors import UsageError
     from jsblin.linearize import linearize
@@ -62,13 +69,19 @@ def _run(args: argparse.Namespace) -> int:
     if args.output is None and args.format != "json":
         raise UsageError("--format needs -o DIR")
     check_step_scale(args.step_scale)  # before the trim, which takes seconds
+    from jsblin.extra_states import state_names
+    from jsblin.outputs import parse_outputs, parse_point, resolve_outputs
+
+    outputs = None if args.outputs is None else parse_outputs(args.outputs)
+    nz_at = None if args.nz_at is None else parse_point(args.nz_at)
+    resolve_outputs(state_names(args.with_states), outputs, nz_at)  # a bad name fails before the trim
     if args.output is not None:
         from jsblin._io import check_output_dir
 
         check_output_dir(args.output, [f"linear_model.{fmt}" for fmt in formats])  # before the trim
     session, tp = load_trimmed(args)
     model = linearize(session, tp, points=args.points, step_scale=args.step_scale, axes=args.axes,
-                      steps=args.steps)
+                      steps=args.steps, outputs=outputs, nz_at_m=nz_at)
     from jsblin.linearize import analyze_model
     from jsblin.modes import format_mode_table
 
@@ -112,6 +125,19 @@ def _run(args: argparse.Namespace) -> int:
         print()
         print(format_matrix("B", model.B, rows, model.inputs))
         print()
+        extra_rows = [k for k, o in enumerate(model.outputs) if o not in model.states]
+        if extra_rows:
+            names = [model.outputs[k] for k in extra_rows]
+            print("outputs: " + ", ".join(f"{o} [{u}]" for o, u in zip(model.outputs, model.output_units)))
+            print(format_matrix("C", model.C[extra_rows], names, model.states))
+            print()
+            print(format_matrix("D", model.D[extra_rows], names, model.inputs))
+            print()
+        if args.split:
+            for block in (model.longitudinal(), model.lateral()):
+                print(f"{block.provenance['submodel']['axis']} block:")
+                print(block)
+                print()
         print("modes:")
         print(format_mode_table(table))
         print()

@@ -1,0 +1,42 @@
+"""Longitudinal and lateral blocks (issue 15 item 2): their eigenvalues are the full model's
+modes of that axis (737 condition VI, bare airframe: a symmetric trim, so the coupling is tiny)."""
+
+import numpy as np
+import pytest
+
+import jsblin
+from jsblin.linearize import linearize
+
+
+@pytest.fixture(scope="module")
+def model(trimmed):
+    session, tp = trimmed("737", condition="VI", fcs="off")
+    return linearize(session, tp)
+
+
+def _nearest(lam, roots):
+    return float(np.min(np.abs(np.asarray(roots) - lam)))
+
+
+def test_blocks_have_their_axis(model):
+    """States, inputs and outputs of each block (exact names)."""
+    lon, lat = model.longitudinal(), model.lateral()
+    assert lon.states == ("u", "w", "q", "theta") and lat.states == ("v", "p", "r", "phi", "psi")
+    assert lon.inputs == ("thrust", "elevator", "speedbrake") and lat.inputs == ("aileron", "rudder")
+    assert lon.outputs == ("u", "w", "q", "theta", "alpha", "gamma", "vt", "nz", "h_dot")
+    assert lat.outputs == ("v", "p", "r", "phi", "psi", "beta", "ny")
+    assert lon.C.shape == (9, 4) and lat.D.shape == (7, 2)
+
+
+def test_block_eigenvalues_are_the_full_models_modes(model):
+    """Every eigenvalue of a block is within 1e-6 + 1e-4 |lambda| of the full model's mode of the
+    same name (the names from jsblin.modes on each)."""
+    full = jsblin.modes(model)
+    for block, names in ((model.longitudinal(), ("short_period", "phugoid")),
+                         (model.lateral(), ("dutch_roll", "roll", "spiral", "heading"))):
+        table = jsblin.modes(block)
+        assert set(names) <= set(table.names())
+        for name in names:
+            for lam in table.get(name).eigenvalues:
+                ref = full.get(name).eigenvalues
+                assert _nearest(lam, ref) < 1e-6 + 1e-4 * abs(lam), (name, lam, ref)
