@@ -183,6 +183,14 @@ class LinearModel:
             blocks.append(matrix_block("D", self.D[extra], [self.outputs[k] for k in extra], self.inputs))
         return render_blocks(blocks, html_output, separator="\n\n")
 
+    @classmethod
+    def from_fglinearization(cls, source, *, aircraft: str = "") -> "LinearModel":
+        """A wind-axis model from JSBSim's ``FGLinearization`` (its names and units: Vt in ft/s,
+        Alt in ft, ...), SI and jsblin's names (:func:`jsblin.fglinearization.from_fglinearization`)."""
+        from jsblin.fglinearization import from_fglinearization
+
+        return from_fglinearization(source, aircraft=aircraft)
+
     def longitudinal(self) -> "LinearModel":
         """The longitudinal block (u, w, q, theta and the longitudinal extra states, such as
         h) with its own inputs and outputs (:func:`jsblin.submodels.longitudinal`)."""

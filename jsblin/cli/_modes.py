@@ -3,7 +3,10 @@
 ``MODEL.json`` is a ``linear_model.json`` (DESIGN.md): its ``states``, ``A`` and ``x0``
 are read (the trim speed comes from ``x0``). ``--matrix`` takes a bare matrix: JSON with
 ``A`` and ``states`` (and optionally ``x0`` or ``trim_speed_m_s``), or CSV whose header
-row names the states and whose rows are the rows of A (``#`` lines are comments).
+row names the states and whose rows are the rows of A (``#`` lines are comments). States
+named as JSBSim's FGLinearization names them (``Vt, Alpha, Theta, Q, Beta, Phi, P, Psi, R,
+Latitude, Longitude, Alt``) are taken in its units (ft/s, ft) and converted
+(:mod:`jsblin.fglinearization`); its position states are left out.
 """
 
 from __future__ import annotations
@@ -67,6 +70,18 @@ def _run(args: argparse.Namespace) -> int:
         states, A, x0, speed = _read_matrix(args.matrix)
     states = _state_list(states, args.model or args.matrix)
     A = _square(A, len(states), args.model or args.matrix)
+    from jsblin.fglinearization import convert_fgl_states, is_fgl_state_set
+
+    if args.matrix is not None and is_fgl_state_set(states):
+        # JSBSim's FGLinearization names and units (Vt ft/s, Alt ft): jsblin's names, SI.
+        units = _read_json(args.matrix).get("state_units") if args.matrix.lower().endswith(".json") else None
+        x0 = None if x0 is None else _floats(x0, "x0", args.matrix)
+        new, A_si, x0_si, dropped = convert_fgl_states(states, A, x0, units, where=args.matrix)
+        states, A = list(new), A_si.tolist()
+        x0 = None if x0_si is None else x0_si.tolist()
+        if dropped:
+            print(f"note: {', '.join(dropped)} (FGLinearization's position states) left out; Vt and Alt in SI",
+                  file=sys.stderr)
     source = "given"
     if args.trim_speed_m_s is not None:
         speed = args.trim_speed_m_s
