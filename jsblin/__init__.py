@@ -17,7 +17,8 @@ python-control nor matplotlib, and the command line pays only for what a command
 - Modes: :func:`modes`, :class:`ModeTable`.
 - Responses: :func:`run_response`, :func:`parse_input_spec`, :class:`ResponseRun`.
 - Stability maps (AEDC-TR-75): :func:`stability_map`, :class:`StabilityMap`.
-- Sweeps: :func:`build_points`, :func:`run_sweep`, :class:`SweepSummary`.
+- Sweeps: :func:`build_points`, :func:`run_sweep`, :class:`SweepSummary`;
+  :func:`load_sweep` reads a sweep's stacked models as a :class:`ModelSchedule` (``.at(...)``).
 - Errors: :class:`JsblinError` and the :class:`UsageError`, :class:`UnknownNameError`
   and :class:`TrimError` a caller most often catches (the rest are in :mod:`jsblin.errors`).
 """
@@ -64,6 +65,8 @@ _LAZY = {
     "build_points": "jsblin.sweep",
     "run_sweep": "jsblin.sweep",
     "SweepSummary": "jsblin.sweep",
+    "load_sweep": "jsblin.schedule",
+    "ModelSchedule": "jsblin.schedule",
 }
 
 __all__ = [

@@ -7,7 +7,9 @@ done and writes, per point, ``DIR/<name>/linear_model.json`` (the document of
 ``jsblin trim-and-linearize -o``, with its modes, plus a ``sweep`` block saying which
 run computed it, when, and on which worker) or, for a point that cannot be trimmed or
 linearized, ``DIR/<name>/failure.json`` (the reason, the axis and residual of a trim
-failure). Then ``DIR/summary.csv`` and ``DIR/summary.txt`` list every point.
+failure). Then ``DIR/summary.csv`` and ``DIR/summary.txt`` list every point, and
+``DIR/models.npz`` and ``DIR/models.mat`` stack every point's A, B, C, D over the grid
+(:mod:`jsblin.schedule`; :func:`jsblin.schedule.load_sweep` reads them back).
 
 Nothing is lost on interruption: workers only compute; the calling process writes each
 result atomically as it arrives (:mod:`jsblin._io`), so a killed sweep leaves whole
@@ -1154,6 +1156,10 @@ def _sweep_locked(points, out: Path, run_id: str, executor, how: str, n_workers:
         summary = _summarize(points, results, out, run_id, len(found), computed, time.perf_counter() - t0, how,
                              interrupted or len(results) < len(points))
         _write_summary(out, summary)
+    if not summary.interrupted:
+        from jsblin.schedule import write_stack
+
+        write_stack(out, summary.results)  # models.npz, models.mat: the models stacked over the grid
     return summary
 
 

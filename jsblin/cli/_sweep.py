@@ -83,6 +83,13 @@ def _fmt_s(seconds: float | None) -> str:
     return f"{h}:{rem // 60:02d}:{rem % 60:02d}" if h else f"{rem // 60}:{rem % 60:02d}"
 
 
+def _stack_paths(out: str) -> list[str]:
+    """The stacked models' files, when the sweep wrote them (jsblin.schedule)."""
+    from jsblin.schedule import STACK_MAT, STACK_NPZ
+
+    return [os.path.join(out, f) for f in (STACK_NPZ, STACK_MAT) if os.path.isfile(os.path.join(out, f))]
+
+
 def _run(args: argparse.Namespace) -> int:
     from jsblin.cli._common import steady_from_args
     from jsblin.errors import UsageError
@@ -134,5 +141,5 @@ def _run(args: argparse.Namespace) -> int:
 
         plt.close(fig)
         written.append(path)
-    report_written(args, written)
+    report_written(args, written + _stack_paths(args.output))
     return 0 if summary.failed == 0 and summary.missing == 0 else 1
