@@ -144,3 +144,16 @@ def test_point_load_factor_adds_pitch_acceleration(model_vi):
     iq = model.states.index("q")
     assert nzp[iq] == pytest.approx(nz[iq] + 10.0 * model.A[model.states.index("q"), iq] / 9.80665, rel=1e-6)
     assert model.outputs == ("nz", "nz_p")
+
+
+def test_cli_outputs_flags(run_cli):
+    """``--outputs`` with an unknown name and a bad ``--nz-at`` are one-line usage errors (exit 2,
+    flags named); ``--split --outputs alpha,nz`` prints C and D for those and both blocks."""
+    status, out, err = run_cli(["trim-and-linearize", "737", "--condition", "VI", "--outputs", "alpha,foo"])
+    assert status == 2 and "unknown output 'foo'" in err and "--outputs" in err and len(err.strip().splitlines()) == 1
+    status, out, err = run_cli(["trim-and-linearize", "737", "--condition", "VI", "--nz-at", "1,2"])
+    assert status == 2 and "--nz-at takes three numbers" in err
+    status, out, err = run_cli(["trim-and-linearize", "737", "--condition", "VI", "--outputs", "alpha,nz", "--split"])
+    assert status == 0, err
+    assert "outputs: alpha [rad], nz [g]" in out and "\nC:\n" in out
+    assert "longitudinal block:" in out and "lateral block:" in out
