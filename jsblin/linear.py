@@ -134,6 +134,10 @@ class LinearModel:
 
     def __post_init__(self) -> None:
         n, m = len(self.states), len(self.inputs)
+        if self.C is not None and np.shape(self.C)[1:] != (n,) and _only_states(self.C):
+            # replace() changed the state set of a model whose outputs were its states: they
+            # are the new states (derived outputs would have to be computed again: refused below).
+            object.__setattr__(self, "C", None)
         if self.C is None:  # no outputs given: the states themselves
             values = {"outputs": tuple(self.states), "output_units": tuple(self.state_units), "C": np.eye(n),
                       "D": np.zeros((n, m)), "y0": np.asarray(self.x0, dtype=float).copy(),
@@ -152,7 +156,8 @@ class LinearModel:
                 got = (len(values[key]),) if key == "output_units" else np.shape(values[key])
                 if tuple(got) != shape:
                     raise UsageError(f"{key} of a model with {k} outputs, {n} states and {m} inputs must have "
-                                     f"shape {shape}; got {tuple(got)}")
+                                     f"shape {shape}; got {tuple(got)} (a model whose states or inputs change "
+                                     "needs its outputs again: jsblin.outputs.output_set, or C=None for the states)")
         for key, value in values.items():
             object.__setattr__(self, key, value)
 
@@ -267,6 +272,12 @@ class LinearModel:
         }
         doc.update(jsonable(extra))
         return doc
+
+
+def _only_states(C) -> bool:
+    """Whether every row of C picks one state (the default outputs, or a choice of states)."""
+    C = np.asarray(C, dtype=float)
+    return C.ndim == 2 and bool(np.all((C == 0.0) | (C == 1.0))) and bool(np.all(C.sum(axis=1) == 1.0))
 
 
 # --------------------------------------------------------------------------- axes

@@ -135,15 +135,38 @@ def test_outputs_keep_their_meaning_in_wind_axes(model_vi):
     assert np.allclose(wind.C @ dx, model.C @ (S @ dx), rtol=1e-12, atol=1e-14)
 
 
-def test_point_load_factor_adds_pitch_acceleration(model_vi):
-    """nz_p at 10 m forward of the c.g. is nz + 10 q_dot / g0 (rigid-body kinematics, omega ~ 0
-    at the trim; rel 1e-9 on the q column)."""
+def test_point_load_factors_follow_jsbsim_pilot_station(model_vi):
+    """nz_p, ny_p at the 737's eyepoint (metrics/eyepoint-*-in less inertia/cg-*-in, structural
+    inches to body metres) against central differences of JSBSim's own pilot-station load factors
+    (-accelerations/n-pilot-z-norm, n-pilot-y-norm; evaluated three times, they read the previous
+    pass's angular accelerations). Condition VI; tolerance 0.5 % of the row's largest entry, trim
+    values within 1e-5 g."""
     session, tp, _ = model_vi
-    model = linearize(session, tp, outputs=("nz", "nz_p"), nz_at_m=(10.0, 0.0, 0.0))
-    nz, nzp = model.C
-    iq = model.states.index("q")
-    assert nzp[iq] == pytest.approx(nz[iq] + 10.0 * model.A[model.states.index("q"), iq] / 9.80665, rel=1e-6)
-    assert model.outputs == ("nz", "nz_p")
+    g = session.get_property
+    session.xdot(tp.x, tp.u)
+    r_m = tuple(float(v) * 0.0254 for v in (-(g("metrics/eyepoint-x-in") - g("inertia/cg-x-in")),
+                                             g("metrics/eyepoint-y-in") - g("inertia/cg-y-in"),
+                                             -(g("metrics/eyepoint-z-in") - g("inertia/cg-z-in"))))
+    model = linearize(session, tp, nz_at_m=r_m)
+
+    def pilot(x):
+        for _ in range(3):
+            session.xdot(x, tp.u)
+        return np.array([-g("accelerations/n-pilot-z-norm"), g("accelerations/n-pilot-y-norm")])
+
+    fd = []
+    for j, name in enumerate(model.states):
+        h = model.steps[name]
+        xp, xm = tp.x.copy(), tp.x.copy()
+        xp[j] += h
+        xm[j] -= h
+        fd.append((pilot(xp) - pilot(xm)) / (2 * h))
+    fd = np.array(fd).T
+    at_trim = pilot(tp.x)
+    for k, name in enumerate(("nz_p", "ny_p")):
+        row = model.C[model.outputs.index(name)]
+        assert np.max(np.abs(row - fd[k])) < 5e-3 * np.max(np.abs(fd[k])), (name, row, fd[k])
+        assert model.y0[model.outputs.index(name)] == pytest.approx(at_trim[k], abs=1e-5)
 
 
 def test_cli_outputs_flags(run_cli):
