@@ -67,3 +67,23 @@ def test_results_print_as_tables_and_render_html(trimmed):
         html = obj._repr_html_()
         assert html.count("<table>") >= 1 and number in html
     assert "A:" in str(model) and "C:" in str(model) and "nz [g]" in str(model)
+
+
+def test_validate_is_the_pipeline(jsblin_cache):
+    """jsblin.validate("737", condition="VI", fcs="off", duration_s=4) gives the mismatch table of
+    the library pipeline (open_session, trim, linearize, validation_session, validate) run alike:
+    the same normalized RMS per axis and state (exact: fresh sessions, same evaluations)."""
+    from jsblin.api import open_session
+    from jsblin.linearize import linearize
+    from jsblin.trim import trim
+    from jsblin.validate import validate, validation_session
+
+    got = jsblin.validate("737", condition="VI", fcs="off", duration_s=4.0)
+    session = open_session("737", condition="VI", fcs="off")
+    tp = trim(session)
+    model = linearize(session, tp)
+    flight, flight_tp, step = validation_session(session, tp, model, duration_s=4.0)
+    ref = validate(flight, flight_tp, model, duration_s=4.0, step=step)
+    table = lambda v: [(a.plan.axis, [m.normalized_rms for m in a.mismatch]) for a in v.axes]  # noqa: E731
+    assert table(got) == table(ref) and got.verdict == ref.verdict
+    assert "<table>" in got._repr_html_() and str(got).endswith(f"verdict: {got.verdict}")
