@@ -257,8 +257,7 @@ def _derived_rows(states, x0, xdot0, A, B, Ae, Be, names, point, lat_rad):
             K[:, j] = [np.imag(k) / h for k in _kinematics(xc, i, lat_rad, point, g)]
         return k0, K
 
-    g = _model_gravity(A, i, jac)
-    k0, K = jac(g)
+    k0, K = jac(_model_gravity(A, i, jac))
     zn, zm = np.zeros(n), np.zeros(m)
     out = {key: (K[k], zm, k0[k], zn, zm) for k, key in enumerate(("alpha", "beta", "vt", "h_dot", "gamma"))}
     g = G0_M_S2  # load factors are in standard g, as JSBSim's accelerations/Nz

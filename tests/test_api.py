@@ -37,7 +37,9 @@ def test_readme_python_example_runs(jsblin_cache):
 def test_trim_takes_a_name_or_a_session(trimmed):
     """jsblin.trim("737", condition="VI", fcs="off") and jsblin.trim(session) give the same trim
     state (bit for bit: same evaluations from a fresh session); submodule imports do not shadow it."""
-    import jsblin.trim as _  # noqa: F401  (the import that used to replace the function)
+    import importlib
+
+    importlib.import_module("jsblin.trim")  # the submodule import that used to replace the function
 
     tp = jsblin.trim("737", condition="VI", fcs="off")
     session, ref = trimmed("737", condition="VI", fcs="off")
