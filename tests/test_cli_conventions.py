@@ -266,7 +266,7 @@ def test_quiet_keeps_errors(tmp_path):
 @pytest.mark.parametrize("argv, files", [
     (["trim-and-linearize", "737", *_VI, "--points", "3"], ["linear_model.json"]),
     (["sweep", "737", "--conditions", "VI", "--points", "3", "--workers", "0", "--no-figure"],
-     ["summary.csv", "summary.txt"]),
+     ["summary.csv", "summary.txt", "models.npz", "models.mat"]),  # the stacked models (jsblin.schedule)
 ])
 def test_wrote_goes_to_stderr_in_text_mode(argv, files, tmp_path):
     """Without --json too, the 'wrote' line is on stderr and stdout holds the table alone."""

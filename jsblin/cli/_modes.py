@@ -80,8 +80,7 @@ def _run(args: argparse.Namespace) -> int:
         states, A = list(new), A_si.tolist()
         x0 = None if x0_si is None else x0_si.tolist()
         if dropped:
-            print(f"note: {', '.join(dropped)} (FGLinearization's position states) left out; Vt and Alt in SI",
-                  file=sys.stderr)
+            note(args, f"note: {', '.join(dropped)} (FGLinearization's position states) left out; Vt and Alt in SI")
     source = "given"
     if args.trim_speed_m_s is not None:
         speed = args.trim_speed_m_s
