@@ -216,6 +216,14 @@ class ModelSchedule:
     output_units: tuple[str, ...]
     product: bool = field(default=True)
 
+    def __repr__(self) -> str:
+        grid = " x ".join(f"{c} ({len(set(self.values[c]))})" for c in self.coordinates) or "one point"
+        return (f"ModelSchedule({self.aircraft}, {self.axes} axes: {grid}, {int(self.ok.sum())} of {self.ok.size} "
+                f"points with a model; {len(self.states)} states, {len(self.inputs)} inputs, "
+                f"{len(self.outputs)} outputs)")
+
+    __str__ = __repr__
+
     def _model(self, arrays: dict[str, np.ndarray], label: str, where: dict[str, Any]):
         from jsblin.linear import LinearModel
 

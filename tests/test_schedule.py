@@ -50,6 +50,8 @@ def test_exact_at_grid_points_and_bounded_between(stack_dir):
     B, C, D lies between the smallest and largest corner value (and is their mean, rel 1e-12)."""
     s = load_sweep(stack_dir)
     assert s.coordinates == ("altitude_ft", "mach") and s.shape == (3, 2)
+    assert repr(s) == ("ModelSchedule(toy, body axes: altitude_ft (3) x mach (2), 6 of 6 points with a model; "
+                       "3 states, 2 inputs, 3 outputs)")
     for i, alt in enumerate(ALTS):
         for j, mach in enumerate(MACHS):
             got = s.at(altitude_ft=alt, mach=mach)
