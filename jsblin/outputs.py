@@ -246,16 +246,20 @@ def _derived_rows(states, x0, xdot0, A, B, Ae, Be, names, point, lat_rad):
     point = None if point is None else tuple(float(c) for c in point)
     x = np.asarray(x0, dtype=float)
 
+    # Complex-step derivative (exact to rounding for these analytic relations), every column
+    # at once: column 0 the trim, column j + 1 the trim with an imaginary step in state j. The
+    # kinematics are affine in g, so two evaluations (g = 0 and g = 1) give them at any g.
+    h = 1e-30
+    X = np.repeat(x.astype(complex)[:, None], n + 1, axis=1)
+    X[np.arange(n), np.arange(1, n + 1)] += 1j * h
+    parts = []
+    for g in (0.0, 1.0):
+        values = np.array(_kinematics(X, i, lat_rad, point, g))  # each row depends on X: shape (n + 1,)
+        parts.append((values[:, 0].real.copy(), values[:, 1:].imag / h))
+
     def jac(g):
-        # Complex-step derivative: exact to rounding for these analytic relations.
-        h = 1e-30
-        k0 = np.array([float(np.real(k)) for k in _kinematics(x.astype(complex), i, lat_rad, point, g)])
-        K = np.zeros((k0.size, n))
-        for j in range(n):
-            xc = x.astype(complex)
-            xc[j] += 1j * h
-            K[:, j] = [np.imag(k) / h for k in _kinematics(xc, i, lat_rad, point, g)]
-        return k0, K
+        (k00, K0), (k01, K1) = parts
+        return k00 + g * (k01 - k00), K0 + g * (K1 - K0)
 
     k0, K = jac(_model_gravity(A, i, jac))
     zn, zm = np.zeros(n), np.zeros(m)
