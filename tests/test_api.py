@@ -50,8 +50,20 @@ def test_bad_keywords_are_one_line_errors():
     """A named condition with explicit values, and an unknown steady-flight keyword."""
     with pytest.raises(UsageError, match="condition cannot be combined with mach"):
         jsblin.trim_and_linearize("737", condition="VI", mach=0.7)
-    with pytest.raises(UsageError, match="unknown steady-flight parameter 'turn_rate_deg_s'"):
-        jsblin.trim("737", condition="VI", turn_rate_deg_s=3.0)
+    with pytest.raises(UsageError, match="unknown steady-flight parameter 'climb_rate_m_s'"):
+        jsblin.trim("737", condition="VI", climb_rate_m_s=3.0)
+
+
+def test_steady_flight_keywords_are_the_clis(run_cli):
+    """jsblin.trim(..., bank_deg=30) is `jsblin trim ... --bank-deg 30`: the same trim state (exact)."""
+    import json
+
+    tp = jsblin.trim("737", condition="VI", fcs="off", bank_deg=30.0)
+    status, out, err = run_cli(["trim", "737", "--condition", "VI", "--fcs", "off", "--bank-deg", "30", "--json"])
+    assert status == 0, err
+    states = json.loads(out)["trim"]["states"]
+    assert [states[n] for n in tp.state_names] == tp.x.tolist()
+    assert tp.x[tp.state_names.index("phi")] == pytest.approx(np.radians(30.0), abs=1e-9)
 
 
 def test_results_print_as_tables_and_render_html(trimmed):
