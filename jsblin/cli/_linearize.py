@@ -59,6 +59,7 @@ def _formats(text: str) -> list[str]:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from jsblin.cli._common import load_trimmed
     from jsblin.trim import format_trim
     from jsblin.errors import UsageError
     from jsblin.linearize import linearize
