@@ -1,7 +1,8 @@
 """The longitudinal and lateral-directional blocks of a linear model.
 
 At a symmetric (wings-level, zero-sideslip) trim the body-axis model nearly decouples:
-``u, w, q, theta`` (and the longitudinal extra states, such as ``h``) are driven by the
+``u, w, q, theta`` (and the longitudinal extra states, such as ``h`` and the engines'
+N2 or RPM) are driven by the
 elevator, thrust, speedbrake, flaps, and ``v, p, r, phi, psi`` by the aileron and rudder.
 Each block is a :class:`~jsblin.linear.LinearModel` of its own: the rows and columns of A
 on its states, B's columns of its inputs, and the outputs of its axis (its states, then
@@ -43,8 +44,8 @@ def axis_of_input(model: LinearModel, k: int) -> str:
         return "lon"
     if name in LATERAL_INPUTS or name.startswith("spoiler"):
         return "lat"
-    lon = [i for i, s in enumerate(model.states) if s in LONGITUDINAL_STATES]
-    lat = [i for i, s in enumerate(model.states) if s in LATERAL_STATES]
+    lon = [i for i, s in enumerate(model.states) if _state_axis(s) == "lon"]
+    lat = [i for i, s in enumerate(model.states) if _state_axis(s) == "lat"]
     scale = np.abs(np.diag(np.asarray(model.A, dtype=float))) + 1e-12
     col = np.abs(np.asarray(model.B, dtype=float)[:, k]) / scale
     return "lon" if float(np.max(col[lon], initial=0.0)) >= float(np.max(col[lat], initial=0.0)) else "lat"
@@ -63,10 +64,24 @@ def _trim_speed(model: LinearModel) -> float | None:
         return None
 
 
+def _state_axis(name: str) -> str | None:
+    """``"lon"``, ``"lat"`` or None: the axis of a state (engine states join their registry
+    entry's axis, the longitudinal one: thrust drives u, w and q)."""
+    from jsblin.engine_states import is_engine_state
+
+    if name in LONGITUDINAL_STATES:
+        return "lon"
+    if name in LATERAL_STATES:
+        return "lat"
+    if is_engine_state(name):
+        return next((e.axis for e in EXTRA_STATES.values() if getattr(e, "per_engine", False)), None)
+    return None
+
+
 def _block(model: LinearModel, axis: str) -> LinearModel:
     states_of = LONGITUDINAL_STATES if axis == "lon" else LATERAL_STATES
     outputs_of = LONGITUDINAL_OUTPUTS if axis == "lon" else LATERAL_OUTPUTS
-    xs = [i for i, s in enumerate(model.states) if s in states_of]
+    xs = [i for i, s in enumerate(model.states) if _state_axis(s) == axis]
     if not xs:
         raise UsageError(f"the model has no {'longitudinal' if axis == 'lon' else 'lateral'} states "
                          f"({', '.join(states_of[:5])}); it has {', '.join(model.states)}")

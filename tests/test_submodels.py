@@ -40,3 +40,20 @@ def test_block_eigenvalues_are_the_full_models_modes(model):
             for lam in table.get(name).eigenvalues:
                 ref = full.get(name).eigenvalues
                 assert _nearest(lam, ref) < 1e-6 + 1e-4 * abs(lam), (name, lam, ref)
+
+
+def test_engine_states_join_the_longitudinal_block(jsblin_cache):
+    """With the engines' N2 as states (737 condition VI, --with engines), the longitudinal block
+    keeps them and its eigenvalues include both spool roots of the full model (rel 1e-6)."""
+    from jsblin.api import open_session
+    from jsblin.trim import trim
+
+    session = open_session("737", condition="VI", fcs="off", with_states=("engines",))
+    full = linearize(session, trim(session))
+    lon = full.longitudinal()
+    assert lon.states == ("u", "w", "q", "theta", "engine0_n2", "engine1_n2")
+    spools = [m.eigenvalues[0] for m in jsblin.modes(full) if m.name.endswith("_spool")]
+    assert len(spools) == 2
+    roots = np.linalg.eigvals(lon.A)
+    for lam in spools:
+        assert _nearest(lam, roots) < 1e-6 * abs(lam)
