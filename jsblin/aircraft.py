@@ -32,6 +32,7 @@ from jsblin._args import check_choice, check_has, check_path, check_text
 from jsblin.aircraft_schema import check_aircraft_document
 from jsblin.conditions import FlightCondition, mach_to_vc_kt, vc_kt_to_mach
 from jsblin.errors import AircraftFileError, ModelLoadError, UnknownNameError, UsageError
+from jsblin.fcs_dynamics import residualize_fcs
 from jsblin.runtime_cache import cache_dir, load_entry, store_entry
 from jsblin.units import KG_M2_PER_SLUG_FT2, M_PER_IN, kg_to_lb
 
@@ -735,6 +736,8 @@ def build_runtime(config: AircraftConfig, root: Path, condition: FlightCondition
     patch: dict = {"removed": removed, "fcs": fcs}
     if fcs == "off":
         patch["fcs_off"] = _apply_fcs_off(top, config.fcs_off_removals, xml)
+    # Dynamic FCS elements: steady in evaluations, JSBSim's own in flight (jsblin.fcs_dynamics).
+    patch["fcs_dynamics"] = [e.record() for e in residualize_fcs(top, xml, root)]
     if mass is not None:
         _apply_mass(top, mass, xml)
         patch["mass"] = mass

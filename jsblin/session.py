@@ -63,6 +63,7 @@ from jsblin.conditions import FlightCondition
 from jsblin.engine_states import measure_dynamics, measure_map_lags, place_pistons, find_engine_states
 from jsblin.errors import ModelLoadError, PropertyError, UsageError
 from jsblin.extra_states import resolve_with, state_names, state_units
+from jsblin.fcs_dynamics import DynamicElement, evaluation_coefficients
 from jsblin.linear import BODY_STATES
 from jsblin.units import (
     KG_M2_PER_SLUG_FT2,
@@ -492,6 +493,10 @@ class Session:
         self._pass_counts = [0, 0, 0, 0]  # evaluations, passes, most passes, unconverged (since a reset)
         self._vn_node, self._ve_node = self._node("velocities/v-north-fps"), self._node("velocities/v-east-fps")
         self._radii_key = None
+        self.fcs_elements: tuple[DynamicElement, ...] = tuple(
+            DynamicElement.from_dict(d) for d in self.runtime.patch.get("fcs_dynamics", ()))
+        self._fcs_coefficients = self._bind_fcs_coefficients()
+        self._set_fcs_dynamics(flight=False)
         self._bind_hot_paths()
         self._place(condition)
 
@@ -514,6 +519,23 @@ class Session:
                             [n.get_double_value for n in self._thrust_nodes[self.throttle_index]])
         self._get_horizon = (self._vn_node.get_double_value, self._ve_node.get_double_value,
                              self._state_nodes[3].get_double_value, self._state_nodes[8].get_double_value)
+
+    def _bind_fcs_coefficients(self) -> list[tuple[object, tuple[float, ...], tuple[float, ...]]]:
+        """(node, flight value, evaluation value) of every rewritten filter coefficient
+        (:mod:`jsblin.fcs_dynamics`)."""
+        out = []
+        for element in self.fcs_elements:
+            if not element.coefficients:
+                continue
+            steady = evaluation_coefficients(element, self.dt_s)
+            for (prop, flight), evaluation in zip(element.coefficients, steady):
+                out.append((self._node(prop), flight, evaluation))
+        return out
+
+    def _set_fcs_dynamics(self, flight: bool) -> None:
+        """The FCS filters as JSBSim flies them (``flight``) or at their steady state (evaluations)."""
+        for node, flight_value, evaluation_value in self._fcs_coefficients:
+            node.set_double_value(flight_value if flight else evaluation_value)
 
     def _place(self, condition: FlightCondition) -> None:
         """Start the engines and apply the condition's altitude, flaps and gear (not its mass)."""
@@ -1372,8 +1394,10 @@ class Session:
             # resets N1 to idle on leaving it inside a time step, FGTurbine sets its
             # spools to the throttle's steady values); nothing else moves.
             fdm.get_propulsion().get_steady_state()
-        # From here the engines and kinematic parts follow their own dynamics.
+        # From here the engines and kinematic parts follow their own dynamics, and the FCS
+        # filters, left at their steady state by the evaluation, theirs.
         fdm.set_trim_status(False)
+        self._set_fcs_dynamics(flight=True)
         out = np.empty((n, len(self.states)))
         out[0] = self.read_state()
         try:
@@ -1389,6 +1413,7 @@ class Session:
                     out[k] = self.read_state()
         finally:
             fdm.set_trim_status(True)
+            self._set_fcs_dynamics(flight=False)
         return out
 
     def _simulate_sampling(self, x0: np.ndarray, u: np.ndarray, sample) -> np.ndarray:
