@@ -43,7 +43,7 @@ from pathlib import Path
 
 from jsblin.carryover import component_property
 
-__all__ = ["DynamicElement", "residualize_fcs", "evaluation_coefficients", "COEFFICIENT_PREFIX"]
+__all__ = ["DynamicElement", "residualize_fcs", "evaluation_coefficients", "residualized_note", "COEFFICIENT_PREFIX"]
 
 COEFFICIENT_PREFIX = "jsblin/fcs-dynamics"
 """Where the rewritten filters' coefficient properties live."""
@@ -278,3 +278,18 @@ def evaluation_coefficients(element: DynamicElement, dt_s: float) -> tuple[float
     if element.form == "lead_lag":
         return (k, 2.0 * k / dt, 1.0, 2.0 / dt)
     return (k, 4.0 * k / dt, 4.0 * k / dt**2, 1.0, 4.0 / dt, 4.0 / dt**2)
+
+
+def residualized_note(elements) -> str | None:
+    """One line naming the dynamic elements and what each passes at its steady state (None if none)."""
+    if not elements:
+        return None
+    done = [f"{e.name} ({e.kind}: {e.steady_state.split(' (')[0]})" for e in elements if e.residualized]
+    kept = [f"{e.name} ({e.kind}: {e.steady_state.removeprefix('not residualized: ')})"
+            for e in elements if not e.residualized]
+    parts = []
+    if done:
+        parts.append("FCS dynamic elements at their steady state (residualized): " + "; ".join(done))
+    if kept:
+        parts.append("not residualized: " + "; ".join(kept))
+    return ". ".join(parts)

@@ -37,6 +37,7 @@ import numpy as np
 from jsblin.conditions import FlightCondition
 from jsblin.errors import TrimError
 from jsblin.extra_states import kinds_of_states, state_units
+from jsblin.fcs_dynamics import residualized_note
 from jsblin.units import G0_M_S2
 from jsblin.session import MassProperties, Session
 from jsblin.steady import LEVEL, SteadyFlight, body_rates_rad_s, pitch_attitude_rad
@@ -695,6 +696,9 @@ def _trim(session: Session, strict: bool, log: Callable[[str], None] | None) -> 
     notes.append(f"f(x, u): {passes['mean']:.1f} zero-dt passes per evaluation on average, at most "
                  f"{passes['max']} ({passes['method']})"
                  + (f"; {passes['unconverged']} evaluations did not settle" if passes["unconverged"] else ""))
+    fcs_note = residualized_note(session.fcs_elements)
+    if fcs_note:
+        notes.append(fcs_note)
     if cond.table_mach is not None and cond.table_vc_kt is not None:
         notes.append(f"table: Mach {cond.table_mach:.3f}, {cond.table_vc_kt:.0f} kt; achieved: Mach {air['mach']:.3f}, "
                      f"{air['vc_kt']:.1f} kt (held {'Mach' if cond.hold == 'mach' else 'airspeed'})")
