@@ -30,6 +30,7 @@ from pathlib import Path
 
 from jsblin._args import check_choice, check_has, check_path, check_text
 from jsblin.aircraft_schema import check_aircraft_document
+from jsblin.bare_airframe import apply_bare_airframe, find_surfaces
 from jsblin.conditions import FlightCondition, mach_to_vc_kt, vc_kt_to_mach
 from jsblin.errors import AircraftFileError, ModelLoadError, UnknownNameError, UsageError
 from jsblin.fcs_dynamics import residualize_fcs
@@ -359,9 +360,10 @@ def parse_config_file(path: Path) -> AircraftConfig:
 def generic_config(model: str, root: Path) -> AircraftConfig:
     """A configuration for a JSBSim aircraft without a jsblin folder.
 
-    Its controls are the standard JSBSim pilot commands (normalized), so ``--fcs on``
-    is the only mode: jsblin does not know which FCS paths of an arbitrary model are
-    feedback.
+    Its controls are the standard JSBSim pilot commands (normalized) with ``--fcs on``;
+    with ``--fcs off`` the surface deflections its aerodynamics reads, in deg
+    (:mod:`jsblin.bare_airframe`), or none when they are not found (``fcs_off_description``
+    says why).
     """
     xml = root / "aircraft" / model / f"{model}.xml"
     if not xml.is_file():
@@ -381,9 +383,25 @@ def generic_config(model: str, root: Path) -> AircraftConfig:
         Control("aileron", ("fcs/aileron-cmd-norm",), "norm", 1.0, -1.0, 1.0, "DELA"),
         Control("rudder", ("fcs/rudder-cmd-norm",), "norm", 1.0, -1.0, 1.0, "DELR"),
     ]
+    surfaces = find_surfaces(_parse(xml), xml, root)
+    if isinstance(surfaces, str):
+        bare, bare_description = (), f"jsblin finds no bare airframe of {model!r}: {surfaces}"
+    else:
+        bare = tuple(controls[:-3]) + tuple(
+            Control(s.axis, (s.property,), s.unit, s.per_property, s.min, s.max, c.table_iii, note=s.note)
+            for s, c in zip(surfaces, controls[-3:]))
+        bare_description = ("bare airframe: the components that write " + ", ".join(s.property for s in surfaces)
+                            + " removed; those deflections are the inputs")
     return AircraftConfig(name=model, jsbsim_model=model, description=f"JSBSim model {model}",
-                          default_fcs="on", controls_fcs_off=tuple(controls),
-                          controls_fcs_on=tuple(controls), source="generic")
+                          default_fcs="on", controls_fcs_off=bare,
+                          controls_fcs_on=tuple(controls), fcs_off_description=bare_description, source="generic")
+
+
+def _parse(xml: Path) -> ET.Element:
+    try:
+        return ET.parse(xml).getroot()
+    except ET.ParseError as exc:
+        raise ModelLoadError(f"{xml}: not valid XML ({exc})") from None
 
 
 def _count_engines(xml: Path) -> int:
@@ -706,9 +724,9 @@ def build_runtime(config: AircraftConfig, root: Path, condition: FlightCondition
     """
     if fcs not in ("on", "off"):
         raise UsageError(f"--fcs must be on or off, got {fcs!r}")
-    if fcs == "off" and not config.fcs_off_removals:
-        raise UsageError(f"--fcs off: jsblin does not know the bare airframe of {config.name!r} "
-                         "(no [fcs_off] in a jsblin aircraft folder); use --fcs on")
+    bare = fcs == "off" and not config.fcs_off_removals
+    if bare and not config.controls_fcs_off:
+        raise UsageError(f"--fcs off: {config.fcs_off_description or 'jsblin does not know the bare airframe of ' + repr(config.name)}; use --fcs on")
     model = config.jsbsim_model
     src_dir = root / "aircraft" / model
     xml = src_dir / f"{model}.xml"
@@ -716,6 +734,7 @@ def build_runtime(config: AircraftConfig, root: Path, condition: FlightCondition
     mass = _mass_patch(condition, config)
     spec = {"format": _RUNTIME_FORMAT, "model": model, "mass": mass, "fcs": fcs,
             "removals": [list(r) for r in config.fcs_off_removals] if fcs == "off" else [],
+            "bare": [list(c.properties) for c in config.controls_fcs_off] if bare else [],
             "extra": [list(e) for e in extra_functions], "source_dir": str(src_dir)}
     key = hashlib.sha256(source_bytes + json.dumps(spec, sort_keys=True).encode()).hexdigest()[:24]
     top_xml = f"aircraft/{model}/{xml.name}"
@@ -734,7 +753,12 @@ def build_runtime(config: AircraftConfig, root: Path, condition: FlightCondition
             removed.append(f"<{tag}" + "".join(f' {k}="{v}"' for k, v in elem.attrib.items()) + ">")
             top.remove(elem)
     patch: dict = {"removed": removed, "fcs": fcs}
-    if fcs == "off":
+    if bare:
+        surfaces = find_surfaces(top, xml, root)
+        if isinstance(surfaces, str):
+            raise UsageError(f"--fcs off: jsblin finds no bare airframe of {config.name!r}: {surfaces}; use --fcs on")
+        patch["fcs_off"] = apply_bare_airframe(top, xml, root, surfaces)
+    elif fcs == "off":
         patch["fcs_off"] = _apply_fcs_off(top, config.fcs_off_removals, xml)
     # Dynamic FCS elements: steady in evaluations, JSBSim's own in flight (jsblin.fcs_dynamics).
     patch["fcs_dynamics"] = [e.record() for e in residualize_fcs(top, xml, root)]
