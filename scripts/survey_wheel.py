@@ -95,7 +95,8 @@ def _models(root: Path) -> list[str]:
 # ---------------------------------------------------------------- one aircraft (child)
 
 
-def _one(name: str, root: str | None, with_states: tuple[str, ...] = ()) -> dict:
+def _one(name: str, root: str | None, with_states: tuple[str, ...] = (), fcs: str | None = None,
+         check: bool = True) -> dict:
     """Find a condition, trim, linearize and validate ``name``: the survey row as a dict."""
     from jsblin.aircraft import resolve_config
     from jsblin.conditions import explicit_condition, vc_kt_to_mach
@@ -109,7 +110,7 @@ def _one(name: str, root: str | None, with_states: tuple[str, ...] = ()) -> dict
     row: dict = {"aircraft": name, "condition": "", "trim": "", "verdict": "", "axes": {}, "reasons": []}
     config, jroot = resolve_config(name, root)
     first = explicit_condition(config.name, altitude_ft=_LADDER[0][0], vc_kt=100.0, mach=None, gamma_deg=None)
-    session = Session(config, jroot, first, config.default_fcs, with_states=with_states)
+    session = Session(config, jroot, first, fcs or config.default_fcs, with_states=with_states)
     weight_lb = session.get_property("inertia/weight-lbs")
     wing_ft2 = session.get_property("metrics/Sw-sqft")
     tried = []
@@ -147,6 +148,11 @@ def _one(name: str, root: str | None, with_states: tuple[str, ...] = ()) -> dict
         return row
     row["trim"] = f"level, alpha {tp.alpha_deg:.2f} deg"
     model = linearize(session, tp)
+    row["inputs"] = [f"{n} [{u}]" for n, u in zip(model.inputs, model.input_units)]
+    if not check:
+        row["verdict"] = "linearized"
+        row["time_s"] = time.perf_counter() - t0
+        return row
     session, tp, step = validation_session(session, tp, model, strict=True)
     result = validate(session, tp, model, step=step)
     row["verdict"] = result.verdict
@@ -164,9 +170,10 @@ def _one(name: str, root: str | None, with_states: tuple[str, ...] = ()) -> dict
     return row
 
 
-def _child(name: str, root: str | None, out: str, with_states: tuple[str, ...] = ()) -> int:
+def _child(name: str, root: str | None, out: str, with_states: tuple[str, ...] = (), fcs: str | None = None,
+           check: bool = True) -> int:
     try:
-        row = _one(name, root, with_states)
+        row = _one(name, root, with_states, fcs, check)
     except Exception as exc:  # the row says what broke; the survey goes on
         first = (str(exc).splitlines() or [""])[0]
         row = {"aircraft": name, "condition": "", "trim": f"error: {type(exc).__name__}: {first}"[:200],
@@ -179,7 +186,8 @@ def _child(name: str, root: str | None, out: str, with_states: tuple[str, ...] =
 # ---------------------------------------------------------------- the survey (parent)
 
 
-def _run_one(name: str, root: str | None, timeout_s: float, with_text: str = "") -> dict:
+def _run_one(name: str, root: str | None, timeout_s: float, with_text: str = "",
+             extra: tuple[str, ...] = ()) -> dict:
     fd, out = tempfile.mkstemp(prefix=f"survey-{name}-", suffix=".json")
     os.close(fd)
     t0 = time.perf_counter()
@@ -188,6 +196,7 @@ def _run_one(name: str, root: str | None, timeout_s: float, with_text: str = "")
         cmd += ["--root", root]
     if with_text:
         cmd += ["--with", with_text]
+    cmd += list(extra)
     try:
         proc = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=timeout_s)
         try:
@@ -286,6 +295,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--with", dest="with_states", default="", metavar="KIND[,KIND...]",
                     help="extra states of every model, as the commands' --with (altitude, engines); a model "
                          "without such a state is reported with the reason")
+    ap.add_argument("--fcs", choices=("on", "off"), help="--fcs for every aircraft (default: each one's default)")
+    ap.add_argument("--no-validate", action="store_true", help="trim and linearize only")
     ap.add_argument("--one", help=argparse.SUPPRESS)
     ap.add_argument("--result", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
@@ -297,7 +308,7 @@ def main(argv: list[str] | None = None) -> int:
     except JsblinError as exc:
         ap.error(f"--with: {exc}")
     if args.one:
-        return _child(args.one, args.root, args.result, with_states)
+        return _child(args.one, args.root, args.result, with_states, args.fcs, not args.no_validate)
     if args.jobs < 1 or not args.timeout > 0:
         ap.error("--jobs must be >= 1 and --timeout > 0")
     if args.root:
@@ -327,7 +338,8 @@ def main(argv: list[str] | None = None) -> int:
     done = 0
 
     def work(name: str) -> dict:
-        return _run_one(name, args.root, args.timeout, ",".join(with_states))
+        return _run_one(name, args.root, args.timeout, ",".join(with_states),
+                        (("--fcs", args.fcs) if args.fcs else ()) + (("--no-validate",) if args.no_validate else ()))
 
     # jsblin's one progress line: drawn on a terminal only, so a redirected log holds the result
     # lines alone, without carriage returns

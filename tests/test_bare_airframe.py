@@ -1,0 +1,95 @@
+"""``--fcs off`` for any aircraft (issue 14 item 1): the surface deflections the aerodynamics reads
+become the inputs, in deg, and the FCS components that wrote them leave the runtime copy."""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from jsblin.aircraft import generic_config, jsbsim_root, resolve_config
+from jsblin.bare_airframe import find_surfaces
+from jsblin.conditions import explicit_condition
+from jsblin.linearize import linearize
+from jsblin.session import Session
+from jsblin.trim import trim
+
+DEG = 180.0 / math.pi
+
+
+def _surfaces(model):
+    xml = jsbsim_root() / "aircraft" / model / f"{model}.xml"
+    return {s.axis: s for s in find_surfaces(ET.parse(xml).getroot(), xml, jsbsim_root())}
+
+
+def test_the_737s_surfaces_and_travel_are_read_from_its_files():
+    """The 737's aerodynamics reads fcs/elevator-pos-rad, fcs/left-aileron-pos-rad and
+    fcs/rudder-pos-rad; 737.xml's aerosurface_scales give them +-0.3, +-0.35 and +-0.35 rad
+    (hand-read), in deg to 1e-12."""
+    s = _surfaces("737")
+    assert [(a, s[a].property, s[a].unit) for a in ("elevator", "aileron", "rudder")] == [
+        ("elevator", "fcs/elevator-pos-rad", "deg"), ("aileron", "fcs/left-aileron-pos-rad", "deg"),
+        ("rudder", "fcs/rudder-pos-rad", "deg")]
+    for axis, rad in (("elevator", 0.3), ("aileron", 0.35), ("rudder", 0.35)):
+        assert (s[axis].min, s[axis].max) == pytest.approx((-rad * DEG, rad * DEG), abs=1e-12)
+
+
+def test_an_aerosurface_scales_gain_scales_its_travel():
+    """The A320's elevator scale maps onto -25..35 and multiplies by 0.018 (A320.xml, hand-read;
+    FGGain::Run applies the gain after the range): -0.45..0.63 rad, in deg to 1e-12."""
+    e = _surfaces("A320")["elevator"]
+    assert (e.min, e.max) == pytest.approx((-25 * 0.018 * DEG, 35 * 0.018 * DEG), abs=1e-12)
+
+
+def test_any_737_bare_airframe_is_the_one_jsblins_folder_describes():
+    """The 737 as a plain JSBSim model with --fcs off (its surface writers removed) and through
+    jsblin's folder with [fcs_off] (only the yaw damper's input removed) are one airframe: at
+    20000 ft, Mach 0.7 (stock mass) A agrees to 1e-9 of each column's largest entry and the surface
+    columns of B, both per deg, too; the inputs are in deg."""
+    cond = explicit_condition("737", altitude_ft=20000.0, mach=0.7, vc_kt=None, gamma_deg=None)
+    root = jsbsim_root()
+    generic = Session(generic_config("737", root), root, cond, "off")
+    m1 = linearize(generic, trim(generic))
+    config, root = resolve_config("737")
+    folder = Session(config, root, cond, "off")
+    m2 = linearize(folder, trim(folder))
+    assert m1.inputs == ("thrust", "elevator", "aileron", "rudder")
+    assert m1.input_units[1:] == ("deg", "deg", "deg")
+    assert np.all(np.max(np.abs(m1.A - m2.A), axis=0) <= 1e-9 * np.max(np.abs(m2.A), axis=0) + 1e-15)
+    b2 = m2.B[:, :4]
+    assert np.all(np.max(np.abs(m1.B - b2), axis=0) <= 1e-9 * np.max(np.abs(b2), axis=0) + 1e-15)
+
+
+def test_a_model_without_surfaces_in_its_aerodynamics_is_refused_in_one_line(run_cli):
+    """The Short_S23's aerodynamics is in another file: --fcs off says so, exit 2, one line."""
+    status, out, err = run_cli(["trim", "Short_S23", "--altitude-ft", "5000", "--vc-kts", "120", "--fcs", "off"])
+    assert status == 2
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and "aerodynamics is in another file" in lines[0] and "--fcs on" in lines[0]
+
+
+def test_the_f16s_bare_airframe_trims_with_its_own_deflections(run_cli, tmp_path):
+    """The f16's aerodynamics reads fcs/aileron-pos-rad, a property only its FCS created (declared
+    by the runtime copy): with --fcs off it trims at 10000 ft, 300 kt and its B has the elevator,
+    aileron and rudder in deg, each surface moving its own motion only: the elevator pitches and
+    moves no lateral state (below 1e-6 of its q_dot), aileron and rudder roll and yaw and do not
+    pitch (below 1e-6 of their p_dot and r_dot), so no deflection went to another axis."""
+    import json
+
+    status, out, err = run_cli(["trim-and-linearize", "f16", "--altitude-ft", "10000", "--vc-kts", "300", "--fcs",
+                                "off", "-o", tmp_path])
+    assert status == 0, err
+    doc = json.loads((tmp_path / "linear_model.json").read_text())
+    assert doc["inputs"][1:] == ["elevator", "aileron", "rudder"]
+    assert doc["input_units"][1:] == ["deg", "deg", "deg"]
+    B = np.array(doc["B"])
+    rows = {s: i for i, s in enumerate(doc["states"])}
+    lon = [rows[s] for s in ("u", "w", "q")]
+    lat = [rows[s] for s in ("v", "p", "r")]
+    elevator, aileron, rudder = B[:, 1], B[:, 2], B[:, 3]
+    assert abs(elevator[rows["q"]]) > 0 and np.max(np.abs(elevator[lat])) <= 1e-6 * abs(elevator[rows["q"]])
+    for col in (aileron, rudder):
+        scale = max(abs(col[rows["p"]]), abs(col[rows["r"]]))
+        assert scale > 0 and np.max(np.abs(col[lon])) <= 1e-6 * scale
