@@ -29,6 +29,9 @@ PROPERTY_NAMES_ALLOWED = {
     # properties of its state and of what places it, read and written through the session
     # (it never imports jsbsim)
     "engine_states.py",
+    # the bare airframe of any model: which deflections its aerodynamics reads, and the
+    # FGFCS-tied ones it prefers, are JSBSim's own names (it reads and patches model files)
+    "bare_airframe.py",
 }
 # The prefixes of JSBSim's property tree that jsblin's code has used.
 _PROPERTY = re.compile(r"(ic|aero|fcs|velocities|accelerations|propulsion|inertia|metrics|forces|moments"
