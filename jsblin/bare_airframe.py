@@ -15,8 +15,9 @@ How the surfaces are found (from the model's own files, never from a list of air
 - per axis, the one that names it (``elevator``, ``aileron``, ``rudder``), in JSBSim's order
   of preference: FGFCS's own tied deflections (``fcs/elevator-pos-rad``,
   ``fcs/left-aileron-pos-rad``, ``fcs/rudder-pos-rad``, which keep ``fcs/mag-*`` in step),
-  then any ``-rad``, ``-deg``, ``-norm`` deflection; commands (``-cmd-``) and magnitudes
-  (``mag-``) are not deflections;
+  then any ``-rad``, ``-deg``, ``-norm`` deflection, then one ending in ``-pos`` (taken in
+  rad, and said so: the c172x's ``fcs/effective-aileron-pos``); commands (``-cmd-``) and
+  magnitudes (``mag-``) are not deflections;
 - when the aerodynamics reads both ailerons, the right one is the left one negated (the
   convention of JSBSim's aircraft: the right aileron's scale reads ``-roll command``), by a
   ``pure_gain`` the runtime copy adds;
@@ -80,9 +81,25 @@ class BareSurface:
     note: str
 
 
-def _aero_reads(top: ET.Element) -> set[str]:
+def _aerodynamics(top: ET.Element, xml: Path) -> ET.Element | str | None:
+    """The ``<aerodynamics>`` element, read from its file when it names one (the Short_S23's
+    ``Systems/datcom_aero``), or why it cannot be read."""
     aero = top.find("aerodynamics")
-    if aero is None:
+    if aero is None or not aero.get("file"):
+        return aero
+    name = aero.get("file")
+    for path in (xml.parent / name, xml.parent / f"{name}.xml"):
+        if path.is_file():
+            try:
+                return ET.parse(path).getroot()
+            except ET.ParseError as exc:
+                return f"its aerodynamics file {name} is not valid XML ({exc})"
+    return f"its aerodynamics file {name} is not found"
+
+
+def _aero_reads(top: ET.Element, xml: Path) -> set[str]:
+    aero = _aerodynamics(top, xml)
+    if not isinstance(aero, ET.Element):
         return set()
     return {e.text.strip() for e in aero.iter() if e.tag in ("property", "independentVar") and e.text
             and e.text.strip().startswith("fcs/")}
@@ -91,6 +108,10 @@ def _aero_reads(top: ET.Element) -> set[str]:
 def _unit(prop: str) -> str | None:
     m = re.search(r"-(rad|deg|norm)$", prop)
     return m.group(1) if m else None
+
+
+def _unit_or_rad(prop: str) -> str:
+    return _unit(prop) or "rad"
 
 
 def _choose(axis: str, reads: set[str]) -> str | None:
@@ -104,7 +125,10 @@ def _choose(axis: str, reads: set[str]) -> str | None:
         for p in candidates:
             if _unit(p) == unit:
                 return p
-    return None
+    # A deflection whose name carries no unit (the c172x's fcs/effective-aileron-pos): taken
+    # in rad, the unit of FGFCS's own deflections, and said so in the control's note.
+    bare = sorted(p for p in reads if axis in p and p.endswith("-pos") and "mag-" not in p)
+    return bare[0] if bare else None
 
 
 def _sections(top: ET.Element, dirs: list[Path]) -> list[tuple[int, ET.Element, ET.Element]]:
@@ -170,10 +194,10 @@ def find_surfaces(top: ET.Element, xml: Path, root: Path) -> tuple[BareSurface, 
     tuple of BareSurface or str
         Elevator, aileron and rudder; or one line saying what was not found.
     """
-    aero = top.find("aerodynamics")
-    if aero is not None and aero.get("file"):
-        return f"its aerodynamics is in another file ({aero.get('file')}), which jsblin does not read for surfaces"
-    reads = _aero_reads(top)
+    aero = _aerodynamics(top, xml)
+    if isinstance(aero, str):
+        return aero
+    reads = _aero_reads(top, xml)
     chosen = {axis: _choose(axis, reads) for axis in _AXES}
     missing = [a for a, p in chosen.items() if p is None]
     if missing:
@@ -188,7 +212,7 @@ def find_surfaces(top: ET.Element, xml: Path, root: Path) -> tuple[BareSurface, 
     out = []
     for axis in _AXES:
         prop = chosen[axis]
-        unit = _unit(prop)
+        unit = _unit_or_rad(prop)
         per = _DEG_PER[unit]
         travel = _travel(writers.get(prop))
         if travel is None:
@@ -197,6 +221,8 @@ def find_surfaces(top: ET.Element, xml: Path, root: Path) -> tuple[BareSurface, 
         else:
             lo, hi = travel[0] * per, travel[1] * per
             note = f"{prop}, travel from the FCS component that wrote it"
+        if _unit(prop) is None:
+            note += "; its name carries no unit: taken in rad"
         if axis == "aileron" and prop == _PREFERRED["aileron"] and _RIGHT_AILERON in reads:
             note += f"; {_RIGHT_AILERON} is set to its negative"
         out.append(BareSurface(axis, prop, "deg" if unit != "norm" else "norm", per, lo, hi, note))
@@ -204,13 +230,15 @@ def find_surfaces(top: ET.Element, xml: Path, root: Path) -> tuple[BareSurface, 
 
 
 def apply_bare_airframe(top: ET.Element, xml: Path, root: Path, surfaces: tuple[BareSurface, ...]) -> list[str]:
-    """Remove, in place, every FCS and system component that writes one of ``surfaces``' deflections
-    (a system file holding one is put inline), and add the right aileron's rule when needed.
+    """Stop, in place, every FCS and system component from writing one of ``surfaces``' deflections
+    (a component whose own property is the deflection goes; one that also writes it as an
+    ``<output>`` loses that output; a system file holding one is put inline), and add the right
+    aileron's rule when needed.
 
     Returns what was done, one line each.
     """
     targets = {s.property for s in surfaces}
-    reads = _aero_reads(top)
+    reads = _aero_reads(top, xml)
     right = any(s.axis == "aileron" and s.property == _PREFERRED["aileron"] for s in surfaces) and _RIGHT_AILERON in reads
     if right:
         targets.add(_RIGHT_AILERON)
@@ -220,14 +248,24 @@ def apply_bare_airframe(top: ET.Element, xml: Path, root: Path, surfaces: tuple[
         for channel in body.findall("channel"):
             for comp in list(channel):
                 hit = sorted(_writes(comp) & targets)
-                if hit:
+                if not hit:
+                    continue
+                name = comp.get("name") or comp.tag
+                if comp.get("name") and component_property(comp.get("name")) in targets:
                     channel.remove(comp)
-                    removed_here.append(f"{comp.get('name') or comp.tag} (wrote {', '.join(hit)})")
+                    removed_here.append(f"removed {name} (wrote {', '.join(hit)})")
+                else:
+                    # Others may read the component's own property (the Short_S23 reads
+                    # fcs/elevator/pos-rad): it stays, without the outputs to the deflections.
+                    for out in list(comp.findall("output")):
+                        if (out.text or "").strip() in targets:
+                            comp.remove(out)
+                    removed_here.append(f"{name}: no longer writes {', '.join(hit)}")
         if removed_here and body is not section:
             body.tag = section.tag
             top.remove(section)
             top.insert(pos, body)
-        done += [f"removed {r}" for r in removed_here]
+        done += removed_here
     # A deflection FGFCS does not tie exists only as some component's output: declared here.
     undeclared = sorted(p for p in targets if not _FGFCS_TIED.fullmatch(p))
     if right or undeclared:

@@ -285,11 +285,11 @@ def residualized_note(elements) -> str | None:
     if not elements:
         return None
     done = [f"{e.name} ({e.kind}: {e.steady_state.split(' (')[0]})" for e in elements if e.residualized]
-    kept = [f"{e.name} ({e.kind}: {e.steady_state.removeprefix('not residualized: ')})"
+    kept = [f"{e.name} ({e.kind}{', scheduled coefficients' if 'scheduled' in e.steady_state else ''})"
             for e in elements if not e.residualized]
     parts = []
     if done:
         parts.append("FCS dynamic elements at their steady state (residualized): " + "; ".join(done))
     if kept:
-        parts.append("not residualized: " + "; ".join(kept))
+        parts.append("not residualized, kept at their last output: " + "; ".join(kept))
     return ". ".join(parts)

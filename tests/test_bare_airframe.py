@@ -62,12 +62,25 @@ def test_any_737_bare_airframe_is_the_one_jsblins_folder_describes():
     assert np.all(np.max(np.abs(m1.B - b2), axis=0) <= 1e-9 * np.max(np.abs(b2), axis=0) + 1e-15)
 
 
-def test_a_model_without_surfaces_in_its_aerodynamics_is_refused_in_one_line(run_cli):
-    """The Short_S23's aerodynamics is in another file: --fcs off says so, exit 2, one line."""
-    status, out, err = run_cli(["trim", "Short_S23", "--altitude-ft", "5000", "--vc-kts", "120", "--fcs", "off"])
-    assert status == 2
+def test_a_model_without_a_rudder_in_its_aerodynamics_is_refused_in_one_line(run_cli):
+    """The paraglider's aerodynamics reads fcs/aileron-pos-norm and fcs/elevator-pos-norm and no
+    rudder (paraglider.xml): --fcs off names the missing axis and what it reads, exit 2, one line,
+    nothing on stdout."""
+    status, out, err = run_cli(["trim", "paraglider", "--altitude-ft", "5000", "--vc-kts", "20", "--fcs", "off"])
+    assert status == 2 and out == ""
     lines = [ln for ln in err.splitlines() if ln.strip()]
-    assert len(lines) == 1 and "aerodynamics is in another file" in lines[0] and "--fcs on" in lines[0]
+    assert len(lines) == 1 and "reads no rudder deflection" in lines[0] and "fcs/aileron-pos-norm" in lines[0]
+    assert lines[0].endswith("use --fcs on")
+
+
+def test_an_aerodynamics_file_is_read_for_the_surfaces():
+    """The Short_S23's <aerodynamics> is Systems/datcom_aero.xml, which reads fcs/elevator-pos-rad,
+    fcs/left-aileron-pos-rad and fcs/rudder-pos-rad (hand-read); its FCS writes them as outputs of
+    aerosurface scales of +-0.3142 rad for the elevator (Short_S23.xml), in deg to 1e-12."""
+    s = _surfaces("Short_S23")
+    assert [s[a].property for a in ("elevator", "aileron", "rudder")] == [
+        "fcs/elevator-pos-rad", "fcs/left-aileron-pos-rad", "fcs/rudder-pos-rad"]
+    assert (s["elevator"].min, s["elevator"].max) == pytest.approx((-0.3142 * DEG, 0.3142 * DEG), abs=1e-12)
 
 
 def test_the_f16s_bare_airframe_trims_with_its_own_deflections(run_cli, tmp_path):
@@ -93,3 +106,13 @@ def test_the_f16s_bare_airframe_trims_with_its_own_deflections(run_cli, tmp_path
     for col in (aileron, rudder):
         scale = max(abs(col[rows["p"]]), abs(col[rows["r"]]))
         assert scale > 0 and np.max(np.abs(col[lon])) <= 1e-6 * scale
+
+
+def test_a_deflection_without_a_unit_in_its_name_is_taken_in_rad_and_said_so():
+    """The c172x's aerodynamics reads its aileron as fcs/effective-aileron-pos, half the difference of
+    the two ailerons' fcs/*-aileron-pos-rad (c172x.xml, hand-read): taken in rad (180/pi deg per
+    unit, to 1e-12), the note says so, and no travel is in the gain that writes it (+-30 deg)."""
+    a = _surfaces("c172x")["aileron"]
+    assert a.property == "fcs/effective-aileron-pos"
+    assert a.per_property == pytest.approx(DEG, abs=1e-12)
+    assert "taken in rad" in a.note and (a.min, a.max) == (-30.0, 30.0)
