@@ -225,7 +225,8 @@ def _add_flags(parser: argparse.ArgumentParser, fcs_default: str | None) -> None
     a = parser.add_argument_group("aircraft")
     a.add_argument("--root", metavar="DIR", help="a JSBSim root directory holding aircraft/AIRCRAFT/")
     a.add_argument("--fcs", choices=("on", "off"), default=fcs_default,
-                   help="off: bare airframe (FCS feedback such as a yaw damper removed); "
+                   help="off: bare airframe (a jsblin folder's [fcs_off], else the surface deflections the "
+                        "aerodynamics reads, in deg, as the inputs); "
                         "on: as JSBSim flies it (default: the aircraft's own, on for unknown aircraft)")
 
 
