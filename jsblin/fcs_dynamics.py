@@ -29,8 +29,12 @@ sets them to:
 
 A flight started after an evaluation then starts with every filter at its steady state
 (its past inputs and outputs are those of the trim). Integrators (``integrator``, a
-lead-lag with ``c4 = 0``, a second order with ``c6 = 0``), PID controllers and filters
-with scheduled coefficients are not residualized: they are listed with the reason.
+lead-lag with ``c4 = 0``, a second order with ``c6 = 0``) and filters with scheduled
+coefficients are not residualized: they are listed with the reason. A PID (FGPID) also
+integrates, and differentiates its input between passes by ``dt``: in evaluations its gains
+``ki`` and (without ``<pvdot>``) ``kd`` are 0, so its integrator stays at its last output
+instead of drifting each pass and its derivative is the steady state's 0; it is listed as
+not residualized (its integrator is a trim unknown jsblin does not solve for yet).
 
 This module reads and rewrites XML only; it never imports jsbsim.
 """
@@ -50,7 +54,7 @@ COEFFICIENT_PREFIX = "jsblin/fcs-dynamics"
 
 _FILTERS = {"lag_filter": "lag", "washout_filter": "washout", "lead_lag_filter": "lead_lag",
             "second_order_filter": "second_order"}
-_UNRESIDUALIZED = {"integrator": "integrator", "pid": "pid"}
+_UNRESIDUALIZED = {"integrator": "integrator"}
 _SECTIONS = ("system", "autopilot", "flight_control")
 
 
@@ -152,6 +156,8 @@ def _element(comp: ET.Element, rate: int, index: int) -> DynamicElement | None:
         return DynamicElement(name, "actuator", output, True,
                               "passes its input (FGActuator resets its lag and rate limit in trim mode)",
                               gain=1.0, channel_rate=rate)
+    if comp.tag == "pid":
+        return _pid(comp, name, output, rate, index)
     if comp.tag in _UNRESIDUALIZED:
         return DynamicElement(name, _UNRESIDUALIZED[comp.tag], output, False,
                               "not residualized: an integrator is an unknown of the trim, which jsblin does "
@@ -182,6 +188,35 @@ def _element(comp: ET.Element, rate: int, index: int) -> DynamicElement | None:
     passes = {"lag": "passes its input", "washout": "passes nothing"}.get(kind, f"passes {gain:.6g} x its input")
     return DynamicElement(name, kind, output, True, passes, gain=gain, form=form, coefficients=coefficients,
                           channel_rate=rate)
+
+
+def _pid(comp: ET.Element, name: str, output: str, rate: int, index: int) -> DynamicElement:
+    """A PID: in evaluations its integrator stops (ki 0) and, without a ``<pvdot>``, its derivative
+    of the input between passes ((input - last input) / dt, 0 at a steady state) goes (kd 0).
+
+    Its integrator is an unknown of the trim that jsblin does not solve for: it is kept at its
+    last output (0 from loading, as the flight starts), no longer drifting by ki dt input each
+    zero-dt pass. The gains become properties as the filters' coefficients do; an element
+    that is missing stays missing (FGPID takes its integration type from ``<ki type=...>``).
+    """
+    gains = {}
+    for tag in ("kp", "ki", "kd"):
+        if comp.find(tag) is not None:
+            value = _constant(comp, tag)
+            if value is None:
+                return DynamicElement(name, "pid", output, False,
+                                      "not residualized: its gains are properties (scheduled)", channel_rate=rate)
+            gains[tag] = value
+    coefficients = []
+    for tag, value in gains.items():
+        prop = f"{COEFFICIENT_PREFIX}/filter-{index}/{tag}"
+        comp.find(tag).text = prop
+        coefficients.append((prop, value))
+    form = "pid_pvdot" if comp.find("pvdot") is not None else "pid"
+    return DynamicElement(name, "pid", output, False,
+                          "not residualized: an integrator is an unknown of the trim, which jsblin does not "
+                          "solve for yet (kept at its last output, its integration stopped in evaluations)",
+                          form=form, coefficients=tuple(coefficients), channel_rate=rate)
 
 
 def _declare(section: ET.Element, coefficients: list[tuple[str, float]]) -> None:
@@ -254,7 +289,8 @@ def residualize_fcs(top: ET.Element, xml: Path, root: Path) -> tuple[DynamicElem
                 body = ET.parse(path).getroot()
             except ET.ParseError:
                 continue
-            if not any(e.tag in _FILTERS or e.tag in _UNRESIDUALIZED or e.tag == "actuator" for e in body.iter()):
+            if not any(e.tag in _FILTERS or e.tag in _UNRESIDUALIZED or e.tag in ("actuator", "pid")
+                       for e in body.iter()):
                 continue
         records = _section_elements(body, len(found))
         if body is not section and any(r.coefficients for r in records):
@@ -273,6 +309,10 @@ def evaluation_coefficients(element: DynamicElement, dt_s: float) -> tuple[float
     ``(K s^2 + 4K/dt s + 4K/dt^2) / (s^2 + 4/dt s + 4/dt^2)`` have FGFilter coefficients
     ``ca = K`` and all others 0 (FGFilter::CalculateDynamicFilters).
     """
+    if element.form.startswith("pid"):
+        # kp as in flight; ki 0; kd 0 unless it multiplies a <pvdot> property (a real rate).
+        keep = {"kp": True, "ki": False, "kd": element.form == "pid_pvdot"}
+        return tuple(v if keep[p.rsplit("/", 1)[1]] else 0.0 for p, v in element.coefficients)
     dt = dt_s * element.channel_rate
     k = float(element.gain)
     if element.form == "lead_lag":

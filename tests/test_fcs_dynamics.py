@@ -170,3 +170,25 @@ def test_cli_names_the_residualized_elements(run_cli, test_root, tmp_path):
     assert [(e["name"], e["output"], e["gain"]) for e in doc["provenance"]["fcs_dynamics"]] == [
         ("Elevator Actuator", "fcs/elevator-actuator", 1.0), ("Aileron Actuator", "fcs/aileron-actuator", 1.0),
         ("Yaw Damper Washout", "fcs/yaw-damper-washout", 0.0), ("Rudder Actuator", "fcs/rudder-actuator", 1.0)]
+
+
+def test_a_pids_integrator_and_pass_derivative_stop_in_evaluations():
+    """FGPID integrates ki dt input and differentiates (input - last input) / dt on every zero-dt
+    pass (FGPID.cpp): in evaluations ki is 0 and, without <pvdot>, kd too, kp as in flight; with a
+    <pvdot> (a real rate property) kd stays. The gains become properties holding the model's
+    values, <ki type=...> (the integration scheme) is kept, and a missing gain stays missing."""
+    from pathlib import Path
+
+    top = ET.fromstring("""<fdm_config><flight_control><channel name="c">
+      <pid name="P"><input>a/b</input><kp>3</kp><ki type="trap">0.5</ki><kd>-0.1</kd></pid>
+      <pid name="V"><input>a/b</input><kp>2</kp><kd>0.2</kd><pvdot>a/c</pvdot></pid>
+    </channel></flight_control></fdm_config>""")
+    records = {e.name: e for e in residualize_fcs(top, Path("/nonexistent/x.xml"), Path("/nonexistent"))}
+    p, v = records["P"], records["V"]
+    assert [val for _, val in p.coefficients] == [3.0, 0.5, -0.1]
+    assert evaluation_coefficients(p, 1.0 / 120.0) == (3.0, 0.0, 0.0)
+    assert evaluation_coefficients(v, 1.0 / 120.0) == (2.0, 0.2)
+    pid = top.find("flight_control/channel/pid")
+    assert pid.find("ki").get("type") == "trap" and pid.find("ki").text == p.coefficients[1][0]
+    assert top.find("flight_control/channel/pid[@name='V']").find("ki") is None
+    assert not p.residualized and "kept at its last output" in p.steady_state
