@@ -116,3 +116,22 @@ def test_a_deflection_without_a_unit_in_its_name_is_taken_in_rad_and_said_so():
     assert a.property == "fcs/effective-aileron-pos"
     assert a.per_property == pytest.approx(DEG, abs=1e-12)
     assert "taken in rad" in a.note and (a.min, a.max) == (-30.0, 30.0)
+
+
+def test_a_bare_airframe_follows_jsbsims_bare_airframe_flight():
+    """The global5000's bare airframe (--fcs off: its surface deflections in deg) at 5000 ft, 215 kt:
+    validate's doublets on the elevator, aileron and rudder, flown in JSBSim from the trim with the
+    same runtime copy, and the linear model agree within validate's 2 % normalized RMS on every
+    judged state, and pass (measured 0.51 % on theta, the worst)."""
+    from jsblin.validate import validate, validation_session
+
+    root = jsbsim_root()
+    session = Session(generic_config("global5000", root), root,
+                      explicit_condition("global5000", altitude_ft=5000.0, vc_kt=215.0, mach=None, gamma_deg=None),
+                      "off")
+    tp = trim(session)
+    model = linearize(session, tp)
+    session, tp, step = validation_session(session, tp, model, strict=True)
+    result = validate(session, tp, model, step=step, axes=["elevator", "aileron", "rudder"])
+    for a in result.axes:
+        assert a.verdict == "pass" and a.worst_normalized_rms < 0.02, (a.plan.axis, a.worst_normalized_rms)
