@@ -39,6 +39,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from jsblin.carryover import component_property
+from jsblin.fcs_dynamics import inline_system, system_sections
 
 __all__ = ["BareSurface", "find_surfaces", "apply_bare_airframe"]
 
@@ -47,7 +48,6 @@ _PREFERRED = {"elevator": "fcs/elevator-pos-rad", "aileron": "fcs/left-aileron-p
 _RIGHT_AILERON = "fcs/right-aileron-pos-rad"
 _DEG_PER = {"rad": 180.0 / math.pi, "deg": 1.0, "norm": 1.0}
 _DEFAULT_TRAVEL_DEG = 30.0
-_SECTIONS = ("system", "autopilot", "flight_control")
 # FGFCS::bind: the deflections it ties itself.
 _FGFCS_TIED = re.compile(r"fcs/(elevator|left-aileron|right-aileron|rudder|flap|speedbrake|spoiler)-pos-(rad|deg|norm)")
 
@@ -131,27 +131,6 @@ def _choose(axis: str, reads: set[str]) -> str | None:
     return bare[0] if bare else None
 
 
-def _sections(top: ET.Element, dirs: list[Path]) -> list[tuple[int, ET.Element, ET.Element]]:
-    """(position in top, the element in top, its body: inline or read from its file)."""
-    out = []
-    for pos, section in enumerate(list(top)):
-        if section.tag not in _SECTIONS:
-            continue
-        body = section
-        if section.get("file"):
-            name = section.get("file")
-            names = [name] if name.endswith(".xml") else [name + ".xml", name]
-            path = next((d / n for d in dirs for n in names if (d / n).is_file()), None)
-            if path is None:
-                continue
-            try:
-                body = ET.parse(path).getroot()
-            except ET.ParseError:
-                continue
-        out.append((pos, section, body))
-    return out
-
-
 def _writes(comp: ET.Element) -> set[str]:
     out = {o.text.strip() for o in comp.findall("output") if o.text}
     if comp.get("name"):
@@ -204,7 +183,7 @@ def find_surfaces(top: ET.Element, xml: Path, root: Path) -> tuple[BareSurface, 
         return (f"its aerodynamics reads no {' or '.join(missing)} deflection (it reads: "
                 f"{', '.join(sorted(reads)) or 'no fcs/ property'})")
     writers: dict[str, ET.Element] = {}
-    for _, _, body in _sections(top, [xml.parent, xml.parent / "Systems", root / "systems"]):
+    for _, _, body in system_sections(top, xml, root):
         for channel in body.findall("channel"):
             for comp in channel:
                 for p in _writes(comp):
@@ -243,7 +222,7 @@ def apply_bare_airframe(top: ET.Element, xml: Path, root: Path, surfaces: tuple[
     if right:
         targets.add(_RIGHT_AILERON)
     done = []
-    for pos, section, body in _sections(top, [xml.parent, xml.parent / "Systems", root / "systems"]):
+    for pos, section, body in system_sections(top, xml, root):
         removed_here = []
         for channel in body.findall("channel"):
             for comp in list(channel):
@@ -261,10 +240,8 @@ def apply_bare_airframe(top: ET.Element, xml: Path, root: Path, surfaces: tuple[
                         if (out.text or "").strip() in targets:
                             comp.remove(out)
                     removed_here.append(f"{name}: no longer writes {', '.join(hit)}")
-        if removed_here and body is not section:
-            body.tag = section.tag
-            top.remove(section)
-            top.insert(pos, body)
+        if removed_here:
+            inline_system(top, pos, section, body)
         done += removed_here
     # A deflection FGFCS does not tie exists only as some component's output: declared here.
     undeclared = sorted(p for p in targets if not _FGFCS_TIED.fullmatch(p))

@@ -47,7 +47,8 @@ from pathlib import Path
 
 from jsblin.carryover import component_property
 
-__all__ = ["DynamicElement", "residualize_fcs", "evaluation_coefficients", "residualized_note", "COEFFICIENT_PREFIX"]
+__all__ = ["DynamicElement", "residualize_fcs", "evaluation_coefficients", "residualized_note", "system_sections",
+           "inline_system", "COEFFICIENT_PREFIX"]
 
 COEFFICIENT_PREFIX = "jsblin/fcs-dynamics"
 """Where the rewritten filters' coefficient properties live."""
@@ -245,21 +246,56 @@ def _section_elements(section: ET.Element, start: int) -> list[DynamicElement]:
     return found
 
 
-def _find_system(name: str, dirs: list[Path]) -> Path | None:
-    names = [name] if name.endswith(".xml") else [name + ".xml", name]
-    for d in dirs:
-        for n in names:
-            if (d / n).is_file():
-                return d / n
-    return None
+def system_sections(top: ET.Element, xml: Path, root: Path) -> list[tuple[int, ET.Element, ET.Element]]:
+    """The FCS sections of a model (``<flight_control>``, ``<autopilot>``, ``<system>``): (position
+    in ``top``, the element in ``top``, its body: itself, or the file it names, read from the
+    aircraft's folder, its ``Systems/`` or the root's ``systems/`` as JSBSim looks). A file not
+    found or not valid XML is left out (JSBSim reports it when it loads the model)."""
+    dirs = [xml.parent, xml.parent / "Systems", root / "systems"]
+    out = []
+    for pos, section in enumerate(list(top)):
+        if section.tag not in _SECTIONS:
+            continue
+        body = section
+        name = section.get("file")
+        if name:
+            names = [name] if name.endswith(".xml") else [name + ".xml", name]
+            path = next((d / n for d in dirs for n in names if (d / n).is_file()), None)
+            if path is None:
+                continue
+            try:
+                body = ET.parse(path).getroot()
+            except ET.ParseError:
+                continue
+        out.append((pos, section, body))
+    return out
+
+
+def inline_system(top: ET.Element, pos: int, section: ET.Element, body: ET.Element) -> None:
+    """Put a system file's ``body`` in ``top`` in place of the ``section`` that named it.
+
+    FGModel::Upload reads the file's ``<property>`` declarations, then the referring element's
+    (the Short_S23's planing floats set their parameters so): those override here too.
+    """
+    if body is section:
+        return
+    body.tag = section.tag
+    declared = {(e.text or "").strip(): e for e in body.findall("property")}
+    for override in section.findall("property"):
+        name = (override.text or "").strip()
+        if name in declared:
+            declared[name].attrib.update(override.attrib)
+        else:
+            body.insert(0, override)
+    top.remove(section)
+    top.insert(pos, body)
 
 
 def residualize_fcs(top: ET.Element, xml: Path, root: Path) -> tuple[DynamicElement, ...]:
     """Find the dynamic elements of a model's FCS and systems and rewrite its filters (in place).
 
     A ``<system file=...>`` holding a dynamic element is read and put inline in ``top``
-    (JSBSim reads an inline ``<system>`` as it reads the file), so that only the runtime
-    copy's one file is patched.
+    (:func:`inline_system`), so that only the runtime copy's one file is patched.
 
     Parameters
     ----------
@@ -273,30 +309,16 @@ def residualize_fcs(top: ET.Element, xml: Path, root: Path) -> tuple[DynamicElem
     Returns
     -------
     tuple of DynamicElement
-        In the model's order; the rewritten filters' records carry their coefficient properties.
+        In the model's order; the rewritten filters' and PIDs' records carry their coefficient properties.
     """
-    dirs = [xml.parent, xml.parent / "Systems", root / "systems"]
     found: list[DynamicElement] = []
-    for pos, section in enumerate(list(top)):
-        if section.tag not in _SECTIONS:
+    for pos, section, body in system_sections(top, xml, root):
+        if body is not section and not any(e.tag in _FILTERS or e.tag in _UNRESIDUALIZED or e.tag in ("actuator", "pid")
+                                           for e in body.iter()):
             continue
-        body = section
-        if section.get("file"):
-            path = _find_system(section.get("file"), dirs)
-            if path is None:
-                continue
-            try:
-                body = ET.parse(path).getroot()
-            except ET.ParseError:
-                continue
-            if not any(e.tag in _FILTERS or e.tag in _UNRESIDUALIZED or e.tag in ("actuator", "pid")
-                       for e in body.iter()):
-                continue
         records = _section_elements(body, len(found))
-        if body is not section and any(r.coefficients for r in records):
-            body.tag = section.tag
-            top.remove(section)
-            top.insert(pos, body)
+        if any(r.coefficients for r in records):
+            inline_system(top, pos, section, body)
         found += records
     return tuple(found)
 

@@ -192,3 +192,19 @@ def test_a_pids_integrator_and_pass_derivative_stop_in_evaluations():
     assert pid.find("ki").get("type") == "trap" and pid.find("ki").text == p.coefficients[1][0]
     assert top.find("flight_control/channel/pid[@name='V']").find("ki") is None
     assert not p.residualized and "kept at its last output" in p.steady_state
+
+
+def test_an_inlined_system_keeps_the_referring_elements_property_overrides():
+    """FGModel::Upload reads a system file's <property> declarations, then the referring element's,
+    which override them (the Short_S23's planing floats, Short_S23.xml): inlined, the file's body takes
+    the override's value, keeps its own other declarations and gains the new ones."""
+    from jsblin.fcs_dynamics import inline_system
+
+    top = ET.fromstring('<fdm_config><a/><system file="s"><property value="2">p/x</property>'
+                        '<property value="5">p/new</property></system><b/></fdm_config>')
+    body = ET.fromstring('<system name="s"><property value="1">p/x</property><property value="3">p/y</property>'
+                         '<channel name="c"/></system>')
+    inline_system(top, 1, top[1], body)
+    assert [e.tag for e in top] == ["a", "system", "b"] and top[1].get("name") == "s"
+    assert {e.text: e.get("value") for e in top[1].findall("property")} == {"p/x": "2", "p/y": "3", "p/new": "5"}
+    assert top[1].find("channel") is not None
