@@ -5,6 +5,7 @@ rudder, tests/data/jsbsim/README.md)."""
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -208,3 +209,26 @@ def test_an_inlined_system_keeps_the_referring_elements_property_overrides():
     assert [e.tag for e in top] == ["a", "system", "b"] and top[1].get("name") == "s"
     assert {e.text: e.get("value") for e in top[1].findall("property")} == {"p/x": "2", "p/y": "3", "p/new": "5"}
     assert top[1].find("channel") is not None
+
+
+def test_a_sideslip_trim_sees_the_rudder_through_its_lag(run_cli, test_root):
+    """A steady 2-deg sideslip at 10000 ft, 250 kt needs rudder: with the rudder's lag filter stepping
+    once per zero-dt pass the trim of jsblin-fcs737 failed (r_dot -0.0165 rad/s^2, measured before
+    the residualization); residualized, its controls are the wheel's 737 without its yaw damper at
+    the same point ([fcs_off], deflections in deg over 737.xml's 0.3 and 0.35 rad per command),
+    within 1e-6 of each command."""
+    import json
+
+    status, out, err = run_cli(["trim", "jsblin-fcs737", "--root", test_root, "--altitude-ft", "10000",
+                                "--vc-kts", "250", "--sideslip-deg", "2", "--json"])
+    assert status == 0, err
+    ours = json.loads(out)["trim"]["controls"]
+    status, out, err = run_cli(["trim", "737", "--altitude-ft", "10000", "--vc-kts", "250", "--sideslip-deg", "2",
+                                "--fcs", "off", "--json"])
+    assert status == 0, err
+    bare = json.loads(out)["trim"]["controls"]
+    deg_per = {"elevator": math.degrees(0.3), "aileron": math.degrees(0.35), "rudder": math.degrees(0.35)}
+    assert abs(ours["rudder"]) > 0.1
+    for name, per in deg_per.items():
+        assert ours[name] == pytest.approx(bare[name] / per, abs=1e-6)
+    assert ours["throttle"] == pytest.approx(bare["throttle"], abs=1e-6)
