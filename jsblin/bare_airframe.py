@@ -20,7 +20,9 @@ How the surfaces are found (from the model's own files, never from a list of air
   magnitudes (``mag-``) are not deflections;
 - when the aerodynamics reads both ailerons, the right one is the left one negated (the
   convention of JSBSim's aircraft: the right aileron's scale reads ``-roll command``), by a
-  ``pure_gain`` the runtime copy adds;
+  ``pure_gain`` the runtime copy adds: the input is the antisymmetric deflection (a model
+  with differential travel, the T38's +0.75/-1 left and +0.65/-1 right, keeps its
+  differential only through its FCS, ``--fcs on``);
 - the travel from the component that wrote the deflection: an ``aerosurface_scale``'s
   ``<range>``, else its ``<clipto>``; else +-30 deg, said in the control's note.
 
@@ -45,7 +47,12 @@ __all__ = ["BareSurface", "find_surfaces", "apply_bare_airframe"]
 
 _AXES = ("elevator", "aileron", "rudder")
 _PREFERRED = {"elevator": "fcs/elevator-pos-rad", "aileron": "fcs/left-aileron-pos-rad", "rudder": "fcs/rudder-pos-rad"}
-_RIGHT_AILERON = "fcs/right-aileron-pos-rad"
+
+
+def _right_of(prop: str) -> str | None:
+    """The right aileron's deflection for a left one (``fcs/left-aileron-pos-norm`` ->
+    ``fcs/right-aileron-pos-norm``), None for any other property."""
+    return prop.replace("fcs/left-aileron-", "fcs/right-aileron-", 1) if prop.startswith("fcs/left-aileron-") else None
 _DEG_PER = {"rad": 180.0 / math.pi, "deg": 1.0, "norm": 1.0}
 _DEFAULT_TRAVEL_DEG = 30.0
 # FGFCS::bind: the deflections it ties itself.
@@ -202,8 +209,8 @@ def find_surfaces(top: ET.Element, xml: Path, root: Path) -> tuple[BareSurface, 
             note = f"{prop}, travel from the FCS component that wrote it"
         if _unit(prop) is None:
             note += "; its name carries no unit: taken in rad"
-        if axis == "aileron" and prop == _PREFERRED["aileron"] and _RIGHT_AILERON in reads:
-            note += f"; {_RIGHT_AILERON} is set to its negative"
+        if axis == "aileron" and _right_of(prop) in reads:
+            note += f"; {_right_of(prop)} is set to its negative"
         out.append(BareSurface(axis, prop, "deg" if unit != "norm" else "norm", per, lo, hi, note))
     return tuple(out)
 
@@ -218,9 +225,10 @@ def apply_bare_airframe(top: ET.Element, xml: Path, root: Path, surfaces: tuple[
     """
     targets = {s.property for s in surfaces}
     reads = _aero_reads(top, xml)
-    right = any(s.axis == "aileron" and s.property == _PREFERRED["aileron"] for s in surfaces) and _RIGHT_AILERON in reads
+    left = next((s.property for s in surfaces if s.axis == "aileron"), "")
+    right = _right_of(left) if _right_of(left) in reads else None
     if right:
-        targets.add(_RIGHT_AILERON)
+        targets.add(right)
     done = []
     for pos, section, body in system_sections(top, xml, root):
         removed_here = []
@@ -253,8 +261,8 @@ def apply_bare_airframe(top: ET.Element, xml: Path, root: Path, surfaces: tuple[
     if right:
         channel = ET.SubElement(system, "channel", name="jsblin right aileron")
         gain = ET.SubElement(channel, "pure_gain", name="jsblin right aileron")
-        ET.SubElement(gain, "input").text = _PREFERRED["aileron"]
+        ET.SubElement(gain, "input").text = left
         ET.SubElement(gain, "gain").text = "-1"
-        ET.SubElement(gain, "output").text = _RIGHT_AILERON
-        done.append(f"added {_RIGHT_AILERON} = -{_PREFERRED['aileron']}")
+        ET.SubElement(gain, "output").text = right
+        done.append(f"added {right} = -{left}")
     return done

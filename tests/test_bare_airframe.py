@@ -135,3 +135,20 @@ def test_a_bare_airframe_follows_jsbsims_bare_airframe_flight():
     result = validate(session, tp, model, step=step, axes=["elevator", "aileron", "rudder"])
     for a in result.axes:
         assert a.verdict == "pass" and a.worst_normalized_rms < 0.02, (a.plan.axis, a.worst_normalized_rms)
+
+
+def test_both_normalized_ailerons_move_together():
+    """The T38's aerodynamics reads fcs/left-aileron-pos-norm and fcs/right-aileron-pos-norm (T38.xml):
+    the aileron input is the left one, the right one its negative (the rule is in the note), and the
+    runtime copy's writers of both no longer write them: with the right one left to its FCS the
+    aileron column would carry half the roll."""
+    from jsblin.aircraft import build_runtime
+
+    s = _surfaces("T38")
+    assert s["aileron"].property == "fcs/left-aileron-pos-norm" and s["aileron"].unit == "norm"
+    assert "fcs/right-aileron-pos-norm is set to its negative" in s["aileron"].note
+    root = jsbsim_root()
+    runtime = build_runtime(generic_config("T38", root), root,
+                            explicit_condition("T38", altitude_ft=5000.0, vc_kt=200.0, mach=None, gamma_deg=None), "off")
+    assert "added fcs/right-aileron-pos-norm = -fcs/left-aileron-pos-norm" in runtime.patch["fcs_off"]
+    assert "Right Aileron Control: no longer writes fcs/right-aileron-pos-norm" in runtime.patch["fcs_off"]
