@@ -54,7 +54,7 @@ __all__ = [
     "cache_dir",
 ]
 
-_RUNTIME_FORMAT = 3  # bump when the patching changes, so old cache entries are not reused
+_RUNTIME_FORMAT = 4  # bump when the patching changes, so old cache entries are not reused
 
 
 @dataclass(frozen=True)
@@ -726,7 +726,8 @@ def build_runtime(config: AircraftConfig, root: Path, condition: FlightCondition
         raise UsageError(f"--fcs must be on or off, got {fcs!r}")
     bare = fcs == "off" and not config.fcs_off_removals
     if bare and not config.controls_fcs_off:
-        raise UsageError(f"--fcs off: {config.fcs_off_description or 'jsblin does not know the bare airframe of ' + repr(config.name)}; use --fcs on")
+        why = config.fcs_off_description or f"jsblin does not know the bare airframe of {config.name!r}"
+        raise UsageError(f"--fcs off: {why}; use --fcs on")
     model = config.jsbsim_model
     src_dir = root / "aircraft" / model
     xml = src_dir / f"{model}.xml"
