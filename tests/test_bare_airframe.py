@@ -148,7 +148,7 @@ def test_both_normalized_ailerons_move_together():
     assert s["aileron"].property == "fcs/left-aileron-pos-norm" and s["aileron"].unit == "norm"
     assert "fcs/right-aileron-pos-norm is set to its negative" in s["aileron"].note
     root = jsbsim_root()
-    runtime = build_runtime(generic_config("T38", root), root,
-                            explicit_condition("T38", altitude_ft=5000.0, vc_kt=200.0, mach=None, gamma_deg=None), "off")
+    condition = explicit_condition("T38", altitude_ft=5000.0, vc_kt=200.0, mach=None, gamma_deg=None)
+    runtime = build_runtime(generic_config("T38", root), root, condition, "off")
     assert "added fcs/right-aileron-pos-norm = -fcs/left-aileron-pos-norm" in runtime.patch["fcs_off"]
     assert "Right Aileron Control: no longer writes fcs/right-aileron-pos-norm" in runtime.patch["fcs_off"]
