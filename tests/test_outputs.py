@@ -71,14 +71,7 @@ def test_nz_ny_follow_jsbsim_load_factors(model_vi):
         session.xdot(x, tp.u)
         return np.array([session.get_property("accelerations/Nz"), session.get_property("accelerations/Ny")])
 
-    fd = []
-    for j, name in enumerate(model.states):
-        h = model.steps[name]
-        xp, xm = tp.x.copy(), tp.x.copy()
-        xp[j] += h
-        xm[j] -= h
-        fd.append((load(xp) - load(xm)) / (2 * h))
-    fd = np.array(fd).T
+    fd = _central_differences(load, model, tp)
     at_trim = load(tp.x)
     for k, name in enumerate(("nz", "ny")):
         row = model.C[model.outputs.index(name)]
@@ -154,14 +147,7 @@ def test_point_load_factors_follow_jsbsim_pilot_station(model_vi):
             session.xdot(x, tp.u)
         return np.array([-g("accelerations/n-pilot-z-norm"), g("accelerations/n-pilot-y-norm")])
 
-    fd = []
-    for j, name in enumerate(model.states):
-        h = model.steps[name]
-        xp, xm = tp.x.copy(), tp.x.copy()
-        xp[j] += h
-        xm[j] -= h
-        fd.append((pilot(xp) - pilot(xm)) / (2 * h))
-    fd = np.array(fd).T
+    fd = _central_differences(pilot, model, tp)
     at_trim = pilot(tp.x)
     for k, name in enumerate(("nz_p", "ny_p")):
         row = model.C[model.outputs.index(name)]
@@ -180,3 +166,16 @@ def test_cli_outputs_flags(run_cli):
     assert status == 0, err
     assert "outputs: alpha [rad], nz [g]" in out and "\nC:\n" in out
     assert "longitudinal block:" in out and "lateral block:" in out
+
+
+def _central_differences(f, model, tp) -> np.ndarray:
+    """Central differences of f (a vector of the state) at the trim with the model's own steps:
+    one column per state."""
+    fd = []
+    for j, name in enumerate(model.states):
+        h = model.steps[name]
+        xp, xm = tp.x.copy(), tp.x.copy()
+        xp[j] += h
+        xm[j] -= h
+        fd.append((f(xp) - f(xm)) / (2 * h))
+    return np.array(fd).T
