@@ -547,11 +547,7 @@ class Session:
         for i in range(self.n_engines):
             self.set_property(f"propulsion/engine[{i}]/set-running", 1)
         if self._propeller_engines:
-            # set-running does not start a piston engine; FGPropulsion::InitRunning does,
-            # and it keeps running only with its magnetos on (both: 3).
-            if self.has_property("propulsion/magneto_cmd"):
-                self.set_property("propulsion/magneto_cmd", 3)
-            self._fdm.get_propulsion().init_running(-1)
+            self._start_pistons(condition)
         if condition.flap_deg is not None and config.flap_property:
             self.set_property(config.flap_property, self._flap_norm(condition.flap_deg))
         if condition.gear_down is not None and config.gear_property:
@@ -578,6 +574,41 @@ class Session:
                 hint = ("; the model reads a property that only FlightGear provides, and jsblin does not "
                         "provide FlightGear's properties yet")
             raise ModelLoadError(f"JSBSim cannot run {self.config.jsbsim_model!r}{at}: {failure}{hint}")
+
+    def _start_pistons(self, condition: FlightCondition) -> None:
+        """Start the engines in flight at the condition, as FlightGear starts a model "in air, running".
+
+        ``set-running`` does not start a piston engine; FGPropulsion::InitRunning does, and
+        its steady-state solve (0.5-s steps) then decides whether the engine keeps running:
+        FGPiston stops it when the RPM falls below 80 % of idle, with no spark (magnetos
+        off) or no fuel flow. Started at JSBSim's load state (standing still, before any
+        pass has computed the air data) the constant-speed propellers of the c182, c310 and
+        Boeing314 stalled their engines there, and nothing restarts them. So the position,
+        altitude and airspeed of the condition are written first and the models run once;
+        the controls FlightGear gives every engine (mixture full rich, magnetos both: FGControls'
+        defaults, ``/sim/presets/running``) are set before the start.
+        """
+        fdm = self._fdm
+        for name, value in (("ic/lat-geod-rad", 0.0), ("ic/long-gc-rad", 0.0),
+                            ("ic/h-sl-ft", self.alt_m / M_PER_FT),
+                            ("ic/terrain-elevation-ft", self.alt_m / M_PER_FT - _GROUND_CLEARANCE_FT)):
+            self.set_property(name, value)
+        if condition.mach is not None and condition.hold == "mach":
+            self.set_property("ic/mach", condition.mach)
+        elif condition.vc_kt is not None:
+            self.set_property("ic/vc-kts", condition.vc_kt)
+        for i in range(self.n_engines):
+            mixture = f"fcs/mixture-cmd-norm[{i}]"
+            if self.has_property(mixture):
+                self.set_property(mixture, 1.0)
+        if self.has_property("propulsion/magneto_cmd"):
+            self.set_property("propulsion/magneto_cmd", 3)
+        with _quiet_fds():
+            try:
+                fdm.run_ic()
+            except Exception:  # noqa: BLE001 - the first pass of _place names the failure
+                pass
+        fdm.get_propulsion().init_running(-1)
 
     def at_step(self, dt_s: float) -> "Session":
         """A new session of the same aircraft, condition and FCS, loaded for the step ``dt_s`` (s).
