@@ -34,6 +34,7 @@ from jsblin.bare_airframe import apply_bare_airframe, find_surfaces
 from jsblin.conditions import FlightCondition, mach_to_vc_kt, vc_kt_to_mach
 from jsblin.errors import AircraftFileError, ModelLoadError, UnknownNameError, UsageError
 from jsblin.fcs_dynamics import residualize_fcs
+from jsblin.flightgear import pilot_throttles
 from jsblin.runtime_cache import cache_dir, load_entry, store_entry
 from jsblin.units import KG_M2_PER_SLUG_FT2, M_PER_IN, kg_to_lb
 
@@ -373,7 +374,10 @@ def generic_config(model: str, root: Path) -> AircraftConfig:
             f"JSBSim model {model}/{model}.xml under {root / 'aircraft'} (it has {len(known)}: "
             f"{', '.join(known[:12])}{', ...' if len(known) > 12 else ''})")
     n_engines = _count_engines(xml)
-    throttle = tuple(f"fcs/throttle-cmd-norm[{i}]" for i in range(n_engines))
+    # FlightGear copies its pilot's throttle into fcs/throttle-cmd-norm[i]; a model that reads
+    # the pilot's throttle instead (the fokker50's engine controls) gets it written as well.
+    throttle = (tuple(f"fcs/throttle-cmd-norm[{i}]" for i in range(n_engines))
+                + pilot_throttles(xml.parent, n_engines))
     thrust = tuple(f"propulsion/engine[{i}]/thrust-lbs" for i in range(n_engines))
     controls = []
     if n_engines:

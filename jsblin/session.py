@@ -64,6 +64,7 @@ from jsblin.engine_states import measure_dynamics, measure_map_lags, place_pisto
 from jsblin.errors import ModelLoadError, PropertyError, UsageError
 from jsblin.extra_states import resolve_with, state_names, state_units
 from jsblin.fcs_dynamics import DynamicElement, evaluation_coefficients
+from jsblin.flightgear import FlightGearProperty, properties_read
 from jsblin.linear import BODY_STATES
 from jsblin.units import (
     KG_M2_PER_SLUG_FT2,
@@ -396,6 +397,9 @@ class Session:
     dt_s : float
     pass_plan : PassPlan
         How many zero-dt passes ``f(x, u)`` needs, from the model's files.
+    flightgear_properties : tuple of FlightGearProperty
+        The properties only FlightGear provides that the model reads, which jsblin created
+        at loading (:mod:`jsblin.flightgear`; empty for most models).
     """
 
     states = BODY_STATES
@@ -444,6 +448,7 @@ class Session:
                                  f"{message or _last_error_line(log)}")
         self._fdm = fdm
         self._pm = fdm.get_property_manager()
+        self.flightgear_properties = self._provide_flightgear_properties()
         # Property nodes by name, once found to exist: JSBSim never removes a node, and a
         # node reads and writes the live value (a name not found is looked up every time).
         self._nodes: dict[str, object] = {}
@@ -499,6 +504,22 @@ class Session:
         self._set_fcs_dynamics(flight=False)
         self._bind_hot_paths()
         self._place(condition)
+
+    def _provide_flightgear_properties(self) -> tuple[FlightGearProperty, ...]:
+        """Create the properties only FlightGear provides that the model reads and does not
+        declare (:mod:`jsblin.flightgear`), before its first pass; the pilot throttles that the
+        controls write (``/controls/engines/engine[i]/throttle``) too. Returns the table's
+        entries provided, for the one line that names them."""
+        provided = []
+        for prop in properties_read(self.runtime.root / "aircraft" / self.runtime.model):
+            if not self._pm.hasNode(prop.name):
+                self._fdm[prop.name] = prop.value  # JSBSim creates a property it is given
+                provided.append(prop)
+        for c in self.controls:
+            for name in c.properties:
+                if name.startswith("/controls/") and not self._pm.hasNode(name):
+                    self._fdm[name] = 0.0
+        return tuple(provided)
 
     def _bind_hot_paths(self) -> None:
         """Bound node methods for the property reads and writes of ``f(x, u)``.
@@ -571,8 +592,8 @@ class Session:
             at = "" if where is None else f" ({Path(where.group(1)).name}, line {where.group(2)})"
             hint = ""
             if "does not exist" in failure:
-                hint = ("; the model reads a property that only FlightGear provides, and jsblin does not "
-                        "provide FlightGear's properties yet")
+                hint = ("; the model reads a property that neither JSBSim, the model nor jsblin's table of "
+                        "FlightGear's properties (jsblin/flightgear.py) provides")
             raise ModelLoadError(f"JSBSim cannot run {self.config.jsbsim_model!r}{at}: {failure}{hint}")
 
     def _start_pistons(self, condition: FlightCondition) -> None:
