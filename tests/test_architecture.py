@@ -32,6 +32,9 @@ PROPERTY_NAMES_ALLOWED = {
     # the bare airframe of any model: which deflections its aerodynamics reads, and the
     # FGFCS-tied ones it prefers, are JSBSim's own names (it reads and patches model files)
     "bare_airframe.py",
+    # the properties only FlightGear provides, which a model may read: the table of their
+    # names and values is in the model's own names (it reads model files, never jsbsim)
+    "flightgear.py",
 }
 # The prefixes of JSBSim's property tree that jsblin's code has used.
 _PROPERTY = re.compile(r"(ic|aero|fcs|velocities|accelerations|propulsion|inertia|metrics|forces|moments"

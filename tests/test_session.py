@@ -144,14 +144,3 @@ def test_simulate_starts_at_x0_and_holds_the_trim(fresh_trimmed):
     np.testing.assert_allclose(out[0], tp.x, rtol=0, atol=1e-9)
     assert np.max(np.abs(out[-1, [0, 1, 4]] - tp.x[[0, 1, 4]])) < 0.01
     assert abs(out[-1, 3] - tp.x[3]) < 1e-4
-
-
-def test_a_model_that_reads_a_flightgear_property_is_a_one_line_error(run_cli):
-    """The wheel's L17 reads fcs/flaps-pos-deg, which only FlightGear provides: JSBSim raises at the
-    first pass, and jsblin says so on one line (exit 1) with the file and line JSBSim names, instead
-    of a traceback (exact property name and file)."""
-    status, out, err = run_cli(["trim", "L17", "--altitude-ft", "5000", "--vc-kts", "120"])
-    assert status == 1 and out == ""
-    assert err.count("\n") == 1 and "Traceback" not in err
-    assert "JSBSim cannot run 'L17' (L17.xml, line " in err
-    assert "fcs/flaps-pos-deg does not exist" in err and "FlightGear" in err

@@ -331,10 +331,15 @@ def session_from_args(args: argparse.Namespace, extra_functions: tuple = (), dt_
         known = resolve_config(args.aircraft, args.root)[0].condition_ids()
         hint = f" or --condition ID ({', '.join(known)})" if known else ""
         raise UsageError(f"no flight condition: give --altitude-ft H (--mach M | --vc-kts V){hint}")
-    return open_session(args.aircraft, condition=args.condition, cg=args.cg, hold=getattr(args, "hold", "mach"),
-                        altitude_ft=args.altitude_ft, mach=args.mach, vc_kts=args.vc_kts, gamma_deg=args.gamma_deg,
-                        fcs=args.fcs, with_states=getattr(args, "with_states", ()), root=args.root,
-                        extra_functions=extra_functions, dt_s=dt_s, steady=steady_from_args(args))
+    session = open_session(args.aircraft, condition=args.condition, cg=args.cg, hold=getattr(args, "hold", "mach"),
+                           altitude_ft=args.altitude_ft, mach=args.mach, vc_kts=args.vc_kts,
+                           gamma_deg=args.gamma_deg, fcs=args.fcs, with_states=getattr(args, "with_states", ()),
+                           root=args.root, extra_functions=extra_functions, dt_s=dt_s, steady=steady_from_args(args))
+    if session.flightgear_properties:
+        from jsblin.flightgear import describe_provided
+
+        note(args, describe_provided(session.flightgear_properties))
+    return session
 
 
 def steady_from_args(args: argparse.Namespace):
