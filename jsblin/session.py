@@ -358,6 +358,41 @@ def _engine_out_controls(controls: tuple[Control, ...], engine: int | None
     return controls[:k] + (kept,) + controls[k + 1:], ((thr.properties[j], thr.min / thr.per_property),)
 
 
+def _engine_files(xml: Path, root: Path) -> list[tuple[str, str, float | None]]:
+    """Each ``<engine>`` of the aircraft, in engine order: its file name, the root tag of that
+    file (``piston_engine``, ``turbine_engine``, ``turboprop_engine``, ``rocket_engine``,
+    ``electric_engine``; empty when the file is not found) and, for an electric engine, its
+    ``<power>`` in W (None otherwise)."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        top = ET.parse(xml).getroot()
+    except (OSError, ET.ParseError):
+        return []
+    dirs = [xml.parent / "Engines", xml.parent / "engine", root / "engine", xml.parent]
+    out: list[tuple[str, str, float | None]] = []
+    for engine in top.iter("engine"):
+        name = engine.get("file") or ""
+        names = [name] if name.endswith(".xml") else [name + ".xml", name]
+        path = next((d / n for d in dirs for n in names if name and (d / n).is_file()), None)
+        kind, power_w = "", None
+        try:
+            doc = ET.parse(path).getroot() if path is not None else None
+        except (OSError, ET.ParseError):
+            doc = None
+        if doc is not None:
+            kind = doc.tag
+            power = doc.find("power")
+            if kind == "electric_engine" and power is not None:
+                try:
+                    factor = 1.0 if (power.get("unit") or "WATTS").upper().startswith("WATT") else 745.7
+                    power_w = float(power.text) * factor
+                except (TypeError, ValueError):
+                    power_w = None
+        out.append((name, kind, power_w))
+    return out
+
+
 class Session:
     """A loaded JSBSim aircraft at a flight condition's configuration.
 
@@ -839,6 +874,31 @@ class Session:
         if self.throttle_index is None:
             return 0.0
         return sum([get() for get in self._get_thrust]) * N_PER_LBF
+
+    def engines_without_thrust(self) -> str:
+        """Why the engines may give no thrust, in the model's terms: each engine's file and kind,
+        and whether JSBSim has it running (for a trim whose thrust does not move with the throttle).
+
+        A liquid rocket's thrust is its propellant flow over the time step (FGRocket), which a
+        zero-dt evaluation has not; an electric engine of 0 W is a model without power (the
+        Pterosaur's ``dummy``); a piston engine stops when its RPM falls below 80 % of idle,
+        without spark or without fuel flow (FGPiston::doEngineStartup).
+        """
+        xml = self.runtime.root / "aircraft" / self.runtime.model / f"{self.runtime.model}.xml"
+        parts = []
+        for i, (name, kind, power_w) in enumerate(_engine_files(xml, self.runtime.root)):
+            kind_text = kind.replace("_", " ") if kind else "engine of unknown kind"
+            if kind == "electric_engine" and power_w == 0.0:
+                state = "of 0 W: the model gives it no power"
+            elif kind == "rocket_engine":
+                state = "whose thrust JSBSim computes from the propellant burnt over a time step, none at dt = 0"
+            else:
+                running = self.has_property(f"propulsion/engine[{i}]/set-running") and \
+                    self.get_property(f"propulsion/engine[{i}]/set-running") > 0.5
+                state = "running" if running else "not running"
+            article = "an" if kind_text[0] in "aeiou" else "a"
+            parts.append(f"engine {i} {name!r}, {article} {kind_text} {state}")
+        return "; ".join(parts) if parts else "no engine"
 
     def propeller_rpms(self) -> list[float]:
         """RPM of each engine's propeller now, in engine order (engines without one left out)."""

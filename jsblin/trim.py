@@ -633,7 +633,7 @@ def _trim(session: Session, strict: bool, log: Callable[[str], None] | None) -> 
         # may leave the useless throttle at either end).
         axis, value = _worst(r)
         raise TrimError(f"no trim at {cond.description or 'this condition'}: the engines give the same thrust "
-                        f"({session.thrust_n():.0f} N) at every throttle (not running?); {axis} residual "
+                        f"({session.thrust_n():.0f} N) at every throttle ({session.engines_without_thrust()}); {axis} residual "
                         f"{value:+.3g} {_RESIDUAL_UNITS[RESIDUAL_NAMES.index(axis)]}", axis, value)
     if not ok and thr_pinned_hi:
         # Level flight needs more thrust than the engines give: how much short is it?
@@ -677,7 +677,7 @@ def _trim(session: Session, strict: bool, log: Callable[[str], None] | None) -> 
             lim += (f" (the {' and '.join(held)} cannot hold {steady.sideslip_deg:g} deg of sideslip at "
                     f"this condition)")
         if problem.i_thr is not None and not problem.free_gamma and _thrust_is_dead(problem, z):
-            lim += "; the engines give the same thrust at every throttle (not running?)"
+            lim += f"; the engines give the same thrust at every throttle ({session.engines_without_thrust()})"
         unit = _RESIDUAL_UNITS[RESIDUAL_NAMES.index(axis)]
         raise TrimError(f"no trim at {cond.description or 'this condition'}: {axis} residual {value:+.3g} {unit} "
                         f"(allowed {_TOL[RESIDUAL_NAMES.index(axis)]:g}){lim}", axis, value)
