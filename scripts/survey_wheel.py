@@ -14,14 +14,17 @@ at which the aircraft flies at a lift coefficient C_L (q = W / (S C_L), with the
 sea-level density, since calibrated and equivalent airspeed agree at these speeds). The
 ladder tries C_L = 0.5 at 5000 ft (a cruise lift coefficient), then 0.7 and 0.35 there,
 0.5 at 10000 ft, 0.7 at 2000 ft, 0.5 at 20000 ft, then 1.0 at 1000 ft (slow flight), and
-takes the first that trims level (a rung faster than one that ran out of thrust is skipped); the table says which (``5000 ft 232 kt (CL 0.5)``). A stall
+takes the first that trims level (a rung faster than one that ran out of thrust is skipped); the table says which (``5000 ft 232 kt (CL 0.5)``) and
+the kind of steady flight (``level``; ``glide`` for gliders and airplanes whose engines give no
+thrust, flown on the same ladder once jsblin has the steady glide: see ``_glide_condition``,
+the one hook to connect). A stall
 speed is not in a JSBSim file as a number, but the lift coefficients stay below the
 C_L,max of any airplane (about 1.2 to 1.6 clean).
 
 Not every model of the wheel is an airplane: airships and balloons (``<buoyant_forces>``),
 rotorcraft (a rotor in the propulsion), and objects without a wing (balls, a bomb, a
-quadcopter, the blank template) are listed as not airplanes and not flown; gliders (no
-engine) are listed as not trimmed, because jsblin's trim flies powered level flight.
+quadcopter, the blank template) and launch vehicles (no aerodynamic pitching moment) are listed
+as not airplanes and not flown; gliders (no engine) go to the glide ladder only.
 
 Each aircraft runs in its own subprocess with a timeout (a JSBSim model can crash or
 hang), so one bad model costs only its own row. Progress goes to stderr.
@@ -75,6 +78,9 @@ def _classify(xml: Path) -> str:
     text = xml.read_text(encoding="utf-8", errors="replace").lower()
     if "<rotor" in text or "rotor" in " ".join(t.get("file", "").lower() for t in top.iter("thruster")):
         return "not an airplane: a rotorcraft"
+    aero = top.find("aerodynamics")
+    if aero is not None and aero.find("axis[@name='PITCH']") is None:
+        return "not an airplane: no aerodynamic pitching moment (no PITCH axis: a launch vehicle steered by its engines)"
     area = top.find("metrics/wingarea")
     try:
         area_ft2 = float(area.text) * (10.7639 if (area.get("unit") or "FT2").upper() == "M2" else 1.0)
@@ -82,10 +88,36 @@ def _classify(xml: Path) -> str:
         area_ft2 = 0.0
     if area_ft2 < _MIN_WING_FT2:
         return f"not an airplane: no wing (wing area {area_ft2:g} ft^2)"
-    prop = top.find("propulsion")
-    if prop is None or not prop.findall("engine"):
-        return "not trimmed: a glider (no engine); jsblin's trim flies powered level flight"
     return ""
+
+
+def _is_glider(xml: Path) -> bool:
+    """No engine: flown on the glide ladder only."""
+    prop = ET.parse(xml).getroot().find("propulsion")
+    return prop is None or not prop.findall("engine")
+
+
+# ---------------------------------------------------------------- the glide hook
+
+
+def _glide_condition(config, alt_ft: float, vc_kt: float):
+    """The condition of a steady unpowered glide at ``alt_ft`` and ``vc_kt``, or None while jsblin
+    has none.
+
+    Issue 13 item 2 gives every command a ``--glide`` condition flag (throttle at idle or engines
+    off, flight-path angle solved); it is built on the ``kinds`` branch. When
+    ``jsblin.conditions.explicit_condition`` accepts ``glide=True``, this survey flies the gliders
+    (and the airplanes whose engines give no thrust) on the glide ladder through it; until then
+    their rows say they need it.
+    """
+    import inspect
+
+    from jsblin.conditions import explicit_condition
+
+    if "glide" not in inspect.signature(explicit_condition).parameters:
+        return None
+    return explicit_condition(config.name, altitude_ft=alt_ft, vc_kt=round(vc_kt), mach=None, gamma_deg=None,
+                              glide=True)
 
 
 def _models(root: Path) -> list[str]:
@@ -99,11 +131,9 @@ def _one(name: str, root: str | None, with_states: tuple[str, ...] = (), fcs: st
          check: bool = True) -> dict:
     """Find a condition, trim, linearize and validate ``name``: the survey row as a dict."""
     from jsblin.aircraft import resolve_config
-    from jsblin.conditions import explicit_condition, vc_kt_to_mach
-    from jsblin.errors import JsblinError
+    from jsblin.conditions import explicit_condition
     from jsblin.linearize import linearize
     from jsblin.session import Session
-    from jsblin.trim import trim
     from jsblin.validate import validate, validation_session
 
     t0 = time.perf_counter()
@@ -113,40 +143,25 @@ def _one(name: str, root: str | None, with_states: tuple[str, ...] = (), fcs: st
     session = Session(config, jroot, first, fcs or config.default_fcs, with_states=with_states)
     weight_lb = session.get_property("inertia/weight-lbs")
     wing_ft2 = session.get_property("metrics/Sw-sqft")
-    tried = []
-    tp = None
-    too_fast_kt = math.inf  # a trim short of thrust at this CAS rules out faster ones
-    for alt_ft, cl in _LADDER:
-        q_psf = weight_lb / (wing_ft2 * cl)
-        vc_kt = math.sqrt(2.0 * q_psf / _RHO0_SLUG_FT3) / _FPS_PER_KT
-        label = f"{alt_ft:g} ft {vc_kt:.0f} kt (CL {cl:g})"
-        if vc_kt_to_mach(vc_kt, alt_ft * 0.3048) > 0.9:
-            tried.append(f"{label}: above Mach 0.9")
-            continue
-        if vc_kt >= too_fast_kt:
-            tried.append(f"{label}: not tried (short of thrust at {too_fast_kt:.0f} kt)")
-            continue
-        cond = explicit_condition(config.name, altitude_ft=alt_ft, vc_kt=round(vc_kt), mach=None, gamma_deg=None)
-        try:
-            session.retarget(cond)
-            point = trim(session, strict=True)
-        except JsblinError as exc:
-            message = str(exc).splitlines()[0]
-            tried.append(f"{label}: {message}")
-            if "more thrust than the engines give" in message or "at its limit: throttle" in message:
-                too_fast_kt = min(too_fast_kt, vc_kt)
-            continue
-        if point.converged and point.how == "level":
-            tp, row["condition"] = point, label
-            break
-        tried.append(f"{label}: {point.how}")
+    tried: list[str] = []
+    glider = _is_glider(Path(jroot) / "aircraft" / config.jsbsim_model / f"{config.jsbsim_model}.xml")
+    tp, label, kind = (None, "", "") if glider else _ladder(session, config, weight_lb, wing_ft2, "level", tried)
+    unpowered = glider or any("the same thrust" in t for t in tried)
+    if tp is None and unpowered:
+        tp, label, kind = _ladder(session, config, weight_lb, wing_ft2, "glide", tried)
     row["tried"] = tried
     if tp is None:
-        row["trim"] = "no level trim on the ladder; " + (tried[-1] if tried else "no condition tried")
+        if unpowered and _glide_condition(config, 5000.0, 100.0) is None:
+            why = ("a glider (no engine)" if glider else "its engines give no thrust") + \
+                  ": needs the steady glide (--glide, issue 13 item 2), which this jsblin has not"
+            row["trim"] = why + ("" if glider else "; level: " + tried[-1])
+        else:
+            row["trim"] = "no trim on the ladder; " + (tried[-1] if tried else "no condition tried")
         row["verdict"] = "not trimmed"
         row["time_s"] = time.perf_counter() - t0
         return row
-    row["trim"] = f"level, alpha {tp.alpha_deg:.2f} deg"
+    row["condition"], row["kind"] = label, kind
+    row["trim"] = f"{kind}, alpha {tp.alpha_deg:.2f} deg" + (f", gamma {tp.gamma_deg:.2f} deg" if kind != "level" else "")
     model = linearize(session, tp)
     row["inputs"] = [f"{n} [{u}]" for n, u in zip(model.inputs, model.input_units)]
     if not check:
@@ -168,6 +183,45 @@ def _one(name: str, root: str | None, with_states: tuple[str, ...] = (), fcs: st
     row["fastest_mode_per_s"] = result.fastest_mode_per_s
     row["time_s"] = time.perf_counter() - t0
     return row
+
+
+def _ladder(session, config, weight_lb: float, wing_ft2: float, kind: str, tried: list[str]):
+    """The first condition of the ladder that trims as ``kind`` (``"level"`` or ``"glide"``):
+    ``(trim point, label, kind)``, or ``(None, "", "")``; every rung tried is appended to ``tried``."""
+    from jsblin.conditions import explicit_condition, vc_kt_to_mach
+    from jsblin.errors import JsblinError
+    from jsblin.trim import trim
+
+    too_fast_kt = math.inf  # a trim short of thrust at this CAS rules out faster ones
+    for alt_ft, cl in _LADDER:
+        q_psf = weight_lb / (wing_ft2 * cl)
+        vc_kt = math.sqrt(2.0 * q_psf / _RHO0_SLUG_FT3) / _FPS_PER_KT
+        label = f"{alt_ft:g} ft {vc_kt:.0f} kt (CL {cl:g})"
+        if vc_kt_to_mach(vc_kt, alt_ft * 0.3048) > 0.9:
+            tried.append(f"{label}: above Mach 0.9")
+            continue
+        if vc_kt >= too_fast_kt:
+            tried.append(f"{label}: not tried (short of thrust at {too_fast_kt:.0f} kt)")
+            continue
+        if kind == "glide":
+            cond = _glide_condition(config, alt_ft, vc_kt)
+            if cond is None:
+                return None, "", ""
+        else:
+            cond = explicit_condition(config.name, altitude_ft=alt_ft, vc_kt=round(vc_kt), mach=None, gamma_deg=None)
+        try:
+            session.retarget(cond)
+            point = trim(session, strict=True)
+        except JsblinError as exc:
+            message = str(exc).splitlines()[0]
+            tried.append(f"{label} ({kind}): {message}")
+            if "more thrust than the engines give" in message or "at its limit: throttle" in message:
+                too_fast_kt = min(too_fast_kt, vc_kt)
+            continue
+        if point.converged and (point.how == "level" if kind == "level" else point.how != "level"):
+            return point, label, kind
+        tried.append(f"{label} ({kind}): {point.how}")
+    return None, "", ""
 
 
 def _child(name: str, root: str | None, out: str, with_states: tuple[str, ...] = (), fcs: str | None = None,
@@ -237,12 +291,12 @@ def _table(rows: list[dict]) -> str:
     sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
     from jsblin._text import format_table
 
-    head = ["aircraft", "condition", "trim"] + list(_AXES) + ["verdict", "step", "time"]
-    body = [[r["aircraft"], r.get("condition") or "-", _short(r.get("trim") or "-")]
+    head = ["aircraft", "condition", "kind", "trim"] + list(_AXES) + ["verdict", "step", "time"]
+    body = [[r["aircraft"], r.get("condition") or "-", r.get("kind") or "-", _short(r.get("trim") or "-")]
             + [_cell(r.get("axes", {}).get(a)) for a in _AXES]
             + [r.get("verdict", ""), _step_cell(r.get("step")), f"{r.get('time_s', float('nan')):.1f} s"]
             for r in rows]
-    return format_table(head, body, "lll" + "l" * len(_AXES) + "llr")
+    return format_table(head, body, "llll" + "l" * len(_AXES) + "llr")
 
 
 def _step_cell(step: dict | None) -> str:
@@ -258,14 +312,14 @@ def _csv(rows: list[dict]) -> str:
 
     buf = io.StringIO()
     w = csv.writer(buf)
-    head = ["aircraft", "condition", "trim", "verdict", "time_s", "dt_s", "step_capped"]
+    head = ["aircraft", "condition", "kind", "trim", "verdict", "time_s", "dt_s", "step_capped"]
     for a in _AXES:
         head += [f"{a}_verdict", f"{a}_worst_state", f"{a}_normalized_rms"]
     head += ["reasons"]
     w.writerow(head)
     for r in rows:
         step = r.get("step") or {}
-        cells = [r["aircraft"], r.get("condition", ""), r.get("trim", ""), r.get("verdict", ""),
+        cells = [r["aircraft"], r.get("condition", ""), r.get("kind", ""), r.get("trim", ""), r.get("verdict", ""),
                  f"{r.get('time_s', float('nan')):.3f}", f"{step['dt_s']:.6g}" if step else "",
                  str(step.get("capped", "")).lower()]
         for a in _AXES:
