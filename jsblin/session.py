@@ -642,16 +642,20 @@ class Session:
         Boeing314 stalled their engines there, and nothing restarts them. So the position,
         altitude and airspeed of the condition are written first and the models run once;
         the controls FlightGear gives every engine (mixture full rich, magnetos both: FGControls'
-        defaults, ``/sim/presets/running``) are set before the start.
+        defaults, ``/sim/presets/running``) are set before the start. Models without a piston
+        engine are started where JSBSim loaded them, as before.
         """
         fdm = self._fdm
-        for name, value in (("ic/lat-geod-rad", 0.0), ("ic/long-gc-rad", 0.0),
+        # FGPiston alone ties map-inhg; other propeller engines keep JSBSim's load state (the
+        # C130's turbine-driven propellers, whose RPM a start moves where nothing holds it).
+        pistons = any(self._pm.hasNode(f"propulsion/engine[{i}]/map-inhg") for i in range(self.n_engines))
+        for name, value in () if not pistons else (("ic/lat-geod-rad", 0.0), ("ic/long-gc-rad", 0.0),
                             ("ic/h-sl-ft", self.alt_m / M_PER_FT),
                             ("ic/terrain-elevation-ft", self.alt_m / M_PER_FT - _GROUND_CLEARANCE_FT)):
             self.set_property(name, value)
-        if condition.mach is not None and condition.hold == "mach":
+        if pistons and condition.mach is not None and condition.hold == "mach":
             self.set_property("ic/mach", condition.mach)
-        elif condition.vc_kt is not None:
+        elif pistons and condition.vc_kt is not None:
             self.set_property("ic/vc-kts", condition.vc_kt)
         for i in range(self.n_engines):
             mixture = f"fcs/mixture-cmd-norm[{i}]"
@@ -659,11 +663,12 @@ class Session:
                 self.set_property(mixture, 1.0)
         if self.has_property("propulsion/magneto_cmd"):
             self.set_property("propulsion/magneto_cmd", 3)
-        with _quiet_fds():
-            try:
-                fdm.run_ic()
-            except Exception:  # noqa: BLE001 - the first pass of _place names the failure
-                pass
+        if pistons:
+            with _quiet_fds():
+                try:
+                    fdm.run_ic()
+                except Exception:  # noqa: BLE001 - the first pass of _place names the failure
+                    pass
         fdm.get_propulsion().init_running(-1)
 
     def at_step(self, dt_s: float) -> "Session":

@@ -78,9 +78,6 @@ def _classify(xml: Path) -> str:
     text = xml.read_text(encoding="utf-8", errors="replace").lower()
     if "<rotor" in text or "rotor" in " ".join(t.get("file", "").lower() for t in top.iter("thruster")):
         return "not an airplane: a rotorcraft"
-    aero = top.find("aerodynamics")
-    if aero is not None and aero.find("axis[@name='PITCH']") is None:
-        return "not an airplane: no aerodynamic pitching moment (no PITCH axis: a launch vehicle steered by its engines)"
     area = top.find("metrics/wingarea")
     try:
         area_ft2 = float(area.text) * (10.7639 if (area.get("unit") or "FT2").upper() == "M2" else 1.0)
@@ -88,6 +85,10 @@ def _classify(xml: Path) -> str:
         area_ft2 = 0.0
     if area_ft2 < _MIN_WING_FT2:
         return f"not an airplane: no wing (wing area {area_ft2:g} ft^2)"
+    aero = top.find("aerodynamics")  # (a model may keep its aerodynamics in another file: not read)
+    if aero is not None and aero.get("file") is None and aero.findall("axis") \
+            and aero.find("axis[@name='PITCH']") is None:
+        return "not an airplane: no aerodynamic pitching moment (no PITCH axis: a launch vehicle steered by its engines)"
     return ""
 
 
