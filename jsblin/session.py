@@ -632,43 +632,47 @@ class Session:
             raise ModelLoadError(f"JSBSim cannot run {self.config.jsbsim_model!r}{at}: {failure}{hint}")
 
     def _start_pistons(self, condition: FlightCondition) -> None:
-        """Start the engines in flight at the condition, as FlightGear starts a model "in air, running".
+        """Start the engines; a piston engine that stalls where JSBSim loaded it is started again in
+        flight at the condition, as FlightGear starts a model "in air, running".
 
         ``set-running`` does not start a piston engine; FGPropulsion::InitRunning does, and
         its steady-state solve (0.5-s steps) then decides whether the engine keeps running:
         FGPiston stops it when the RPM falls below 80 % of idle, with no spark (magnetos
-        off) or no fuel flow. Started at JSBSim's load state (standing still, before any
-        pass has computed the air data) the constant-speed propellers of the c182, c310 and
-        Boeing314 stalled their engines there, and nothing restarts them. So the position,
-        altitude and airspeed of the condition are written first and the models run once;
-        the controls FlightGear gives every engine (mixture full rich, magnetos both: FGControls'
-        defaults, ``/sim/presets/running``) are set before the start. Models without a piston
-        engine are started where JSBSim loaded them, as before.
+        off) or no fuel flow, and nothing restarts it. Started at JSBSim's load state (standing
+        still, before any pass has computed the air data) the constant-speed propellers of the
+        c182, c310 and Boeing314 stalled their engines there. For them the position, altitude
+        and airspeed of the condition are written and the models run, the controls FlightGear
+        gives every engine (mixture full rich, magnetos both: FGControls' defaults,
+        ``/sim/presets/running``) are set, and InitRunning starts them again. Engines that run
+        from the first start keep it (the Short_S23's, whose propellers a start in flight
+        leaves at other RPM: it would no longer trim at 98 kt), and so do models without a
+        piston engine (FGPiston alone ties ``map-inhg``).
         """
         fdm = self._fdm
-        # FGPiston alone ties map-inhg; other propeller engines keep JSBSim's load state (the
-        # C130's turbine-driven propellers, whose RPM a start moves where nothing holds it).
-        pistons = any(self._pm.hasNode(f"propulsion/engine[{i}]/map-inhg") for i in range(self.n_engines))
-        for name, value in () if not pistons else (("ic/lat-geod-rad", 0.0), ("ic/long-gc-rad", 0.0),
+        if self.has_property("propulsion/magneto_cmd"):
+            self.set_property("propulsion/magneto_cmd", 3)
+        fdm.get_propulsion().init_running(-1)
+        stalled = [i for i in range(self.n_engines) if self._pm.hasNode(f"propulsion/engine[{i}]/map-inhg")
+                   and self.get_property(f"propulsion/engine[{i}]/set-running") < 0.5]
+        if not stalled:
+            return
+        for name, value in (("ic/lat-geod-rad", 0.0), ("ic/long-gc-rad", 0.0),
                             ("ic/h-sl-ft", self.alt_m / M_PER_FT),
                             ("ic/terrain-elevation-ft", self.alt_m / M_PER_FT - _GROUND_CLEARANCE_FT)):
             self.set_property(name, value)
-        if pistons and condition.mach is not None and condition.hold == "mach":
+        if condition.mach is not None and condition.hold == "mach":
             self.set_property("ic/mach", condition.mach)
-        elif pistons and condition.vc_kt is not None:
+        elif condition.vc_kt is not None:
             self.set_property("ic/vc-kts", condition.vc_kt)
         for i in range(self.n_engines):
             mixture = f"fcs/mixture-cmd-norm[{i}]"
             if self.has_property(mixture):
                 self.set_property(mixture, 1.0)
-        if self.has_property("propulsion/magneto_cmd"):
-            self.set_property("propulsion/magneto_cmd", 3)
-        if pistons:
-            with _quiet_fds():
-                try:
-                    fdm.run_ic()
-                except Exception:  # noqa: BLE001 - the first pass of _place names the failure
-                    pass
+        with _quiet_fds():
+            try:
+                fdm.run_ic()
+            except Exception:  # noqa: BLE001 - the first pass of _place names the failure
+                pass
         fdm.get_propulsion().init_running(-1)
 
     def at_step(self, dt_s: float) -> "Session":
