@@ -102,23 +102,17 @@ def _is_glider(xml: Path) -> bool:
 
 
 def _glide_condition(config, alt_ft: float, vc_kt: float):
-    """The condition of a steady unpowered glide at ``alt_ft`` and ``vc_kt``, or None while jsblin
-    has none.
-
-    Issue 13 item 2 gives every command a ``--glide`` condition flag (throttle at idle or engines
-    off, flight-path angle solved); it is built on the ``kinds`` branch. When
-    ``jsblin.conditions.explicit_condition`` accepts ``glide=True``, this survey flies the gliders
-    (and the airplanes whose engines give no thrust) on the glide ladder through it; until then
-    their rows say they need it.
-    """
-    import inspect
-
+    """The condition of a steady unpowered glide at ``alt_ft`` and ``vc_kt`` (issue 13 item 2's
+    ``--glide``: throttle at idle or engines off, flight-path angle solved), or None where jsblin
+    has no glide (``jsblin.steady`` absent)."""
+    try:
+        from jsblin.steady import steady_flight
+    except ImportError:
+        return None
     from jsblin.conditions import explicit_condition
 
-    if "glide" not in inspect.signature(explicit_condition).parameters:
-        return None
-    return explicit_condition(config.name, altitude_ft=alt_ft, vc_kt=round(vc_kt), mach=None, gamma_deg=None,
-                              glide=True)
+    return explicit_condition(config.name, altitude_ft=alt_ft, vc_kt=round(vc_kt), mach=None,
+                              gamma_deg=None).with_steady(steady_flight(glide=True))
 
 
 def _models(root: Path) -> list[str]:
@@ -154,7 +148,7 @@ def _one(name: str, root: str | None, with_states: tuple[str, ...] = (), fcs: st
     if tp is None:
         if unpowered and _glide_condition(config, 5000.0, 100.0) is None:
             why = ("a glider (no engine)" if glider else "its engines give no thrust") + \
-                  ": needs the steady glide (--glide, issue 13 item 2), which this jsblin has not"
+                  ": needs the steady glide (--glide), which this jsblin has not"
             row["trim"] = why + ("" if glider else "; level: " + tried[-1])
         else:
             row["trim"] = "no trim on the ladder; " + (tried[-1] if tried else "no condition tried")
