@@ -32,17 +32,37 @@ def table():
 
 def test_plot_modes_marks_every_root(table, tmp_path):
     """plot_modes puts one marker exactly at each root of TM-78710 Table II's modes in the s-plane and one
-    label per mode."""
+    label per mode (in the main map, or in the zoomed inset for the modes near the origin)."""
     artists = plot_modes(table)
+    inset_texts = [a.get_text() for a in artists["inset"][1:] if hasattr(a, "get_text")]
     for m in table:
-        scatter, label = artists[m.name]
+        scatter = artists[m.name][0]
         offsets = np.asarray(scatter.get_offsets())
         assert sorted(map(tuple, offsets)) == sorted((x.real, x.imag) for x in m.eigenvalues)
-        assert label.get_text() == m.name
+        labels = [a.get_text() for a in artists[m.name][1:]] + [t for t in inset_texts if t == m.name]
+        assert labels == [m.name]
     fig = artists["legend"][0].figure
     fig.savefig(tmp_path / "splane.png")
     assert (tmp_path / "splane.png").stat().st_size > 0
     plt.close(fig)
+
+
+def test_plot_modes_constant_damping_lines(table):
+    """Each constant-damping line of the s-plane map is the ray at arccos(zeta) from the negative real axis
+    (Im/Re = -sqrt(1 - zeta^2)/zeta, from s = -zeta wn + i wn sqrt(1 - zeta^2)), both quadrants, labelled
+    "ζ = ..." (slope to 1e-12)."""
+    ratios = (0.2, 0.5, 0.8)
+    artists = plot_modes(table, damping_ratios=ratios)
+    lines = [a for a in artists["damping_lines"] if hasattr(a, "get_xydata")]
+    texts = [a.get_text() for a in artists["damping_lines"] if hasattr(a, "get_text")]
+    assert texts == ["ζ = 0.2", "ζ = 0.5", "ζ = 0.8"]
+    assert len(lines) == 2 * len(ratios)
+    for k, zeta in enumerate(ratios):
+        for line in lines[2 * k:2 * k + 2]:
+            (x0, y0), (x1, y1) = line.get_xydata()
+            assert (x0, y0) == (0.0, 0.0) and x1 < 0.0
+            assert abs(abs(y1 / x1) - np.sqrt(1 - zeta ** 2) / zeta) < 1e-12
+    plt.close(artists["legend"][0].figure)
 
 
 def test_plot_mode_comparison_one_marker_per_condition(table):

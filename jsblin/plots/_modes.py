@@ -23,8 +23,21 @@ _FIGURE_LABELS = {
 _CG_MARKERS = ("o", "^", "s", "D", "v")
 
 
-def plot_modes(table: Any, ax: Any = None) -> dict[str, list[Any]]:
-    """The roots of a model in the s-plane, each labelled with its mode's name.
+_DAMPING_RATIOS = (0.1, 0.2, 0.35, 0.5, 0.7, 0.9)
+"""Constant-damping-ratio lines of the s-plane map: 0.35 and 0.08-0.3 bracket MIL-F-8785C's
+short-period and Dutch-roll level-1 limits; the others fill the quadrant."""
+
+
+def plot_modes(table: Any, ax: Any = None, damping_ratios: Any = _DAMPING_RATIOS,
+               inset: bool = True) -> dict[str, list[Any]]:
+    """The s-plane map of a model: its roots, each labelled with its mode's name, over
+    lines of constant damping ratio, with a zoomed inset of the roots near the origin.
+
+    A root ``s = -zeta omega_n + i omega_n sqrt(1 - zeta^2)`` lies on the ray from the
+    origin at angle ``arccos(zeta)`` from the negative real axis; each ray is drawn and
+    labelled ``zeta = ...``. When some roots are within a tenth of the largest root's
+    modulus (the phugoid, spiral and heading beside the short period), an inset draws
+    the region around them at its own scale, so they do not sit on each other.
 
     Parameters
     ----------
@@ -32,16 +45,68 @@ def plot_modes(table: Any, ax: Any = None) -> dict[str, list[Any]]:
         From :func:`jsblin.modes.analyze_modes`.
     ax : matplotlib.axes.Axes, optional
         Axes to draw into; a new figure is made when omitted.
+    damping_ratios : sequence of float
+        Damping ratios of the constant-damping lines, each in (0, 1); empty for none.
+    inset : bool
+        Draw the zoomed inset when the roots near the origin crowd (default True).
 
     Returns
     -------
     dict of str to list of artists
-        Per mode name its marker collection(s) and label(s); ``"axes_lines"`` the zero lines.
+        Per mode name its marker collection(s) and label(s); ``"axes_lines"`` the zero
+        lines; ``"damping_lines"`` per ratio its line and label; ``"inset"`` the inset
+        axes (empty when none) followed by its marker collections; ``"legend"``.
     """
     import matplotlib.pyplot as plt
+    import numpy as np
 
     if ax is None:
-        _, ax = plt.subplots(figsize=(7.0, 4.8), layout="constrained")
+        _, ax = plt.subplots(figsize=(7.5, 5.2), layout="constrained")
+    roots = np.array([x for m in table.modes for x in m.eigenvalues], dtype=complex)
+    scale = float(np.max(np.abs(roots))) if roots.size else 1.0
+    scale = scale if scale > 0.0 else 1.0
+    near = roots[np.abs(roots) < 0.1 * scale]
+    zoomed = inset and near.size >= 2
+    # the modes the inset shows are named there, not in the crowd at the main map's origin
+    named_in_inset = {m.name for m in table.modes if zoomed and all(abs(x) < 0.1 * scale for x in m.eigenvalues)}
+    artists: dict[str, list[Any]] = _draw_roots(ax, table, label_modes={m.name for m in table.modes} - named_in_inset,
+                                                legend=True)
+    lines = [ax.axhline(0.0, color="0.6", linewidth=0.8, zorder=1),
+             ax.axvline(0.0, color="0.6", linewidth=0.8, zorder=1)]
+    artists["axes_lines"] = lines
+    ax.set_xlabel("real part, 1/s")
+    ax.set_ylabel("imaginary part, rad/s")
+    ax.set_title("roots of A, with lines of constant damping ratio ζ", fontsize=10)
+    ax.grid(True, linewidth=0.4, alpha=0.5)
+    _frame(ax, roots, scale)
+    artists["damping_lines"] = _damping_lines(ax, damping_ratios, labels=True)
+    artists["inset"] = []
+    if zoomed:
+        zoom = 1.3 * float(np.max(np.abs(near))) or 0.01 * scale
+        # lower left: the left half-plane far from the origin and below the axis holds no root
+        # of an airplane's usual modes (the conjugates of the short period and Dutch roll are
+        # nearer the origin than the roll root's |s|)
+        box = ax.inset_axes((0.09, 0.05, 0.34, 0.38))
+        inner = _draw_roots(box, table, label_modes=named_in_inset, legend=False, fontsize=6)
+        box.axhline(0.0, color="0.6", linewidth=0.6, zorder=1)
+        box.axvline(0.0, color="0.6", linewidth=0.6, zorder=1)
+        box.set_xlim(-zoom, 0.35 * zoom + max(0.0, float(np.max(near.real))))
+        box.set_ylim(-zoom if np.any(near.imag < 0) else -0.15 * zoom, zoom)
+        _damping_lines(box, damping_ratios, labels=False)
+        box.tick_params(labelsize=6)
+        box.set_title(f"zoom near the origin, |s| < {zoom:.2g}", fontsize=7)
+        box.grid(True, linewidth=0.3, alpha=0.5)
+        box.set_facecolor("white")
+        box.set_zorder(4)
+        artists["inset"] = [box] + [a for v in inner.values() for a in v]
+    artists["legend"] = [ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), title="mode",
+                                   title_fontsize=8)]
+    return artists
+
+
+def _draw_roots(ax: Any, table: Any, label_modes: set, legend: bool, fontsize: float = 8
+                ) -> dict[str, list[Any]]:
+    """One marker collection per mode (x oscillatory, o real), named beside it for ``label_modes``."""
     artists: dict[str, list[Any]] = {}
     # Real roots crowd near the origin (spiral, heading): stagger their labels.
     real_offsets = iter([(5, 6), (5, -12), (5, 18), (5, -24), (5, 30), (5, -36)] * 2)
@@ -49,23 +114,59 @@ def plot_modes(table: Any, ax: Any = None) -> dict[str, list[Any]]:
         color = _MODE_COLORS.get(m.name, "k")
         xs = [x.real for x in m.eigenvalues]
         ys = [x.imag for x in m.eigenvalues]
-        label = m.name + (" (split)" if m.split else "") + (" (mixed)" if m.mixed else "")
-        sc = ax.scatter(xs, ys, marker="x" if m.oscillatory else "o", s=48, color=color,
-                        facecolors=color if m.oscillatory else "none", label=label, zorder=3)
-        top = max(m.eigenvalues, key=lambda x: x.imag)
-        offset = (5, 5) if m.oscillatory else next(real_offsets, (5, 5))
-        txt = ax.annotate(m.name, (top.real, top.imag), textcoords="offset points", xytext=offset,
-                          fontsize=8, color=color)
-        artists.setdefault(m.name, []).extend([sc, txt])
-    lines = [ax.axhline(0.0, color="0.6", linewidth=0.8, zorder=1),
-             ax.axvline(0.0, color="0.6", linewidth=0.8, zorder=1)]
-    artists["axes_lines"] = lines
-    ax.set_xlabel("real part, 1/s")
-    ax.set_ylabel("imaginary part, rad/s")
-    ax.set_title("roots of A")
-    ax.grid(True, linewidth=0.4, alpha=0.5)
-    artists["legend"] = [ax.legend(fontsize=8, loc="best")]
+        label = m.name.replace("_", " ") + (" (split)" if m.split else "") + (" (mixed)" if m.mixed else "")
+        sc = ax.scatter(xs, ys, marker="x" if m.oscillatory else "o", s=48 if legend else 30, color=color,
+                        facecolors=color if m.oscillatory else "none", label=label if legend else None,
+                        zorder=3)
+        artists.setdefault(m.name, []).append(sc)
+        if m.name in label_modes:
+            top = max(m.eigenvalues, key=lambda x: x.imag)
+            offset = (5, 5) if m.oscillatory else next(real_offsets, (5, 5))
+            artists[m.name].append(ax.annotate(m.name, (top.real, top.imag), textcoords="offset points",
+                                               xytext=offset, fontsize=fontsize, color=color))
     return artists
+
+
+def _frame(ax: Any, roots: Any, scale: float) -> None:
+    """Limits that hold every root with a margin and show the left half-plane where the rays are."""
+    import numpy as np
+
+    re_lo = min(float(np.min(roots.real)) if roots.size else -scale, 0.0)
+    re_hi = max(float(np.max(roots.real)) if roots.size else 0.0, 0.0)
+    im_hi = max(float(np.max(np.abs(roots.imag))) if roots.size else 0.0, 0.25 * scale)
+    pad_x = 0.12 * max(re_hi - re_lo, 1e-9)
+    ax.set_xlim(re_lo - pad_x, re_hi + max(pad_x, 0.05 * scale))
+    ax.set_ylim(-1.15 * im_hi, 1.15 * im_hi)
+
+
+def _damping_lines(ax: Any, damping_ratios: Any, labels: bool) -> list[Any]:
+    """Rays of constant damping ratio in both quadrants of the left half-plane, to the axes' edge."""
+    import numpy as np
+
+    x_lo, _ = ax.get_xlim()
+    _, y_hi = ax.get_ylim()
+    out: list[Any] = []
+    for k, zeta in enumerate(damping_ratios):
+        if not 0.0 < zeta < 1.0:
+            from jsblin.errors import UsageError
+
+            raise UsageError(f"damping ratios must be in (0, 1), got {zeta:g}")
+        slope = np.sqrt(1.0 - zeta * zeta) / zeta  # |Im| / |Re| along the ray
+        # the ray ends where it leaves the axes: at the left edge or at the top
+        r = min(-x_lo, y_hi / slope)
+        for sign in (1.0, -1.0):
+            (line,) = ax.plot([0.0, -r], [0.0, sign * slope * r], color="0.45", linestyle=":", linewidth=0.8,
+                              zorder=1)
+            line.set_clip_on(True)
+            out.append(line)
+        if labels:
+            # inside the axes, where the ray is still clear of the edge and the title
+            at = 0.92 if k % 2 == 0 else 0.72  # neighbouring rays' labels at different heights
+            out.append(ax.annotate(f"ζ = {zeta:g}", (-at * r, at * slope * r), textcoords="offset points",
+                                   xytext=(3, -3), fontsize=7, color="0.35", ha="left", va="top"))
+    ax.set_xlim(x_lo, ax.get_xlim()[1])
+    ax.set_ylim(ax.get_ylim())
+    return out
 
 
 def plot_mode_comparison(comparison: Any, axes: Any = None) -> dict[str, list[Any]]:
