@@ -165,15 +165,20 @@ def test_json_npz_mat_round_trips_of_a_real_737_model(trimmed, tmp_path):
 
 def test_trim_and_linearize_command_writes_the_documented_files(tmp_path):
     """`jsblin trim-and-linearize 737 --condition V -o DIR --format json,npz,mat` (a real
-    subprocess): exit 0, the three files, and linear_model.json with DESIGN.md's keys and
-    shapes; its A equals the NPZ's and the MAT's exactly."""
+    subprocess): exit 0, the three files and the s-plane map (a PNG that decodes to a picture, not a
+    blank), and linear_model.json with DESIGN.md's keys and shapes; its A equals the NPZ's and the
+    MAT's exactly."""
     out = tmp_path / "out"
     proc = subprocess.run([sys.executable, "-m", "jsblin", "trim-and-linearize", "737", "--condition", "V",
                            "-o", str(out), "--format", "json,npz,mat"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
     assert "Traceback" not in proc.stderr
     files = sorted(p.name for p in out.iterdir())
-    assert files == ["linear_model.json", "linear_model.mat", "linear_model.npz"]
+    assert files == ["linear_model.json", "linear_model.mat", "linear_model.npz", "s_plane.png"]
+    import matplotlib.image
+
+    picture = matplotlib.image.imread(out / "s_plane.png")
+    assert picture.shape[0] > 300 and picture.shape[1] > 500 and float(picture[..., :3].std()) > 0.05
     doc = json.loads((out / "linear_model.json").read_text(encoding="utf-8"))
     for key in ("aircraft", "condition", "trim", "states", "state_units", "inputs", "input_units",
                 "x0", "u0", "xdot0", "A", "B", "jacobian", "modes"):

@@ -58,6 +58,23 @@ def _formats(text: str) -> list[str]:
     return asked
 
 
+def write_s_plane(table, path: str):
+    """Write the s-plane map of ``table`` (:func:`jsblin.plots.plot_modes`) to ``path`` atomically."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from jsblin._io import write_atomic
+    from jsblin.plots import plot_modes
+
+    fig = plot_modes(table)["legend"][0].figure
+    try:
+        return write_atomic(path, lambda tmp: fig.savefig(tmp, dpi=110))
+    finally:
+        plt.close(fig)
+
+
 def _run(args: argparse.Namespace) -> int:
     from jsblin.cli._common import load_trimmed
     from jsblin.trim import format_trim
@@ -170,5 +187,6 @@ def _run(args: argparse.Namespace) -> int:
                 {"json": lambda p: save_json(model, p, extra), "npz": lambda p: save_npz(model, p),
                  "mat": lambda p: save_mat(model, p)}[fmt](path)
                 written.append(path)
+            written.append(str(write_s_plane(table, os.path.join(args.output, "s_plane.png"))))
         report_written(args, written)
     return 0
