@@ -103,6 +103,7 @@ __all__ = [
     "mode_figures",
     "canonical_state",
     "format_mode_table",
+    "mode_table_rows",
     "mode_table_csv",
     "trim_speed_from_x0",
 ]
@@ -926,6 +927,16 @@ def format_mode_table(table: ModeTable) -> str:
         lines.append("  ".join(c.ljust(w) if k < 2 or k == len(r) - 1 else c.rjust(w)
                                for k, (c, w) in enumerate(zip(r, widths))).rstrip())
     return "\n".join(lines + ([note] if note else [])) + "\n"
+
+
+def mode_table_rows(table: ModeTable) -> tuple[list[str], list[list[str]]]:
+    """The header and the rows of text of the mode table (what :func:`format_mode_table` aligns).
+
+    One row per mode; a split mode's second root on a row of its own with the other cells
+    empty. Figures have 4 significant digits; ``-`` where a figure does not apply.
+    """
+    rows, header, _ = _mode_rows(table)
+    return header, rows
 
 
 def _mode_table_html(table: ModeTable) -> str:

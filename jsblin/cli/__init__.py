@@ -28,6 +28,7 @@ _COMMAND_MODULES = (
     "jsblin.cli._compare",
     "jsblin.cli._response",
     "jsblin.cli._validate",
+    "jsblin.cli._report",
     "jsblin.cli._sweep",
     "jsblin.cli._stability",
 )

@@ -1,0 +1,65 @@
+"""``jsblin report AIRCRAFT CONDITION-FLAGS -o DIR``: one self-contained report.html."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import shlex
+import sys
+from pathlib import Path
+from typing import Any
+
+from jsblin.cli._common import add_condition_flags, add_linearize_flags
+from jsblin.errors import UsageError
+
+__all__ = ["add_parser"]
+
+
+def add_parser(subparsers: Any) -> None:
+    """Register ``jsblin report``."""
+    p = subparsers.add_parser(
+        "report", help="one self-contained report.html: condition, trim, A and B, modes, s-plane, validation",
+        description="Trim, linearize (body axes), name the modes and rate them by MIL-F-8785C, fly small inputs "
+                    "on every control axis in JSBSim and in the linear model (as `jsblin validate`), and write "
+                    "DIR/report.html: one page with every figure embedded (no network, printable) holding the "
+                    "condition asked and achieved and where it departs, the trim, A and B with their error "
+                    "warnings, the mode table with its levels, the s-plane map, the linear-against-nonlinear "
+                    "overlays with their mismatch, and the provenance.",
+        epilog="Exit status 0 whatever the validation's verdict; 1 when the trim fails, 2 for bad flags.")
+    add_condition_flags(p)
+    p.add_argument("--points", type=int, choices=(3, 5, 7), default=5, help="Lagrange formula (default 5)")
+    p.add_argument("--duration", type=float, default=15.0, metavar="S",
+                   help="length of every validation run, s (default 15)")
+    p.add_argument("--no-validate", dest="validate", action="store_false",
+                   help="leave out the flights in JSBSim (the overlays section says so)")
+    add_linearize_flags(p)
+    p.add_argument("-o", "--output", metavar="DIR", required=True, help="directory to write report.html into (created)")
+    p.set_defaults(func=_run)
+
+
+def _run(args: argparse.Namespace) -> int:
+    if not (math.isfinite(args.duration) and args.duration > 2.0):
+        raise UsageError(f"--duration must be more than 2 s (the inputs begin at 1 s), got {args.duration:g}")
+    out_dir = Path(args.output)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise UsageError(f"-o {args.output}: exists and is not a directory")
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from jsblin._io import write_text_atomic
+    from jsblin.cli._common import load_trimmed
+    from jsblin.report import build_report, render_html
+
+    session, trim_point = load_trimmed(args)
+    report = build_report(session, trim_point, points=args.points, steps=args.steps, validate=args.validate,
+                          duration_s=args.duration, strict=args.strict,
+                          command="jsblin " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
+    text = render_html(report)  # before the directory: a failure leaves nothing behind
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = write_text_atomic(out_dir / "report.html", text)
+    for w in report.document.get("error_warnings") or []:
+        print(f"warning: {w} (the linear model is not exact there: TM-78710 p. 9)", file=sys.stderr)
+    verdict = report.validation.verdict if report.validation is not None else "not flown"
+    print(f"validation: {verdict}")
+    print(f"wrote {path}", file=sys.stderr)
+    return 0
