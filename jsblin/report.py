@@ -320,7 +320,7 @@ def _matrix_table(name: str, value: Any, error: Any, rows: list[str], cols: list
             rel = f" ({100 * err / abs(v):.2g} %)" if v != 0.0 else ""
             tip = _e(f"{name}[{r}, {c}] = {v:.6g}, estimated error {err:.2g}{rel}")
             cls = " class=\"warn\"" if (name, r, c) in flagged else ""
-            cells.append(f"<span title=\"{tip}\"{cls}>{v:.4g}</span>")  # the cell's class is the table's
+            cells.append(f"<span title=\"{tip}\"{cls}>{v:.4g}</span>")
         body.append(cells)
     header = [""] + [f"{_e(c)}<br><span class=\"note\">[{_e(u)}]</span>" for c, u in zip(cols, units)]
     return _table(header, body, cls="matrix")
