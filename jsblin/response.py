@@ -65,6 +65,7 @@ __all__ = [
     "simulate_linear",
     "mismatch",
     "run_mismatch",
+    "moving_states",
     "validity_envelope",
     "check_timing",
     "thrust_per_control_unit",
@@ -850,6 +851,34 @@ def mismatch(t_s: np.ndarray, x_nl: np.ndarray, x_lin: np.ndarray, states: Seque
 def run_mismatch(run: ResponseRun) -> tuple[Mismatch, ...]:
     """:func:`mismatch` of a run, its excursion measured from the run's reference trajectory."""
     return mismatch(run.t_s, run.x_nonlinear, run.x_linear, run.states, run.state_units, run.x_reference)
+
+
+def moving_states(run: ResponseRun, fraction: float = 0.01) -> tuple[str, ...]:
+    """The states of ``run`` that move: JSBSim's excursion from the reference is at least
+    ``fraction`` of the largest excursion among the states of the same unit.
+
+    States of one unit compare with each other only (a velocity in m/s with velocities):
+    an elevator doublet moves u and w by metres per second and v by JSBSim's 1e-6 m/s
+    rounding, which is not motion worth a panel. A unit held by one state alone keeps it
+    when it moves at all.
+
+    Parameters
+    ----------
+    run : ResponseRun
+    fraction : float
+        Of the largest same-unit excursion (default 0.01).
+
+    Returns
+    -------
+    tuple of str
+        In the run's state order.
+    """
+    excursion = {m.state: (m.unit, m.excursion) for m in run_mismatch(run)}
+    largest: dict[str, float] = {}
+    for unit, e in excursion.values():
+        largest[unit] = max(largest.get(unit, 0.0), e)
+    return tuple(s for s in run.states if excursion[s][1] > 0.0
+                 and excursion[s][1] >= fraction * largest[excursion[s][0]])
 
 
 def validity_envelope(runs_by_amplitude: Mapping[float, ResponseRun] | Sequence[tuple[float, ResponseRun]],

@@ -8,6 +8,7 @@ quadratic nonlinearity gives the envelope a crossing that can be computed by han
 from __future__ import annotations
 
 import csv
+import dataclasses
 import math
 from contextlib import contextmanager
 from types import SimpleNamespace
@@ -277,7 +278,8 @@ def test_check_timing_names_the_parameter(duration_s, dt_s, parameter):
 
 def test_plot_response_draws_both_curves_with_units():
     """plot_response draws the run's nonlinear (solid), linear (dashed) and reference (dotted) curves with
-    the run's data (np.allclose, rel 1e-5) and SI units on the axes; plot_envelope the envelope's."""
+    the run's data (np.allclose, rel 1e-5; angles and rates converted to deg and deg/s by 180/pi) and
+    their units on the axes, the title the inputs alone; plot_envelope the envelope's."""
     from jsblin.plots import plot_envelope, plot_response
 
     model = _model()
@@ -286,9 +288,12 @@ def test_plot_response_draws_both_curves_with_units():
     art = plot_response(run, states=["q", "theta"])
     nl, lin, ref = art["q"]
     assert nl.get_linestyle() == "-" and lin.get_linestyle() == "--" and ref.get_linestyle() == ":"
-    assert np.allclose(ref.get_ydata(), run.x_reference[:, 2])
-    assert np.allclose(nl.get_ydata(), run.x_nonlinear[:, 2]) and np.allclose(lin.get_ydata(), run.x_linear[:, 2])
-    assert nl.axes.get_ylabel() == "q (rad/s)" and art["theta"][0].axes.get_ylabel() == "theta (rad)"
+    deg = 180.0 / np.pi
+    assert np.allclose(ref.get_ydata(), deg * run.x_reference[:, 2])
+    assert np.allclose(nl.get_ydata(), deg * run.x_nonlinear[:, 2])
+    assert np.allclose(lin.get_ydata(), deg * run.x_linear[:, 2])
+    assert nl.axes.get_ylabel() == "q (deg/s)" and art["theta"][0].axes.get_ylabel() == "theta (deg)"
+    assert nl.figure._suptitle.get_text() == "fake: elevator doublet 0.5 deg 2 s @1 s"
     assert [ln.get_label() for ln in art["input"]] == ["elevator (deg)"]
     assert art["input"][0].axes.get_xlabel() == "time (s)"
     assert len(art["legend"]) == 1
@@ -296,6 +301,30 @@ def test_plot_response_draws_both_curves_with_units():
     eart = plot_envelope(env)
     assert np.allclose(eart["q"][0].get_ydata(), 100 * env.normalized_rms[:, 0])
     assert eart["q"][1].get_xdata()[0] == pytest.approx(env.limit_scale[0])
+
+
+def test_plot_response_shows_by_default_only_the_states_that_move():
+    """Without ``states`` plot_response draws a panel for each state whose excursion is at least 1 % of the
+    largest of its unit (issue 17: an elevator doublet's 1e-6 lateral noise gets no panel): a synthetic run
+    moving u by 1 m/s and w by 0.5 m/s, v by 1e-6 m/s, q by 0.02 rad/s, p by 1e-7 rad/s, theta by 0.01 rad
+    and phi by 2e-4 rad (exactly 2 %: kept) shows u, w, q, theta, phi and the input panel, by hand."""
+    from jsblin.plots import plot_response
+    from jsblin.response import moving_states
+
+    run = _synthetic_run(1.0, 0.0)
+    s = run.x_nonlinear[:, 2].copy()
+    moves = {"u": 1.0, "w": 0.5, "v": 1e-6, "q": 0.02, "p": 1e-7, "theta": 0.01, "phi": 2e-4}
+    x = np.zeros_like(run.x_nonlinear)
+    for name, size in moves.items():
+        x[:, BODY_STATES.index(name)] = size * s
+    run = dataclasses.replace(run, x_nonlinear=x, x_linear=x.copy(), dx_linear=x.copy())
+    assert moving_states(run) == ("u", "w", "q", "theta", "phi")
+    art = plot_response(run)
+    assert [k for k in art if k in BODY_STATES] == ["u", "w", "q", "theta", "phi"]
+    assert sum(ax.get_visible() for ax in art["u"][0].figure.axes) == 6
+    import matplotlib.pyplot as plt
+
+    plt.close(art["u"][0].figure)
 
 
 def _fake_loader(quad: float = 0.0):

@@ -201,7 +201,8 @@ def _run(args: argparse.Namespace) -> int:
         for factor, run in runs.items():
             stem = "response" if not scales else f"response_x{factor:g}"
             written.append(write_text_atomic(out_dir / f"{stem}.csv", run.to_csv()))
-            fig = plot_response(run, states=states)[states[0]][0].figure
+            # without --states the figure shows the states that move; the table above has them all
+            fig = plot_response(run, states=states if args.states else None)["legend"][0].figure
             written += _save_figure(fig, out_dir, stem)
             plt.close(fig)
         if env is not None:

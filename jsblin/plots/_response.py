@@ -15,6 +15,7 @@ _NL_LABEL = "nonlinear (JSBSim)"
 _LIN_LABEL = "linear (TM-78710 Eq. 12)"
 _REF_STYLE = {"color": "0.55", "linestyle": ":", "linewidth": 1.2}
 _REF_LABEL = "JSBSim without input (the linear model's reference)"
+_DEGREES = {"rad": (180.0 / np.pi, "deg"), "rad/s": (180.0 / np.pi, "deg/s")}
 
 
 def _grid(n_panels: int) -> tuple[int, int]:
@@ -42,7 +43,9 @@ def plot_response(run: Any, states: Sequence[str] | None = None, fig: Any = None
     run : ResponseRun
         From :func:`jsblin.response.run_response`.
     states : sequence of str, optional
-        States to draw, in order (default all of ``run.states``).
+        States to draw, in order (default the states that move,
+        :func:`jsblin.response.moving_states`). Angles and angular rates are drawn in deg
+        and deg/s.
     fig : matplotlib.figure.Figure, optional
         Figure to draw into (cleared); a new one is made when omitted.
 
@@ -55,7 +58,9 @@ def plot_response(run: Any, states: Sequence[str] | None = None, fig: Any = None
     """
     import matplotlib.pyplot as plt
 
-    names = list(run.states if states is None else states)
+    from jsblin.response import moving_states
+
+    names = list(moving_states(run) if states is None else states)
     for name in names:
         if name not in run.states:
             from jsblin.errors import UnknownNameError
@@ -73,10 +78,12 @@ def plot_response(run: Any, states: Sequence[str] | None = None, fig: Any = None
     for ax, name in zip(flat, names):
         j = run.states.index(name)
         unit = run.state_units[j] if j < len(run.state_units) else ""
+        # a reader reads attitudes and rates in degrees
+        scale, unit = _DEGREES.get(unit, (1.0, unit))
         if run.reference == "unforced":
-            ref, = ax.plot(t, run.x_reference[:, j], label=_REF_LABEL, **_REF_STYLE)
-        nl, = ax.plot(t, run.x_nonlinear[:, j], label=_NL_LABEL, **_NL_STYLE)
-        lin, = ax.plot(t, run.x_linear[:, j], label=_LIN_LABEL, **_LIN_STYLE)
+            ref, = ax.plot(t, scale * run.x_reference[:, j], label=_REF_LABEL, **_REF_STYLE)
+        nl, = ax.plot(t, scale * run.x_nonlinear[:, j], label=_NL_LABEL, **_NL_STYLE)
+        lin, = ax.plot(t, scale * run.x_linear[:, j], label=_LIN_LABEL, **_LIN_STYLE)
         ax.set_ylabel(f"{name} ({unit})" if unit else name)
         # absolute states (u ~ 200 m/s moving by mm/s) would otherwise get an offset label
         ax.ticklabel_format(axis="y", useOffset=False)
@@ -119,7 +126,7 @@ def plot_response(run: Any, states: Sequence[str] | None = None, fig: Any = None
     # from the amplitudes actually flown, which a scaled spec's text no longer states
     inputs = ", ".join(_describe(spec) for spec in run.inputs)
     title = f"{run.aircraft}: {inputs}" if run.aircraft else inputs
-    fig.suptitle(f"{title}   [{run.method}, h = {run.dt_s:.4g} s]", fontsize="medium")
+    fig.suptitle(title, fontsize="medium")
     first = artists[names[0]] if names else []
     legend = fig.legend(first, [a.get_label() for a in first], loc="upper center", ncol=len(first),
                         bbox_to_anchor=(0.5, 0.965), frameon=False, fontsize="small") if first else None
