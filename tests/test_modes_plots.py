@@ -67,32 +67,69 @@ def test_plot_modes_constant_damping_lines(table):
 
 def test_plot_mode_comparison_one_marker_per_condition(table):
     """Each comparison panel against TM-78710 Table VIII holds exactly one marker per condition where both
-    values exist."""
+    values exist; a figure with none gets no panel (issue 17: no empty cells)."""
     ref = load_reference("langley")
     tables = {(r.condition, r.cg_mac): table for r in ref.rows if r.condition != "IX"}
     cmp = compare_modes(tables, ref)
     artists = plot_mode_comparison(cmp)
     fig = artists["figure"][0]
-    for s in cmp.by_figure:
+    drawn = [s for s in cmp.by_figure if s.count]
+    for s in drawn:
         panel = artists[f"{s.mode}.{s.figure}"]
         n_markers = sum(len(a.get_offsets()) for a in panel if hasattr(a, "get_offsets"))
         assert n_markers == s.count
+    assert all(f"{s.mode}.{s.figure}" not in artists for s in cmp.by_figure if not s.count)
     visible = [ax for ax in fig.axes if ax.get_visible()]
-    assert len(visible) == len(cmp.by_figure)
-    # (not rendered here: 16 panels take ~4 s to lay out on these machines)
+    assert len(visible) == len(drawn)
+    # (not saved here: the layout alone takes seconds on these machines)
     plt.close(fig)
 
 
 def test_plot_mode_comparison_into_given_axes(table):
-    """Given 5x4 axes are drawn into; fewer is a UsageError asking for 5x4 (DESIGN.md: plot_x(data,
-    ax=None))."""
+    """Given axes are drawn into, one per compared figure; fewer is a UsageError naming how many (DESIGN.md:
+    plot_x(data, ax=None))."""
     from jsblin.errors import UsageError
 
     ref = load_reference("boeing")
     cmp = compare_modes({("I", 0.1): table}, ref)
+    n = sum(1 for s in cmp.by_figure if s.count)
     fig, axes = plt.subplots(5, 4)
     artists = plot_mode_comparison(cmp, axes=axes)
     assert artists["figure"][0] is fig
-    with pytest.raises(UsageError, match="5x4 axes"):
+    with pytest.raises(UsageError, match=f"needs {n} axes"):
         plot_mode_comparison(cmp, axes=axes[:2, :2])
+    plt.close(fig)
+
+
+def test_plot_mode_comparison_fits_a_report(table):
+    """Against TM-78710 Table VII (Boeing), all 18 conditions (issue 17's compare_boeing.png): every panel
+    holds values (11 of them on a grid of 4 columns, not 20 cells with 8 empty); the figure valued on no
+    condition on both sides (the phugoid's time to double amplitude) is named under the title instead; a
+    panel spanning more than 30:1 (the spiral's time to half or double) has log axes; the panel titles are
+    the plain-words figure names; fewer than 2 % of the condition-label pairs of a panel overlap (rendered
+    extents)."""
+    ref = load_reference("boeing")
+    cmp = compare_modes({(r.condition, r.cg_mac): table for r in ref.rows}, ref)
+    artists = plot_mode_comparison(cmp)
+    fig = artists["figure"][0]
+    visible = [ax for ax in fig.axes if ax.get_visible()]
+    assert len(visible) == 11 and len(fig.axes) == 12
+    assert "phugoid time to double amplitude, s" in artists["omitted"][0].get_text()
+    spiral = artists["spiral.t_half_or_double_s"][0].axes
+    assert spiral.get_xscale() == spiral.get_yscale() == "log"
+    assert spiral.get_title() == "spiral: time to half or double, s (log)"
+    assert artists["short_period.damping_ratio"][0].axes.get_xscale() == "linear"
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    pairs = overlapping = 0
+    for key, panel in artists.items():
+        if "." not in key:
+            continue
+        boxes = [a.get_window_extent(renderer) for a in panel if hasattr(a, "get_text")
+                 and a.get_text() in {r.condition for r in cmp.rows}]
+        for i in range(len(boxes)):
+            for j in range(i):
+                pairs += 1
+                overlapping += bool(boxes[i].overlaps(boxes[j]))
+    assert pairs > 1000 and overlapping < 0.02 * pairs
     plt.close(fig)

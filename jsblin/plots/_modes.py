@@ -172,88 +172,94 @@ def _damping_lines(ax: Any, damping_ratios: Any, labels: bool) -> list[Any]:
 def plot_mode_comparison(comparison: Any, axes: Any = None) -> dict[str, list[Any]]:
     """jsblin against the reference, one panel per mode figure, one marker per condition.
 
-    Rows of panels are modes, columns their figures (as the reference gives them). Each
-    marker is one condition (its Roman numeral beside it), its shape the c.g.; the
-    dashed line is agreement. Entries missing on either side are counted in the panel.
+    Only the figures with at least one condition valued on both sides get a panel; they
+    fill a grid of up to four columns in the reference's order, and the figures left out
+    are named under the title. Each marker is one condition (its Roman numeral beside it,
+    placed where it does not cover another label), its shape the c.g.; the dashed line is
+    agreement. A panel whose values span more than 30:1 (all positive) has log axes, so
+    one long spiral time does not squash the others. Entries missing on either side are
+    counted in the panel.
 
     Parameters
     ----------
     comparison : Comparison
         From :func:`jsblin.reference.compare_modes`.
-    axes : 2-D array of matplotlib Axes, optional
-        At least (number of modes) x (most figures of a mode); made when omitted.
+    axes : array of matplotlib Axes, optional
+        At least one per panel (any shape, filled row by row); made when omitted.
 
     Returns
     -------
     dict of str to list of artists
         ``"figure"``: the figure; ``"mode.figure"``: that panel's markers, labels and line;
-        ``"legend"``: the c.g. legend.
+        ``"legend"``: the c.g. legend; ``"omitted"``: the note naming the figures without a
+        panel (empty when none).
     """
     import matplotlib.pyplot as plt
     import numpy as np
 
-    layout: dict[str, list[str]] = {}
-    for s in comparison.by_figure:
-        layout.setdefault(s.mode, []).append(s.figure)
-    n_rows = max(1, len(layout))
-    n_cols = max([1] + [len(v) for v in layout.values()])
+    def both_of(s):
+        return [r for r in comparison.rows if r.mode == s.mode and r.figure == s.figure
+                and r.jsblin is not None and r.reference is not None]
+
+    panels = [s for s in comparison.by_figure if both_of(s)]
+    omitted = [s for s in comparison.by_figure if not both_of(s)]
+    n = max(1, len(panels))
+    n_cols = min(4, n)
+    n_rows = -(-n // n_cols)
     if axes is None:
-        fig, axes = plt.subplots(n_rows, n_cols, figsize=(3.3 * n_cols, 2.9 * n_rows), squeeze=False,
+        fig, axes = plt.subplots(n_rows, n_cols, figsize=(3.4 * n_cols, 3.0 * n_rows + 0.6), squeeze=False,
                                  layout="constrained")
     else:
-        axes = np.atleast_2d(np.asarray(axes, dtype=object))
-        if axes.shape[0] < n_rows or axes.shape[1] < n_cols:
+        axes = np.atleast_1d(np.asarray(axes, dtype=object))
+        if axes.size < n:
             from jsblin.errors import UsageError
 
-            raise UsageError(f"plot_mode_comparison needs {n_rows}x{n_cols} axes, got {axes.shape[0]}x{axes.shape[1]}")
-        fig = axes[0, 0].figure
+            raise UsageError(f"plot_mode_comparison needs {n} axes (one per compared figure), got {axes.size}")
+        fig = axes.flat[0].figure
+    flat = list(np.asarray(axes, dtype=object).flat)
     cgs = sorted({r.cg_mac for r in comparison.rows})
     marker_of = {cg: _CG_MARKERS[k % len(_CG_MARKERS)] for k, cg in enumerate(cgs)}
     artists: dict[str, list[Any]] = {"figure": [fig]}
-    for i, (mode, figures) in enumerate(layout.items()):
-        color = _MODE_COLORS.get(mode, "k")
-        for j in range(axes.shape[1]):
-            ax = axes[i, j]
-            if j >= len(figures):
-                ax.set_visible(False)
-                continue
-            figure = figures[j]
-            rows = [r for r in comparison.rows if r.mode == mode and r.figure == figure]
-            both = [r for r in rows if r.jsblin is not None and r.reference is not None]
-            panel: list[Any] = []
-            for cg in cgs:
-                pts = [r for r in both if r.cg_mac == cg]
-                if pts:
-                    panel.append(ax.scatter([r.reference for r in pts], [r.jsblin for r in pts], color=color,
-                                            marker=marker_of[cg], s=30, zorder=3,
-                                            facecolors=color if _filled(cg, cgs) else "none"))
-            for r in both:
-                label = ax.annotate(r.condition, (r.reference, r.jsblin), textcoords="offset points",
-                                    xytext=(3, 2), fontsize=6, color="0.3")
-                label.set_in_layout(False)  # hundreds of labels would make the layout crawl
-                panel.append(label)
-            if both:
-                lo = min(min(r.reference, r.jsblin) for r in both)
-                hi = max(max(r.reference, r.jsblin) for r in both)
-                pad = 0.05 * (hi - lo) if hi > lo else 0.05 * max(abs(hi), 1e-9)
-                (line,) = ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], linestyle="--", color="0.5",
-                                  linewidth=0.8, zorder=1)
-                panel.append(line)
-            missing = len(rows) - len(both)
-            if not both:
-                panel.append(ax.text(0.5, 0.5, "no value on both sides", transform=ax.transAxes, fontsize=8,
-                                     ha="center", va="center", color="0.4"))
-                ax.set_xticks([])
-                ax.set_yticks([])
-            elif missing:
-                panel.append(ax.text(0.02, 0.97, f"{missing} not compared", transform=ax.transAxes, fontsize=7,
-                                     va="top", color="0.4"))
-            ax.set_title(f"{mode.replace('_', ' ')}: {_FIGURE_LABELS.get(figure, figure)}", fontsize=8)
-            ax.set_xlabel("reference", fontsize=8)
-            ax.set_ylabel("jsblin", fontsize=8)
-            ax.tick_params(labelsize=7)
-            ax.grid(True, linewidth=0.4, alpha=0.5)
-            artists[f"{mode}.{figure}"] = panel
+    pending = []  # (axes, rows, panel artists): labelled once the layout has placed the axes
+    for ax in flat[len(panels):]:
+        ax.set_visible(False)
+    for ax, s in zip(flat, panels):
+        color = _MODE_COLORS.get(s.mode, "k")
+        rows = [r for r in comparison.rows if r.mode == s.mode and r.figure == s.figure]
+        both = both_of(s)
+        panel: list[Any] = []
+        for cg in cgs:
+            pts = [r for r in both if r.cg_mac == cg]
+            if pts:
+                panel.append(ax.scatter([r.reference for r in pts], [r.jsblin for r in pts], color=color,
+                                        marker=marker_of[cg], s=30, zorder=3,
+                                        facecolors=color if _filled(cg, cgs) else "none"))
+        values = [v for r in both for v in (r.reference, r.jsblin)]
+        lo, hi = min(values), max(values)
+        log = lo > 0.0 and hi / lo > 30.0
+        if log:
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            span = (lo / 1.3, hi * 1.3)
+        else:
+            pad = 0.08 * (hi - lo) if hi > lo else 0.05 * max(abs(hi), 1e-9)
+            span = (lo - pad, hi + pad)
+        (line,) = ax.plot(span, span, linestyle="--", color="0.5", linewidth=0.8, zorder=1)
+        ax.set_xlim(span)
+        ax.set_ylim(span)
+        panel.append(line)
+        pending.append((ax, both, panel))
+        missing = len(rows) - len(both)
+        if missing:
+            panel.append(ax.text(0.02, 0.97, f"{missing} not compared", transform=ax.transAxes, fontsize=7,
+                                 va="top", color="0.4"))
+        ax.set_title(f"{s.mode.replace('_', ' ')}: {_FIGURE_LABELS.get(s.figure, s.figure)}"
+                     + (" (log)" if log else ""), fontsize=8)
+        ax.set_xlabel("reference", fontsize=8)
+        ax.set_ylabel("jsblin", fontsize=8)
+        ax.tick_params(labelsize=7)
+        ax.grid(True, which="both" if log else "major", linewidth=0.4, alpha=0.5)
+        artists[f"{s.mode}.{s.figure}"] = panel
     handles = [plt.Line2D([], [], color="0.2", marker=marker_of[cg], linestyle="none",
                           markerfacecolor="0.2" if _filled(cg, cgs) else "none", label=f"c.g. {cg:g} MAC")
                for cg in cgs]
@@ -261,8 +267,50 @@ def plot_mode_comparison(comparison: Any, axes: Any = None) -> dict[str, list[An
     engine = fig.get_layout_engine()
     loc = "outside lower center" if engine is not None and "Constrained" in type(engine).__name__ else "lower center"
     artists["legend"] = [fig.legend(handles=handles, loc=loc, ncols=len(handles), fontsize=8)]
-    fig.suptitle(f"jsblin against {comparison.source}", fontsize=10)
+    title = f"jsblin against {comparison.source}"
+    if omitted:
+        title += ("\nno condition valued on both sides, not drawn: "
+                  + ", ".join(f"{s.mode.replace('_', ' ')} {_FIGURE_LABELS.get(s.figure, s.figure)}"
+                              for s in omitted))
+    suptitle = fig.suptitle(title, fontsize=10)
+    artists["omitted"] = [suptitle] if omitted else []
+    if engine is not None:
+        engine.execute(fig)  # the labels are placed in display points of the final axes
+    for ax, both, panel in pending:
+        panel += _condition_labels(ax, both)
     return artists
+
+
+def _condition_labels(ax: Any, rows: list[Any]) -> list[Any]:
+    """Each row's condition beside its marker, at the first of a few offsets whose box overlaps
+    no label placed before (in display points; the panel's limits are set first)."""
+    import numpy as np
+
+    fig = ax.figure
+    to_points = 72.0 / fig.dpi
+    placed: list[tuple[float, float, float, float]] = []
+    out = []
+    candidates = ((3, 2), (3, -8), (-4, 2), (-4, -8), (3, 9), (3, -15))
+    xy = ax.transData.transform(np.array([[r.reference, r.jsblin] for r in rows])) * to_points
+    for r, (px, py) in sorted(zip(rows, xy), key=lambda item: (item[1][0], item[1][1])):
+        w, h = 3.6 * len(r.condition) + 1.0, 6.0
+        choice = None
+        for dx, dy in candidates:
+            x0 = px + dx - (w if dx < 0 else 0.0)
+            box = (x0, py + dy, x0 + w, py + dy + h)
+            if not any(box[0] < b[2] and b[0] < box[2] and box[1] < b[3] and b[1] < box[3] for b in placed):
+                choice = (dx, dy, box)
+                break
+        if choice is None:  # crowded: the first place, over a neighbour
+            dx, dy = candidates[0]
+            choice = (dx, dy, (px + dx, py + dy, px + dx + w, py + dy + h))
+        dx, dy, box = choice
+        placed.append(box)
+        label = ax.annotate(r.condition, (r.reference, r.jsblin), textcoords="offset points", xytext=(dx, dy),
+                            fontsize=6, color="0.3", ha="right" if dx < 0 else "left")
+        label.set_in_layout(False)  # hundreds of labels would make the layout crawl
+        out.append(label)
+    return out
 
 
 def _filled(cg: float, cgs: list[float]) -> bool:
