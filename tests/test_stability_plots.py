@@ -59,6 +59,26 @@ def test_map_figure_draws_the_map(fighter):
     assert f"{smap.solves} solves" in ax.get_title()
 
 
+def test_root_locus_zooms_on_the_origin(fighter):
+    """The fighter's locus in Clb (its branches reach |lambda| ~ 4 1/s): an inset zooms on the poles,
+    zeros and first crossing within an eighth of the view of the origin (the spiral's crossing at
+    Clb = -0.048 among them), holding each of them inside its limits, at under a fifth of the view."""
+    eq, _, _ = fighter
+    loc = root_locus(eq, "Clb")
+    ax = Figure(figsize=(7.2, 5.8)).add_subplot()
+    art = plot_root_locus(loc, ax)
+    box = art["inset"]
+    assert box is not None
+    (x0, x1), (y0, y1) = box.get_xlim(), box.get_ylim()
+    (X0, X1), (Y0, Y1) = ax.get_xlim(), ax.get_ylim()
+    assert x1 - x0 < 0.2 * (X1 - X0)
+    crossing = next(b.first_unstable.root for b in loc.branches if b.first_unstable is not None)
+    view = max(X1 - X0, Y1 - Y0)
+    near = [z for z in list(loc.poles) + list(loc.zeros) + [crossing] if abs(z) < 0.125 * view]
+    assert len(near) >= 3 and crossing in near
+    assert all(x0 < z.real < x1 and y0 < z.imag < y1 for z in near)
+
+
 def test_lines_and_locus_and_stack_figures(fighter):
     """The line map draws each requested line with its level; the locus draws the poles,
     zeros and one tangent quiver per branch; the stack one contour set per value."""
@@ -74,6 +94,9 @@ def test_lines_and_locus_and_stack_figures(fighter):
     assert np.allclose(np.column_stack(art["poles"].get_data()), np.column_stack([loc.poles.real, loc.poles.imag]))
     assert len(art["tangents"]) == len(loc.branches) == 2
     assert "Re" in ax.get_xlabel() and "rad/s" in ax.get_ylabel()
+    legend = [t.get_text() for t in art["legend"].get_texts()]
+    assert legend[0] == "exact locus" and "predicted roots as Clb decreases" in legend
+    assert not any("Eq." in t or "G solved" in t for t in legend)  # issue 17: not the paper's jargon
     stack = stacked_stability_maps(eq, "Cnb", "Clb", "Cnr", [-0.606, -0.4], (-0.3, 0.3, -0.3, 0.3))
     art = plot_stacked_maps(stack, Figure().add_subplot())
     assert len(art["contours"]) == 2 and all(art["contours"])

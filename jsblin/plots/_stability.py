@@ -47,36 +47,61 @@ def _axes(ax: Any, figsize: tuple[float, float] = (7.0, 5.6)) -> Any:
     return ax
 
 
-def plot_root_locus(locus: Any, ax: Any = None) -> dict[str, Any]:
+def plot_root_locus(locus: Any, ax: Any = None, inset: bool = True) -> dict[str, Any]:
     """The modified root locus (Figs. 1, 2, 10): approximate roots with their tangent vectors,
-    the exact loci beside them, poles, zeros and the first crossing into instability.
+    the exact loci beside them, poles, zeros and the first crossing into instability, with
+    a zoomed inset of the region around the origin where the poles, zeros and crossings sit.
+
+    The legend says what each mark is in plain words (the predicted roots are AEDC-TR-75's
+    Eq. 21 Taylor steps, the zeros its Eq. 24, the exact locus the characteristic equation
+    solved at each value).
 
     Parameters
     ----------
     locus : RootLocus
         From :func:`jsblin.stability.locus.root_locus`.
     ax : matplotlib Axes, optional
+    inset : bool
+        Draw the zoomed inset when the poles, zeros and crossings near the origin are small
+        against the whole locus (default True).
 
     Returns
     -------
     dict of str to artists
         ``"exact"`` (lines), ``"approximate"`` (markers per branch), ``"tangents"`` (quiver
-        per branch), ``"resolved"``, ``"poles"``, ``"zeros"``, ``"crossings"``, ``"legend"``.
+        per branch), ``"resolved"``, ``"poles"``, ``"zeros"``, ``"crossings"``, ``"legend"``;
+        ``"inset"``: the inset axes (None when not drawn).
     """
     ax = _axes(ax)
+    out = _draw_locus(locus, ax, labels=True)
+    ax.set_xlabel(r"Re $\lambda$, 1/s")
+    ax.set_ylabel(r"Im $\lambda$, rad/s")
+    ax.set_title(f"Root locus in {parameter_label(locus.label)} ({locus.solves} solves)")
+    ax.grid(True, alpha=0.3)
+    out["legend"] = ax.legend(fontsize=7, loc="upper right", framealpha=0.9)
+    out["inset"] = _locus_inset(locus, ax) if inset else None
+    return out
+
+
+def _draw_locus(locus: Any, ax: Any, labels: bool) -> dict[str, Any]:
+    """The locus's marks into ``ax``; legend labels and the crossing's text only when ``labels``."""
     out: dict[str, Any] = {"exact": [], "approximate": [], "tangents": [], "resolved": [], "crossings": []}
+
+    def named(text: str | None) -> str | None:
+        return text if labels else None
+
     ax.axvline(0.0, color="0.3", linewidth=0.8)
     ax.axhline(0.0, color="0.8", linewidth=0.6)
     colors = {-1: "C0", 1: "C1"}
     for b in locus.branches:
-        word = "decreasing" if b.direction < 0 else "increasing"
+        word = "decreases" if b.direction < 0 else "increases"
         for col in range(b.locus_roots.shape[1]):
             line, = ax.plot(b.locus_roots[:, col].real, b.locus_roots[:, col].imag, color="k", linewidth=0.9,
-                            label="exact locus (G solved)" if not out["exact"] else None)
+                            label=named("exact locus" if not out["exact"] else None))
             out["exact"].append(line)
         r = b.roots
         pts = ax.plot(r.real.ravel(), r.imag.ravel(), "o", mfc="none", mec=colors[b.direction], ms=4.5,
-                      label=f"Eq. 21 roots, {locus.name} {word}")[0]
+                      label=named(f"predicted roots as {locus.name} {word}"))[0]
         out["approximate"].append(pts)
         # tangent vector of each point: its move over the next step, d lambda/dx * dx
         dx = np.append(np.diff(b.values), 0.0)
@@ -88,27 +113,63 @@ def plot_root_locus(locus: Any, ax: Any = None) -> dict[str, Any]:
         res = b.resolved
         if np.any(res):
             rs = ax.plot(r[res].real.ravel(), r[res].imag.ravel(), "s", color=colors[b.direction], ms=3.5,
-                         label="re-solved (re-start)" if not out["resolved"] else None)[0]
+                         label=named("solved exactly (prediction restarted)" if not out["resolved"] else None))[0]
             out["resolved"].append(rs)
         c = b.first_unstable
         if c is not None:
             for z in (c.root, np.conj(c.root)):
                 m = ax.plot(z.real, z.imag, "*", color="C3", ms=12, mec="k",
-                            label="first crossing into instability" if not out["crossings"] else None)[0]
+                            label=named("first crossing into instability" if not out["crossings"] else None))[0]
                 out["crossings"].append(m)
-            out["crossings"].append(ax.annotate(f"{locus.name} = {c.value:.4g}\n({c.mode or c.kind})",
-                                                (c.root.real, abs(c.root.imag)), textcoords="offset points",
-                                                xytext=(8, 8), fontsize=8))
+            if labels:
+                out["crossings"].append(ax.annotate(f"{locus.name} = {c.value:.4g}\n({c.mode or c.kind})",
+                                                    (c.root.real, abs(c.root.imag)), textcoords="offset points",
+                                                    xytext=(8, 8), fontsize=8))
     out["poles"] = ax.plot(locus.poles.real, locus.poles.imag, "x", color="k", ms=9, mew=2,
-                           label=f"poles ({locus.name} = {locus.base_value:g})")[0]
+                           label=named(f"roots at the base value {locus.name} = {locus.base_value:g}"))[0]
     out["zeros"] = ax.plot(locus.zeros.real, locus.zeros.imag, "o", color="k", ms=7,
-                           label="zeros (Eq. 24)")[0] if locus.zeros.size else None
-    ax.set_xlabel(r"Re $\lambda$, 1/s")
-    ax.set_ylabel(r"Im $\lambda$, rad/s")
-    ax.set_title(f"Root locus in {parameter_label(locus.label)} ({locus.solves} solves)")
-    ax.grid(True, alpha=0.3)
-    out["legend"] = ax.legend(fontsize=7, loc="best")
+                           label=named(f"where roots end as |{locus.name}| grows (zeros)"))[0] \
+        if locus.zeros.size else None
     return out
+
+
+def _locus_inset(locus: Any, ax: Any) -> Any:
+    """A zoomed copy of the locus around the poles, zeros and crossings near the origin, in
+    the corner of ``ax`` (other than the legend's, upper right) that covers fewest roots;
+    None when fewer than two of them lie within an eighth of the view of the origin."""
+    marks = [locus.poles, locus.zeros] + [np.array([b.first_unstable.root]) for b in locus.branches
+                                          if b.first_unstable is not None]
+    pts = np.concatenate([np.asarray(m, dtype=complex).ravel() for m in marks])
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    view = max(x1 - x0, y1 - y0)
+    near = pts[np.abs(pts) < 0.125 * view]
+    if near.size < 2:
+        return None
+    half = 1.25 * max(float(np.max(np.abs(near.real))), float(np.max(np.abs(near.imag))), 0.02 * view)
+    everything = np.concatenate([b.roots.ravel() for b in locus.branches] + [pts])
+    frac = ax.transAxes.inverted().transform(ax.transData.transform(np.column_stack([everything.real,
+                                                                                     everything.imag])))
+    # inside the frame, clear of the main axes' tick labels and title
+    size = 0.34
+    corners = {(0.1, 0.56): "upper left", (0.1, 0.07): "lower left", (0.62, 0.07): "lower right"}
+
+    def covered(corner):
+        cx, cy = corner
+        inside = (frac[:, 0] > cx - 0.05) & (frac[:, 0] < cx + size + 0.05) \
+            & (frac[:, 1] > cy - 0.05) & (frac[:, 1] < cy + size + 0.05)
+        return int(inside.sum())
+    corner = min(corners, key=covered)
+    box = ax.inset_axes((corner[0], corner[1], size, size))
+    _draw_locus(locus, box, labels=False)
+    box.set_xlim(-half, half)
+    box.set_ylim(-half, half)
+    box.set_facecolor("white")
+    box.set_zorder(5)
+    box.tick_params(labelsize=6)
+    box.grid(True, alpha=0.3)
+    box.set_title(f"zoom: |Re|, |Im| < {half:.2g}", fontsize=7)
+    ax.indicate_inset((-half, -half, 2 * half, 2 * half), box, edgecolor="0.4")
+    return box
 
 
 def _segment_style(seg: Any) -> dict[str, Any]:
