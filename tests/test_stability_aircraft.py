@@ -244,6 +244,9 @@ def test_command_writes_the_map_document_and_figures(tmp_path, run_cli, monkeypa
     assert doc["exact_check"]["max_distance"] < 0.002 and doc["exact_check"]["max_scaled_distance"] < zone
     for stem in ("stability_map", "stability_map_complex_roots"):
         assert (out / f"{stem}.png").stat().st_size > 10_000
+        # issue 17: the aircraft's maps have their SVG too, with the figure's words in it as text
+        svg = (out / f"{stem}.svg").read_text(encoding="utf-8")
+        assert svg.lstrip().startswith("<?xml") and "</svg>" in svg and "base point P0" in svg
     assert not (out / "stability_map_real_roots.png").exists()
     assert "verification in the patched nonlinear model" in text and "base point to boundary" in text
 

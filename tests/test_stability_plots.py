@@ -59,6 +59,37 @@ def test_map_figure_draws_the_map(fighter):
     assert f"{smap.solves} solves" in ax.get_title()
 
 
+def test_line_labels_do_not_collide(fighter, tmp_path):
+    """The fighter's line maps (issue 17's stability_map_real_roots / _complex_roots): each line's level
+    label lies inside the axes and overlaps no other level label, P0, P1 nor a mode name (rendered
+    extents); the legend calls the "damping" lines a constant real part sigma (a decay rate, not a
+    damping ratio); the SVG the command writes keeps these words as text."""
+    from jsblin.plots._stability import save_figure_files
+
+    eq, smap, ver = fighter
+    for kinds in (("lambda",), ("damping",)):
+        fig = Figure(figsize=(7.2, 5.8))
+        fig.subplots_adjust(left=0.11, right=0.97, bottom=0.09, top=0.89)
+        ax = fig.add_subplot()
+        art = plot_stability_lines(smap, ax, kinds=kinds, verification=ver)
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        r = FigureCanvasAgg(fig).get_renderer()
+        labels = [t.get_window_extent(r) for t in art["line_labels"]]
+        others = [t.get_window_extent(r) for t in art["markers"] + art["segment_labels"]]
+        frame = ax.get_window_extent(r)
+        assert len(labels) == sum(1 for ln in smap.lines if ln.kind in kinds) > 0
+        for i, b in enumerate(labels):
+            assert frame.x0 <= b.x0 and b.x1 <= frame.x1 and frame.y0 <= b.y0 and b.y1 <= frame.y1
+            assert not any(b.overlaps(o) for o in labels[:i] + others), art["line_labels"][i].get_text()
+        legend = [t.get_text() for t in art["legend"].get_texts()]
+        if kinds == ("damping",):
+            assert "constant real part σ of the pair (1/s)" in legend
+            assert not any("damping" in t for t in legend) and "real part σ" in ax.get_title()
+            svg = (save_figure_files(fig, tmp_path, "complex")[1]).read_text(encoding="utf-8")
+            assert "constant real part σ of the pair (1/s)" in svg
+
+
 def test_root_locus_zooms_on_the_origin(fighter):
     """The fighter's locus in Clb (its branches reach |lambda| ~ 4 1/s): an inset zooms on the poles,
     zeros and first crossing within an eighth of the view of the origin (the spiral's crossing at

@@ -12,7 +12,7 @@ from typing import Any, Sequence
 import numpy as np
 
 __all__ = ["plot_root_locus", "plot_stability_map", "plot_stability_lines", "plot_stacked_maps",
-           "parameter_label", "save_map_figures", "save_root_locus_figure"]
+           "parameter_label", "save_figure_files", "save_map_figures", "save_root_locus_figure"]
 
 _MODE_STYLE = {
     "spiral": {"color": "C0", "label": "spiral (a real root at zero)"},
@@ -27,6 +27,9 @@ _LIMIT_STYLE = {"color": "0.45", "linestyle": "--", "linewidth": 1.0}
 _MODE_TEXT = {"spiral": "spiral", "dutch_roll": "Dutch roll", "roll": "roll", "roll_spiral": "roll-spiral"}
 _LINE_STYLE = {"lambda": ("C2", "-", r"$\lambda$"), "damping": ("C1", "--", r"$\sigma$"),
                "frequency": ("C4", ":", r"$\omega$")}
+_LINE_NAME = {"lambda": "constant real root λ", "damping": "constant real part σ of the pair (1/s)",
+              "frequency": "constant imaginary part ω of the pair (rad/s)"}
+_LINE_WHAT = {"lambda": "real root λ (1/s)", "damping": "real part σ (1/s)", "frequency": "frequency ω (rad/s)"}
 _AXIS = {"Y": "Y", "l": r"\ell", "n": "n"}
 _RATE = {"b": r"\beta", "p": "p", "r": "r"}
 
@@ -278,8 +281,10 @@ def plot_stability_map(smap: Any, ax: Any = None, verification: Any = None) -> d
 
 def plot_stability_lines(smap: Any, ax: Any = None, kinds: Sequence[str] | None = None,
                          verification: Any = None) -> dict[str, Any]:
-    """Lines of constant lambda, damping (real part) or frequency (imaginary part) inside
-    the region (Figs. 4, 12, 13), over the traced boundary.
+    """Lines of constant lambda, real part sigma (the ``"damping"`` lines: a decay rate, not a
+    damping ratio) or imaginary part omega (``"frequency"``) inside the region (Figs. 4, 12,
+    13), over the traced boundary. Each line is labelled with its level at one of its ends,
+    where the lines from one seed fan apart, off the other labels.
 
     Parameters
     ----------
@@ -302,28 +307,67 @@ def plot_stability_lines(smap: Any, ax: Any = None, kinds: Sequence[str] | None 
     _boundary(smap, ax, out, labels=True)
     chosen = [ln for ln in smap.lines if kinds is None or ln.kind in kinds]
     seen: set[str] = set()
-    at_seed: dict[tuple[float, float], int] = {}
     for ln in chosen:
         color, style, sym = _LINE_STYLE[ln.kind]
-        name = {"lambda": "constant real root", "damping": "constant damping (Re)",
-                "frequency": "constant frequency (Im)"}[ln.kind]
         line, = ax.plot(ln.points[:, 0], ln.points[:, 1], style, color=color, linewidth=1.2,
-                        label=name if ln.kind not in seen else None)
+                        label=_LINE_NAME[ln.kind] if ln.kind not in seen else None)
         if "seeds" not in out:
             out["seeds"] = ax.plot([q.seed[0] for q in chosen], [q.seed[1] for q in chosen], "o", color="0.3",
                                    ms=3, label="seeds (abscissa through P0)")[0]
         seen.add(ln.kind)
         out["lines"].append(line)
-        # labels at the seed, stacked when several lines start there
-        key = (float(ln.seed[0]), float(ln.seed[1]))
-        j = at_seed.get(key, 0)
-        at_seed[key] = j + 1
-        out["line_labels"].append(ax.annotate(f"{sym}={ln.level:.3g}", ln.seed, fontsize=7, color=color,
-                                              textcoords="offset points", xytext=(3, 3 + 9 * j)))
     _frame(smap, ax, out)
-    what = " and ".join(sorted({ln.kind for ln in chosen})) or "no"
-    ax.set_title(f"Lines of constant {what} in the stability region (units 1/s, rad/s)", fontsize=10)
+    out["line_labels"] = _line_labels(ax, chosen, out["markers"] + out["segment_labels"])
+    what = " and ".join(_LINE_WHAT[k] for k in ("lambda", "damping", "frequency") if k in seen) or "nothing"
+    ax.set_title(f"Lines of constant {what} in the stability region", fontsize=10)
     out["legend"] = ax.legend(fontsize=7, loc="best", framealpha=0.9)
+    return out
+
+
+def _line_labels(ax: Any, lines: Sequence[Any], avoid: Sequence[Any]) -> list[Any]:
+    """Each line's level near one of its two ends (where the lines of a seed fan apart) or its
+    seed: the first place whose label box stays inside the axes and overlaps no label placed
+    before nor the texts in ``avoid`` (P0, P1, the boundary's mode names). The limits of
+    ``ax`` must be final: the boxes are estimated in display points."""
+    to_points = 72.0 / ax.figure.dpi
+    x0, x1 = ax.get_xlim()
+    y0, y1 = ax.get_ylim()
+    (fx0, fy0), (fx1, fy1) = ax.transData.transform([(x0, y0), (x1, y1)]) * to_points
+    placed: list[tuple[float, float, float, float]] = []
+    for a in avoid:  # a box of the text's estimated size at its anchor and offset
+        px, py = ax.transData.transform(a.xy) * to_points
+        ox, oy = a.xyann if a.anncoords == "offset points" else (0.0, 0.0)
+        size = a.get_fontsize()
+        w = 0.62 * size * len(a.get_text().replace("$", "").replace("_", "")) + 2.0
+        placed.append((px + ox - 1.0, py + oy - 2.0, px + ox + w, py + oy + 1.3 * size))
+
+    def cost(box: tuple[float, float, float, float]) -> int:
+        """0 for a free place; a box leaving the axes is worse than one over a neighbour."""
+        inside = fx0 <= box[0] and box[2] <= fx1 and fy0 <= box[1] and box[3] <= fy1
+        return (0 if inside else 100) + sum(box[0] < b[2] and b[0] < box[2] and box[1] < b[3] and b[1] < box[3]
+                                            for b in placed)
+
+    out = []
+    for ln in lines:
+        color, _, sym = _LINE_STYLE[ln.kind]
+        text = f"{sym}={ln.level:.3g}"
+        w, h = 4.4 * len(text.replace("$", "").replace("\\", "")) + 3.0, 9.0
+        anchors = []
+        n = len(ln.points)
+        for end, inner in ((ln.points[-1], ln.points[max(0, n - 4)]), (ln.points[0], ln.points[min(3, n - 1)])):
+            # a little back along the line's last stretch from where it leaves the region
+            px, py = ax.transData.transform((min(max(end[0], x0), x1), min(max(end[1], y0), y1))) * to_points
+            qx, qy = ax.transData.transform(inner) * to_points
+            norm = max(((px - qx) ** 2 + (py - qy) ** 2) ** 0.5, 1e-9)
+            anchors.append((px - 12.0 * (px - qx) / norm, py - 12.0 * (py - qy) / norm))
+        anchors.append(tuple(ax.transData.transform(ln.seed) * to_points))
+        boxes = [(ax_ + dx, ay + dy - h / 2, ax_ + dx + w, ay + dy + h / 2)
+                 for ax_, ay in anchors for dx in (3.0, -w - 3.0) for dy in (0.0, 10.0, -10.0, 20.0, -20.0)]
+        box = min(boxes, key=cost)  # the first free place, else the least crowded
+        placed.append(box)
+        xy = ax.transData.inverted().transform((box[0] / to_points, (box[1] + h / 2) / to_points))
+        out.append(ax.annotate(text, xy, fontsize=7, color=color, va="center",
+                               bbox={"boxstyle": "round,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.75}))
     return out
 
 
@@ -373,14 +417,19 @@ def _figure():
     return fig
 
 
-def _save(fig: Any, out: Any, stem: str) -> list:
+def save_figure_files(fig: Any, out: Any, stem: str) -> list:
+    """``fig`` as ``out/stem.png`` and ``out/stem.svg``, atomically; the SVG keeps its words as
+    text (searchable, and what a test reads), not as outlines."""
     from pathlib import Path
+
+    import matplotlib
 
     from jsblin._io import write_atomic
 
     written = []
-    for suffix in (".png", ".svg"):
-        written.append(write_atomic(Path(out) / f"{stem}{suffix}", lambda tmp: fig.savefig(tmp, dpi=130)))
+    with matplotlib.rc_context({"svg.fonttype": "none"}):
+        for suffix in (".png", ".svg"):
+            written.append(write_atomic(Path(out) / f"{stem}{suffix}", lambda tmp: fig.savefig(tmp, dpi=130)))
     return written
 
 
@@ -406,7 +455,7 @@ def save_map_figures(smap: Any, out: Any, *, exact: Any = None, title: str = "")
     plot_stability_map(smap, fig.add_subplot(), verification=exact)
     if title:
         fig.suptitle(title, fontsize=10)
-    written += _save(fig, out, "stability_map")
+    written += save_figure_files(fig, out, "stability_map")
     kinds = {ln.kind for ln in smap.lines}
     for stem, group in (("stability_map_real_roots", ("lambda",)),
                         ("stability_map_complex_roots", ("damping", "frequency"))):
@@ -415,7 +464,7 @@ def save_map_figures(smap: Any, out: Any, *, exact: Any = None, title: str = "")
             plot_stability_lines(smap, fig.add_subplot(), kinds=group, verification=exact)
             if title:
                 fig.suptitle(title, fontsize=10)
-            written += _save(fig, out, stem)
+            written += save_figure_files(fig, out, stem)
     return written
 
 
@@ -425,4 +474,4 @@ def save_root_locus_figure(loc: Any, out: Any, *, title: str = "") -> list:
     plot_root_locus(loc, fig.add_subplot())
     if title:
         fig.suptitle(title, fontsize=10)
-    return _save(fig, out, "root_locus")
+    return save_figure_files(fig, out, "root_locus")

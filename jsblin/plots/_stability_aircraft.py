@@ -52,9 +52,9 @@ def save_aircraft_map_figures(smap: Any, out: Any, *, exact: Any = None, verific
                               title: str = "") -> list:
     """``stability_map`` (Fig. 11), ``stability_map_real_roots`` (Fig. 12: spiral and roll
     constant-lambda lines) and ``stability_map_complex_roots`` (Fig. 13: Dutch-roll
-    constant damping and frequency lines) of a JSBSim aircraft, PNG, with the
-    verification points, written atomically into the directory ``out``. (No SVG: the
-    annotated maps take about 2 s each to draw.)
+    constant real-part and frequency lines) of a JSBSim aircraft, PNG and SVG (as the
+    dataset maps', :func:`jsblin.plots._stability.save_map_figures`), with the verification
+    points, written atomically into the directory ``out``.
 
     Returns
     -------
@@ -65,8 +65,7 @@ def save_aircraft_map_figures(smap: Any, out: Any, *, exact: Any = None, verific
 
     from matplotlib.figure import Figure
 
-    from jsblin._io import write_atomic
-    from jsblin.plots._stability import plot_stability_lines, plot_stability_map
+    from jsblin.plots._stability import plot_stability_lines, plot_stability_map, save_figure_files
 
     out = Path(out)
     written = []
@@ -87,5 +86,5 @@ def save_aircraft_map_figures(smap: Any, out: Any, *, exact: Any = None, verific
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, framealpha=0.9)
         if title:
             fig.suptitle(title, fontsize=10)
-        written.append(write_atomic(out / f"{stem}.png", lambda tmp: fig.savefig(tmp, dpi=100)))
+        written += save_figure_files(fig, out, stem)
     return written
