@@ -322,6 +322,35 @@ def test_summary_and_figure_read_the_files(tmp_path):
     plt.close(artists["figure"])
 
 
+def test_sweep_figure_axis_spans_a_tenth_of_the_value():
+    """Two points whose damping ratios differ by 0.7 % (0.4965 and 0.5000, issue 17) get a value axis
+    at least 0.05 wide (LEAST_SPAN x 0.5) centred on them; points 0.1 and 0.5 apart keep matplotlib's
+    own span (wider than that). A stand-in summary: plot_sweep_modes reads only series() and results."""
+    from types import SimpleNamespace
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from jsblin.plots import plot_sweep_modes
+
+    def summary(values):
+        series = [SimpleNamespace(mach=(0.5, 0.6), value=tuple(values), point_labels=("", ""), label="737",
+                                  connect=True)]
+        point = SimpleNamespace(aircraft="737", fcs="off")
+        return SimpleNamespace(series=lambda column: series, results=[SimpleNamespace(point=point)], ok=2, failed=0)
+
+    art = plot_sweep_modes(summary((0.4965, 0.5000)), columns=(("short_period_damping", "zeta"),))
+    y0, y1 = art["short_period_damping"][0].axes.get_ylim()
+    assert y1 - y0 == pytest.approx(0.05, rel=1e-9) and (y0 + y1) / 2 == pytest.approx(0.49825, rel=1e-12)
+    plt.close(art["figure"])
+    art = plot_sweep_modes(summary((0.4, 0.5)), columns=(("short_period_damping", "zeta"),))
+    y0, y1 = art["short_period_damping"][0].axes.get_ylim()
+    assert y1 - y0 > 0.1
+    plt.close(art["figure"])
+
+
 @pytest.mark.slow
 def test_dask_local_cluster_gives_the_local_pools_matrices_bit_for_bit(tmp_path):
     """The same sweep on a Dask LocalCluster (2 worker processes on 127.0.0.1) and on the

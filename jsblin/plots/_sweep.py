@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from typing import Any, Sequence
 
-__all__ = ["plot_sweep_modes"]
+__all__ = ["plot_sweep_modes", "LEAST_SPAN"]
+
+#: The least span of a panel's value axis, as a fraction of its largest |value|.
+LEAST_SPAN = 0.1
 
 _PANELS = (
     ("short_period_damping", "short-period damping ratio"),
@@ -16,6 +19,9 @@ _MARKERS = ("o", "^", "s", "D", "v", "P", "X", "<", ">")
 def plot_sweep_modes(summary: Any, columns: Sequence[tuple[str, str]] = _PANELS,
                      axes: Any = None) -> dict[str, Any]:
     """One panel per mode figure against the achieved Mach number.
+
+    A panel's value axis spans at least a tenth of its largest value (:data:`LEAST_SPAN`), so
+    two points 0.6 % apart do not fill it as if they differed much.
 
     A grid sweep draws one line per altitude (and configuration); named conditions
     draw one marker series per c.g. (and weight), each marker labelled with its
@@ -66,6 +72,7 @@ def plot_sweep_modes(summary: Any, columns: Sequence[tuple[str, str]] = _PANELS,
                                                      fontsize=7, color=f"C{i % 10}"))
         ax.set_ylabel(title)
         ax.margins(y=0.12)  # room for the condition labels above the top markers
+        _least_span(ax, [float(v) for line in out[column] for v in line.get_ydata()])
         ax.grid(True, linewidth=0.4, alpha=0.5)
     axes[-1].set_xlabel("Mach number (achieved at the trim)")
     aircraft = summary.results[0].point.aircraft if summary.results else ""
@@ -79,3 +86,15 @@ def plot_sweep_modes(summary: Any, columns: Sequence[tuple[str, str]] = _PANELS,
         out["legend"] = fig.legend(handles=handles, loc="outside lower center", fontsize=8,
                                    ncols=min(4, len(handles)))
     return out
+
+
+def _least_span(ax: Any, values: list[float]) -> None:
+    """Widen the y axis about the values' middle to :data:`LEAST_SPAN` of their largest |value|."""
+    if not values:
+        return
+    lo, hi = min(values), max(values)
+    need = LEAST_SPAN * max(abs(lo), abs(hi))
+    y0, y1 = ax.get_ylim()
+    if y1 - y0 < need:
+        mid = 0.5 * (lo + hi)
+        ax.set_ylim(mid - 0.5 * need, mid + 0.5 * need)
