@@ -153,8 +153,7 @@ figure { margin: 0.8em 0; } figure img { max-width: 100%; height: auto; border: 
 figcaption { font-size: 0.9em; color: #444; }
 pre { white-space: pre-wrap; font-size: 12px; }
 @media print { body { max-width: none; margin: 0; font-size: 11px; } .matrix { font-size: 9px; }
-  section { break-inside: avoid-page; } figure { break-inside: avoid; } h2 { break-after: avoid; }
-  .wide { overflow: visible; } }
+  figure, table, ul { break-inside: avoid; } h2, h3 { break-after: avoid; } .wide { overflow: visible; } }
 @page { size: A4; margin: 12mm; }
 """
 
