@@ -244,8 +244,7 @@ def _condition_section(doc: dict) -> str:
         classes.append("departs" if off else "")
     asked_head = "table" if c.get("id") else "asked"
     out = ["<section id=\"condition\"><h2>1. Flight condition</h2>",
-           f"<p>{_e(c['description'])}; c.g. {_e(c.get('cg') or '')}, flaps {_e(c.get('flap_deg', '-'))} deg, gear "
-           f"{_e(c.get('gear', '-'))}; the trim holds the {_e(held)}.</p>",
+           f"<p>{_e(_configuration(c))}; the trim holds the {_e(held)}.</p>",
            _table(["", "unit", asked_head, "achieved", "departs by"], rows, left=2, row_classes=classes)]
     notes = list(c.get("notes") or [])
     trim = doc["trim"]
@@ -264,6 +263,16 @@ def _condition_section(doc: dict) -> str:
         out.append("<p>The trim achieves the condition asked.</p>")
     out.append("</section>")
     return "\n".join(out)
+
+
+def _configuration(c: dict) -> str:
+    """The condition's description, c.g., flaps and gear, leaving out what the condition does not set."""
+    parts = [c["description"], f"c.g. {c.get('cg') or 'stock'}"]
+    if c.get("flap_deg") is not None:
+        parts.append(f"flaps {c['flap_deg']:g} deg")
+    if c.get("gear") is not None:
+        parts.append(f"gear {c['gear']}")
+    return ", ".join(parts)
 
 
 def _trim_section(doc: dict) -> str:
@@ -332,7 +341,8 @@ def _matrix_section(report: Report) -> str:
     warnings = doc.get("error_warnings") or []
     out = ["<section id=\"matrices\"><h2>3. Linear model: A and B</h2>",
            f"<p>{_e(m.axes)} axes, {m.points}-point Lagrange formula, steps "
-           f"{_e(m.provenance.get('step_mode', ''))}; SI units, angles in rad except the control surfaces (deg). "
+           f"{_e(m.provenance.get('step_mode', ''))}; states in SI units (angles in rad), inputs in their columns' "
+           "units. "
            "Hover an entry for its error estimate; entries marked <span class=\"warn\">like this</span> have an "
            "estimate above 1 % of their size.</p>",
            "<h3>A</h3>", _matrix_table("A", m.A, m.A_error, rows, list(m.states), list(m.state_units), flagged),

@@ -179,3 +179,18 @@ def test_chromium_lays_out_every_figure_and_prints(written, tmp_path):
     _run_chromium("--no-pdf-header-footer", f"--print-to-pdf={pdf}", path.as_uri())
     pages = len(re.findall(rb"/Type\s*/Page[^s]", pdf.read_bytes()))
     assert 2 <= pages <= 30, pages
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["report", "737", "-o", "{out}"], "no flight condition: give --altitude-ft H"),
+    (["report", "737", "--condition", "V", "--duration", "1", "-o", "{out}"], "--duration must be more than 2 s"),
+    (["report", "737", "--condition", "V"], "the following arguments are required: -o/--output"),
+    (["report", "737", "--condition", "XI", "-o", "{out}"], "XI"),
+])
+def test_report_bad_input_is_one_line_and_writes_nothing(argv, message, tmp_path, run_cli):
+    """Bad flags: exit status 2, one line on stderr naming the flag and what is allowed, no directory
+    written (DESIGN.md's CLI contract)."""
+    out = tmp_path / "out"
+    status, _, err = run_cli([a.replace("{out}", str(out)) for a in argv])
+    assert status == 2 and message in err and len(err.strip().splitlines()) == 1, err
+    assert not out.exists()
