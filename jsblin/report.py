@@ -72,10 +72,17 @@ class Report:
     versions: dict = field(default_factory=dict)
     command: str = ""
 
+    def to_dict(self) -> dict:
+        """What the report shows as data: the ``linear_model.json`` document with ``validation``
+        (``validation.json``'s document, None when not flown), ``steps``, ``versions`` and
+        ``command`` (``jsblin report --json``)."""
+        return {**self.document, "validation": None if self.validation is None else self.validation.to_dict(),
+                "steps": list(self.steps), "versions": dict(self.versions), "command": self.command}
+
 
 def build_report(session: Any, trim_point: Any, *, points: int = 5, steps: str = "adaptive",
                  validate: bool = True, duration_s: float | None = None, strict: bool = False,
-                 command: str = "") -> Report:
+                 command: str = "", progress: Any = None) -> Report:
     """Linearize ``trim_point``, name and rate its modes, validate the model against JSBSim.
 
     Parameters
@@ -97,6 +104,9 @@ def build_report(session: Any, trim_point: Any, *, points: int = 5, steps: str =
         Passed to the validation session's trim (the step of its flights reloads JSBSim).
     command : str
         The command line, recorded in the provenance.
+    progress : callable, optional
+        Passed to :func:`jsblin.validate.validate`: ``progress(done_before, total, axis)``
+        before each axis is flown.
 
     Returns
     -------
@@ -123,7 +133,7 @@ def build_report(session: Any, trim_point: Any, *, points: int = 5, steps: str =
 
         duration = DURATION_S if duration_s is None else duration_s
         flight, flight_tp, step = validation_session(session, trim_point, model, duration_s=duration, strict=strict)
-        validation = validate_model(flight, flight_tp, model, duration_s=duration, step=step)
+        validation = validate_model(flight, flight_tp, model, duration_s=duration, step=step, progress=progress)
         done.append(f"flew a doublet on each control surface and a throttle step, {duration:g} s each, in JSBSim at "
                     f"1/{1.0 / validation.dt_s:.4g} s and in the linear model: verdict {validation.verdict}")
     import matplotlib

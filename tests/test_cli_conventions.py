@@ -191,6 +191,7 @@ _CASES = {
                       ("aircraft", "twinjet-fighter")),
     "stability-map 737": (["737", *_VI, "--params", "Cnb,Clb", "--verify", "0", "--lines", "damping", "-o",
                            "{out}"], "stability_map.json", ("fcs", "off")),
+    "report": (["737", *_VI, "--points", "3", "--no-validate", "-o", "{out}"], None, ("validation", None)),
 }
 
 
@@ -264,7 +265,7 @@ def test_quiet_keeps_errors(tmp_path):
 
 
 @pytest.mark.parametrize("argv, files", [
-    (["trim-and-linearize", "737", *_VI, "--points", "3"], ["linear_model.json"]),
+    (["trim-and-linearize", "737", *_VI, "--points", "3"], ["linear_model.json", "s_plane.png"]),
     (["sweep", "737", "--conditions", "VI", "--points", "3", "--workers", "0", "--no-figure"],
      ["summary.csv", "summary.txt", "models.npz", "models.mat"]),  # the stacked models (jsblin.schedule)
 ])

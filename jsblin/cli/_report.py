@@ -9,7 +9,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from jsblin.cli._common import add_condition_flags, add_linearize_flags
+from jsblin.cli._common import (add_condition_flags, add_linearize_flags, add_output_flags, note, print_json, progress,
+                                report_written)
 from jsblin.errors import UsageError
 
 __all__ = ["add_parser"]
@@ -34,6 +35,7 @@ def add_parser(subparsers: Any) -> None:
                    help="leave out the flights in JSBSim (the overlays section says so)")
     add_linearize_flags(p)
     p.add_argument("-o", "--output", metavar="DIR", required=True, help="directory to write report.html into (created)")
+    add_output_flags(p, "print the report's data on stdout (linear_model.json's document with the validation's)")
     p.set_defaults(func=_run)
 
 
@@ -51,15 +53,21 @@ def _run(args: argparse.Namespace) -> int:
     from jsblin.report import build_report, render_html
 
     session, trim_point = load_trimmed(args)
-    report = build_report(session, trim_point, points=args.points, steps=args.steps, validate=args.validate,
-                          duration_s=args.duration, strict=args.strict,
-                          command="jsblin " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
+    with progress(args, f"report {args.aircraft}") as bar:
+        report = build_report(session, trim_point, points=args.points, steps=args.steps, validate=args.validate,
+                              duration_s=args.duration, strict=args.strict,
+                              command="jsblin " + " ".join(shlex.quote(a) for a in sys.argv[1:]),
+                              progress=lambda k, n, axis: bar.update(k, n, f"flying the {axis}"))
     text = render_html(report)  # before the directory: a failure leaves nothing behind
     out_dir.mkdir(parents=True, exist_ok=True)
     path = write_text_atomic(out_dir / "report.html", text)
     for w in report.document.get("error_warnings") or []:
-        print(f"warning: {w} (the linear model is not exact there: TM-78710 p. 9)", file=sys.stderr)
-    verdict = report.validation.verdict if report.validation is not None else "not flown"
-    print(f"validation: {verdict}")
-    print(f"wrote {path}", file=sys.stderr)
+        note(args, f"warning: {w} (the linear model is not exact there: TM-78710 p. 9)")
+    if args.json:
+        print_json(report.to_dict())
+    else:
+        verdict = report.validation.verdict if report.validation is not None else "not flown"
+        print(f"report of {report.document['aircraft']}: {len(report.document['modes'])} modes, "
+              f"{len(report.document.get('error_warnings') or [])} error warnings, validation {verdict}")
+    report_written(args, [path])
     return 0
