@@ -12,7 +12,7 @@ from typing import Any, Sequence
 import numpy as np
 
 __all__ = ["plot_root_locus", "plot_stability_map", "plot_stability_lines", "plot_stacked_maps",
-           "parameter_label", "save_figure_files", "save_map_figures", "save_root_locus_figure"]
+           "parameter_label", "label_lines", "save_figure_files", "save_map_figures", "save_root_locus_figure"]
 
 _MODE_STYLE = {
     "spiral": {"color": "C0", "label": "spiral (a real root at zero)"},
@@ -317,14 +317,14 @@ def plot_stability_lines(smap: Any, ax: Any = None, kinds: Sequence[str] | None 
         seen.add(ln.kind)
         out["lines"].append(line)
     _frame(smap, ax, out)
-    out["line_labels"] = _line_labels(ax, chosen, out["markers"] + out["segment_labels"])
+    out["line_labels"] = label_lines(ax, chosen, out["markers"] + out["segment_labels"])
     what = " and ".join(_LINE_WHAT[k] for k in ("lambda", "damping", "frequency") if k in seen) or "nothing"
     ax.set_title(f"Lines of constant {what} in the stability region", fontsize=10)
     out["legend"] = ax.legend(fontsize=7, loc="best", framealpha=0.9)
     return out
 
 
-def _line_labels(ax: Any, lines: Sequence[Any], avoid: Sequence[Any]) -> list[Any]:
+def label_lines(ax: Any, lines: Sequence[Any], avoid: Sequence[Any]) -> list[Any]:
     """Each line's level near one of its two ends (where the lines of a seed fan apart) or its
     seed: the first place whose label box stays inside the axes and overlaps no label placed
     before nor the texts in ``avoid`` (P0, P1, the boundary's mode names). The limits of

@@ -65,7 +65,7 @@ def save_aircraft_map_figures(smap: Any, out: Any, *, exact: Any = None, verific
 
     from matplotlib.figure import Figure
 
-    from jsblin.plots._stability import plot_stability_lines, plot_stability_map, save_figure_files
+    from jsblin.plots._stability import label_lines, plot_stability_lines, plot_stability_map, save_figure_files
 
     out = Path(out)
     written = []
@@ -77,11 +77,16 @@ def save_aircraft_map_figures(smap: Any, out: Any, *, exact: Any = None, verific
         fig = Figure(figsize=(9.6, 5.8), layout="constrained")
         ax = fig.add_subplot()
         if group is None:
-            plot_stability_map(smap, ax, verification=exact)
+            art = plot_stability_map(smap, ax, verification=exact)
         else:
-            plot_stability_lines(smap, ax, kinds=group, verification=exact)
+            art = plot_stability_lines(smap, ax, kinds=group, verification=exact)
         if verification is not None:
-            plot_verification_points(verification, ax)
+            reflown = plot_verification_points(verification, ax)
+            if group is not None:  # the level labels placed again, off the re-flown points' labels too
+                for text in art["line_labels"]:
+                    text.remove()
+                art["line_labels"] = label_lines(ax, [ln for ln in smap.lines if ln.kind in group],
+                                                 art["markers"] + art["segment_labels"] + reflown["labels"])
         # beside the axes: inside, it hides the labels of the re-flown points outside the region
         ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0, framealpha=0.9)
         if title:
