@@ -39,6 +39,13 @@ def add_parser(subparsers: Any) -> None:
     p.set_defaults(func=_run)
 
 
+def _command_line() -> str:
+    """The process's command line when it is this command (``jsblin report ...``); '' when the
+    command was called in-process by other code, whose own arguments would mislead."""
+    argv = sys.argv[1:]
+    return "jsblin " + " ".join(shlex.quote(a) for a in argv) if argv[:1] == ["report"] else ""
+
+
 def _run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.duration) and args.duration > 2.0):
         raise UsageError(f"--duration must be more than 2 s (the inputs begin at 1 s), got {args.duration:g}")
@@ -56,7 +63,7 @@ def _run(args: argparse.Namespace) -> int:
     with progress(args, f"report {args.aircraft}") as bar:
         report = build_report(session, trim_point, points=args.points, steps=args.steps, validate=args.validate,
                               duration_s=args.duration, strict=args.strict,
-                              command="jsblin " + " ".join(shlex.quote(a) for a in sys.argv[1:]),
+                              command=_command_line(),
                               progress=lambda k, n, axis: bar.update(k, n, f"flying the {axis}"))
     text = render_html(report)  # before the directory: a failure leaves nothing behind
     out_dir.mkdir(parents=True, exist_ok=True)
