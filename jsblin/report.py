@@ -258,7 +258,7 @@ def _condition_section(doc: dict) -> str:
            _table(["", "unit", asked_head, "achieved", "departs by"], rows, left=2, row_classes=classes)]
     notes = list(c.get("notes") or [])
     trim = doc["trim"]
-    if trim.get("how") == "descent_at_thrust_limit":
+    if "descent_at_thrust_limit" in str(trim.get("how", "")).split("+"):
         notes.insert(0, f"not level: level flight needs more thrust than the engines give (u_dot "
                         f"{trim.get('level_deficit_m_s2', 0.0):+.3f} m/s^2 left at full throttle); the trim is the "
                         f"steady descent at full throttle, gamma {trim['gamma_deg']:.2f} deg")
@@ -299,6 +299,8 @@ def _trim_section(doc: dict) -> str:
         unit = t["residual_units"].get(n, "")
         bound = tol.get("linear_m_s2") if unit == "m/s^2" else tol.get("angular_rad_s2")
         rrows.append([_e(n), f"{v:+.2e}", _e(unit), _num(bound, ".0e")])
+    steady = t.get("steady") or {}
+    flown = [[_e(k), _num(v, ".4g")] for k, v in steady.items() if k != "asked" and isinstance(v, (int, float))]
     # the table's figures against the achieved ones are section 1's
     notes = [n for n in t.get("notes") or [] if not n.startswith("table:")]
     return "\n".join([
@@ -307,7 +309,8 @@ def _trim_section(doc: dict) -> str:
         f"(JSBSim's own trim: {_e(t['jsbsim_trim'])}); converged: {_e(t['converged'])}.</p>",
         "<div style=\"display:flex;flex-wrap:wrap;gap:2em\">",
         _table(["state", "value", "unit"], srows), _table(["control", "value", "unit"], crows),
-        _table(["residual", "value", "unit", "bound"], rrows), "</div>",
+        _table(["residual", "value", "unit", "bound"], rrows),
+        _table(["steady flight", "value"], flown) if flown else "", "</div>",
         ("<ul class=\"note\">" + "".join(f"<li>{_e(n)}</li>" for n in notes) + "</ul>") if notes else "",
         "</section>"])
 
