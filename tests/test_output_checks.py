@@ -24,6 +24,7 @@ _COMMANDS = {
     "stability-map": (["stability-map", "737", "--condition", "VI", "--params", "Cnb,Clb"], "stability_map.json"),
     "validate": (["validate", "737", "--condition", "VI"], "validation.json"),
     "compare": (["compare", "737", "--reference", "boeing"], "compare_boeing.csv"),
+    "report": (["report", "737", "--condition", "VI"], "report.html"),
 }
 
 

@@ -96,7 +96,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.output is not None:
         from jsblin._io import check_output_dir
 
-        check_output_dir(args.output, [f"linear_model.{fmt}" for fmt in formats])  # before the trim
+        check_output_dir(args.output, [f"linear_model.{fmt}" for fmt in formats] + ["s_plane.png"])  # before the trim
     session, tp = load_trimmed(args)
     model = linearize(session, tp, points=args.points, step_scale=args.step_scale, axes=args.axes,
                       steps=args.steps, outputs=outputs, nz_at_m=nz_at)

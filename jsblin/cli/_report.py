@@ -3,15 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import math
 import shlex
 import sys
-from pathlib import Path
 from typing import Any
 
 from jsblin.cli._common import (add_condition_flags, add_linearize_flags, add_output_flags, note, print_json, progress,
                                 report_written)
-from jsblin.errors import UsageError
 
 __all__ = ["add_parser"]
 
@@ -47,11 +44,12 @@ def _command_line() -> str:
 
 
 def _run(args: argparse.Namespace) -> int:
-    if not (math.isfinite(args.duration) and args.duration > 2.0):
-        raise UsageError(f"--duration must be more than 2 s (the inputs begin at 1 s), got {args.duration:g}")
-    out_dir = Path(args.output)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise UsageError(f"-o {args.output}: exists and is not a directory")
+    from jsblin._io import check_output_dir, make_output_dir
+    from jsblin.validate import check_duration
+
+    if args.validate:
+        check_duration(args.duration)  # more than 2 s, at most validate's bound, before the trim
+    out_dir = check_output_dir(args.output, ["report.html"])
     import matplotlib
 
     matplotlib.use("Agg")
@@ -66,7 +64,7 @@ def _run(args: argparse.Namespace) -> int:
                               command=_command_line(),
                               progress=lambda k, n, axis: bar.update(k, n, f"flying the {axis}"))
     text = render_html(report)  # before the directory: a failure leaves nothing behind
-    out_dir.mkdir(parents=True, exist_ok=True)
+    make_output_dir(out_dir)
     path = write_text_atomic(out_dir / "report.html", text)
     for w in report.document.get("error_warnings") or []:
         note(args, f"warning: {w} (the linear model is not exact there: TM-78710 p. 9)")
