@@ -709,7 +709,7 @@ def _extra_xml(root: ET.Element, extra_functions: tuple[tuple[str, str], ...]) -
 
 
 def build_runtime(config: AircraftConfig, root: Path, condition: FlightCondition, fcs: str,
-                  extra_functions: tuple[tuple[str, str], ...] = ()) -> RuntimeModel:
+                  extra_functions: tuple[tuple[str, str], ...] = (), fcs_states: bool = False) -> RuntimeModel:
     """Write (or reuse) the socket-free patched copy of the aircraft's JSBSim model.
 
     The copy lives in ``cache_dir()/runtime/<sha256>``, keyed by the source XML, the
@@ -725,6 +725,8 @@ def build_runtime(config: AircraftConfig, root: Path, condition: FlightCondition
         ``"on"`` (as JSBSim flies it) or ``"off"`` (bare airframe, per ``[fcs_off]``).
     extra_functions : tuple of (axis, xml) pairs
         Aerodynamic functions to add (used for derivative increments).
+    fcs_states : bool
+        ``--with fcs``: the FCS filters get states (:func:`jsblin.fcs_dynamics.residualize_fcs`).
     """
     if fcs not in ("on", "off"):
         raise UsageError(f"--fcs must be on or off, got {fcs!r}")
@@ -741,6 +743,8 @@ def build_runtime(config: AircraftConfig, root: Path, condition: FlightCondition
             "removals": [list(r) for r in config.fcs_off_removals] if fcs == "off" else [],
             "bare": [list(c.properties) for c in config.controls_fcs_off] if bare else [],
             "extra": [list(e) for e in extra_functions], "source_dir": str(src_dir)}
+    if fcs_states:  # only then, so the plain copies keep their keys
+        spec["fcs_states"] = "summer-2"
     key = hashlib.sha256(source_bytes + json.dumps(spec, sort_keys=True).encode()).hexdigest()[:24]
     top_xml = f"aircraft/{model}/{xml.name}"
     cached = load_entry(key, spec, top_xml)
@@ -766,7 +770,7 @@ def build_runtime(config: AircraftConfig, root: Path, condition: FlightCondition
     elif fcs == "off":
         patch["fcs_off"] = _apply_fcs_off(top, config.fcs_off_removals, xml)
     # Dynamic FCS elements: steady in evaluations, JSBSim's own in flight (jsblin.fcs_dynamics).
-    patch["fcs_dynamics"] = [e.record() for e in residualize_fcs(top, xml, root)]
+    patch["fcs_dynamics"] = [e.record() for e in residualize_fcs(top, xml, root, fcs_states)]
     if mass is not None:
         _apply_mass(top, mass, xml)
         patch["mass"] = mass

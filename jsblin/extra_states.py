@@ -22,6 +22,12 @@ Kinds
     piston engine's propeller RPM (``engine<i>_rpm``) and manifold pressure [Pa]
     (``engine<i>_map``): see :mod:`jsblin.engine_states`. Their names depend on the aircraft, so
     :func:`state_names` leaves them out and the session adds them.
+``fcs``
+    the FCS's first-order dynamic elements after the others (the engines' too): each
+    residualized lag, washout and lead-lag filter and each actuator lag, named after the
+    element's output property (``fcs/yaw-damper-washout``, ``fcs/elevator-actuator``), the
+    state ``z = output - (c1/c3) input`` of JSBSim's lead-lag form with the model's own
+    coefficients: see :mod:`jsblin.fcs_dynamics`. Named by the session, like the engines'.
 ``altitude``
     ``h`` [m], the height above sea level (JSBSim's ``position/h-sl-ft``), whose rate is
     ``h_dot = u sin(theta) - v sin(phi) cos(theta) - w cos(phi) cos(theta)`` on a flat
@@ -38,7 +44,7 @@ from jsblin.errors import UnknownNameError, UsageError
 from jsblin.linear import BODY_STATE_UNITS, BODY_STATES
 
 __all__ = ["ExtraState", "EXTRA_STATES", "WITH_KINDS", "parse_with", "resolve_with", "state_names",
-           "state_units", "kinds_of_states"]
+           "state_units", "kinds_of_states", "is_fcs_state"]
 
 @dataclass(frozen=True)
 class ExtraState:
@@ -63,8 +69,9 @@ class ExtraState:
     description : str
         One line for help texts.
     per_engine : bool
-        The kind stands for one state per engine of the aircraft (``engines``): its names
-        and units are the session's (:mod:`jsblin.engine_states`), not ``name``/``unit``.
+        The kind stands for one state per engine (``engines``) or per FCS element (``fcs``) of
+        the aircraft: its names and units are the session's (:mod:`jsblin.engine_states`,
+        :mod:`jsblin.fcs_dynamics`), not ``name``/``unit``.
     """
 
     kind: str
@@ -86,6 +93,10 @@ EXTRA_STATES: dict[str, ExtraState] = {
                                       "a piston engine's propeller RPM (engine<i>_rpm) and manifold pressure [Pa] "
                                       "(engine<i>_map); the throttle as input",
                           per_engine=True),
+    "fcs": ExtraState(kind="fcs", name="", unit="", axis="fcs", mode="fcs", scale="none",
+                      description="each FCS lag, washout and lead-lag filter and actuator lag as a state named "
+                                  "after the element (fcs/yaw-damper-washout); the pilot's commands as inputs",
+                      per_engine=True),
 }
 """The registry: kind -> :class:`ExtraState`, in the order the states follow psi."""
 
@@ -147,5 +158,10 @@ def kinds_of_states(states) -> tuple[str, ...]:
     from jsblin.engine_states import is_engine_state
 
     names = set(states)
-    engines = any(is_engine_state(n) for n in names)
-    return tuple(e.kind for e in EXTRA_STATES.values() if (engines if e.per_engine else e.name in names))
+    found = {"engines": any(is_engine_state(n) for n in names), "fcs": any(is_fcs_state(n) for n in names)}
+    return tuple(e.kind for e in EXTRA_STATES.values() if (found[e.kind] if e.per_engine else e.name in names))
+
+
+def is_fcs_state(name: str) -> bool:
+    """Whether ``name`` is an FCS element's state (``--with fcs``): an FCS property (``fcs/...``)."""
+    return str(name).startswith("fcs/")

@@ -84,6 +84,12 @@ class DynamicElement:
         The coefficient properties and the model's own (flight) values.
     channel_rate : int
         The channel's ``execrate`` (its step is the simulation step times this).
+    state : str
+        With ``--with fcs`` (:func:`residualize_fcs` ``states=True``), the property a summer
+        after the filter adds to its output (0 in flight): the session puts the element's state
+        ``z = output - (c1/c3) input`` there; "" otherwise.
+    input : str
+        The filter's input property (``-`` first when JSBSim negates it), with ``state``.
     """
 
     name: str
@@ -95,6 +101,8 @@ class DynamicElement:
     form: str = ""
     coefficients: tuple[tuple[str, float], ...] = ()
     channel_rate: int = 1
+    state: str = ""
+    input: str = ""
 
     def to_dict(self) -> dict:
         """JSON-ready: name, kind, output property, residualized, steady state, gain."""
@@ -107,12 +115,16 @@ class DynamicElement:
         return cls(name=doc["name"], kind=doc["kind"], output=doc["output"], residualized=doc["residualized"],
                    steady_state=doc["steady_state"], gain=doc.get("gain"), form=doc.get("form", ""),
                    coefficients=tuple((p, float(v)) for p, v in doc.get("coefficients", ())),
-                   channel_rate=int(doc.get("channel_rate", 1)))
+                   channel_rate=int(doc.get("channel_rate", 1)), state=doc.get("state", ""),
+                   input=doc.get("input", ""))
 
     def record(self) -> dict:
         """Everything, for the runtime copy's manifest."""
-        return {**self.to_dict(), "form": self.form, "coefficients": [list(c) for c in self.coefficients],
-                "channel_rate": self.channel_rate}
+        out = {**self.to_dict(), "form": self.form, "coefficients": [list(c) for c in self.coefficients],
+               "channel_rate": self.channel_rate}
+        if self.state:
+            out.update(state=self.state, input=self.input)
+        return out
 
 
 def _constant(elem: ET.Element, tag: str) -> float | None:
@@ -229,18 +241,72 @@ def _declare(section: ET.Element, coefficients: list[tuple[str, float]]) -> None
         section.insert(pos, e)
 
 
-def _section_elements(section: ET.Element, start: int) -> list[DynamicElement]:
+def _actuator_lag(channel: ET.Element, comp: ET.Element) -> None:
+    """Move an actuator's constant ``<lag>`` into a lag filter just ahead of it (``--with fcs``).
+
+    FGActuator's lag is the Tustin lag ``lag / (s + lag)`` at the channel's step, which
+    FGLagFilter computes with the same coefficients, so the flight is unchanged; but the
+    filter keeps its state in trim mode, where FGActuator resets its own. The filter is
+    named after the actuator's output (``fcs/elevator-actuator-lag``); the actuator reads it.
+    """
+    lag = comp.find("lag")
+    inp = comp.find("input")
+    if lag is None or inp is None or len(lag):
+        return
+    try:
+        value = float((lag.text or "").strip())
+    except ValueError:
+        return
+    name = comp.get("name") or comp.tag
+    filt = ET.Element("lag_filter", name=component_property(name) + "-lag")
+    ET.SubElement(filt, "input").text = (inp.text or "").strip()
+    ET.SubElement(filt, "c1").text = repr(value)
+    comp.remove(lag)
+    inp.text = filt.get("name")
+    channel.insert(list(channel).index(comp), filt)
+
+
+def _add_state(channel: ET.Element, comp: ET.Element, record: DynamicElement) -> DynamicElement:
+    """Give a rewritten first-order filter a state (``--with fcs``): the filter is renamed
+    (``<output>-hf``) and a summer of the element's own name adds ``jsblin/fcs-states/N/z``
+    to it, taking the filter's ``<output>`` and ``<clipto>``. In flight the added property is
+    0 and the summer passes the filter exactly; in evaluations the filter passes ``c1/c3``
+    times its input (deadbeat) and the property is the state."""
+    hf = record.output + "-hf"
+    comp.set("name", hf)
+    index = record.coefficients[0][0].split("/")[-2]
+    state = f"jsblin/fcs-states/{index}/z"
+    summer = ET.Element("summer", name=record.output)
+    ET.SubElement(summer, "input").text = hf
+    ET.SubElement(summer, "input").text = state
+    for tag in ("clipto", "output"):
+        for child in comp.findall(tag):
+            comp.remove(child)
+            summer.append(child)
+    channel.insert(list(channel).index(comp) + 1, summer)
+    inp = comp.find("input")
+    return DynamicElement(record.name, record.kind, record.output, record.residualized, record.steady_state,
+                          gain=record.gain, form=record.form, coefficients=record.coefficients,
+                          channel_rate=record.channel_rate, state=state, input=(inp.text or "").strip())
+
+
+def _section_elements(section: ET.Element, start: int, states: bool = False) -> list[DynamicElement]:
     found = []
     for channel in section.findall("channel"):
         try:
             rate = max(1, int(float(channel.get("execrate", "1"))))
         except ValueError:
             rate = 1
-        for comp in channel:
+        if states:
+            for comp in [c for c in channel if c.tag == "actuator"]:
+                _actuator_lag(channel, comp)
+        for comp in list(channel):
             record = _element(comp, rate, start + len(found))
             if record is not None:
+                if states and record.residualized and record.form == "lead_lag":
+                    record = _add_state(channel, comp, record)
                 found.append(record)
-    new = [c for r in found for c in r.coefficients]
+    new = [c for r in found for c in r.coefficients] + [(r.state, 0.0) for r in found if r.state]
     if new:
         _declare(section, new)
     return found
@@ -291,7 +357,7 @@ def inline_system(top: ET.Element, pos: int, section: ET.Element, body: ET.Eleme
     top.insert(pos, body)
 
 
-def residualize_fcs(top: ET.Element, xml: Path, root: Path) -> tuple[DynamicElement, ...]:
+def residualize_fcs(top: ET.Element, xml: Path, root: Path, states: bool = False) -> tuple[DynamicElement, ...]:
     """Find the dynamic elements of a model's FCS and systems and rewrite its filters (in place).
 
     A ``<system file=...>`` holding a dynamic element is read and put inline in ``top``
@@ -305,6 +371,9 @@ def residualize_fcs(top: ET.Element, xml: Path, root: Path) -> tuple[DynamicElem
         The aircraft file it was read from (for its folder).
     root : pathlib.Path
         The JSBSim root (for ``systems/``).
+    states : bool
+        ``--with fcs``: actuator lags become lag filters ahead of their actuators and every
+        residualized first-order filter gets a state (:attr:`DynamicElement.state`).
 
     Returns
     -------
@@ -316,8 +385,8 @@ def residualize_fcs(top: ET.Element, xml: Path, root: Path) -> tuple[DynamicElem
         if body is not section and not any(e.tag in _FILTERS or e.tag in _UNRESIDUALIZED or e.tag in ("actuator", "pid")
                                            for e in body.iter()):
             continue
-        records = _section_elements(body, len(found))
-        if any(r.coefficients for r in records):
+        records = _section_elements(body, len(found), states)
+        if any(r.coefficients or r.state for r in records):
             inline_system(top, pos, section, body)
         found += records
     return tuple(found)

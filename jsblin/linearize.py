@@ -156,6 +156,8 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
                                   if e.quantity == "n2" else RPM_STEP_FRACTION * abs(x0[n - len(engines) + j])
                                   if e.quantity == "rpm" else MAP_STEP_FRACTION * abs(x0[n - len(engines) + j])
                                   for j, e in enumerate(engines)]])
+    if getattr(session, "fcs_states", ()):
+        sh = np.concatenate([sh, session.fcs_state_steps])
     z0 = np.concatenate([x0, u0])
     step_sizes = np.concatenate([sx.as_array(), sh, su])
     lower = np.concatenate([np.full(n, -math.inf), [c.min for c in session.controls]])

@@ -90,7 +90,7 @@ import numpy as np
 
 from jsblin.errors import UnknownNameError, UsageError
 from jsblin.engine_states import engine_of_state, is_engine_state, mode_of_state
-from jsblin.extra_states import EXTRA_STATES
+from jsblin.extra_states import EXTRA_STATES, is_fcs_state
 from jsblin.units import G0_M_S2
 
 __all__ = [
@@ -147,10 +147,12 @@ class _StateTable(dict):
     def __missing__(self, key):
         if is_engine_state(key):
             return ("lon", mode_of_state(key))
+        if is_fcs_state(key):  # --with fcs: an axis of their own, named apart (_take_fcs)
+            return ("fcs", key)
         raise KeyError(key)
 
     def __contains__(self, key):
-        return dict.__contains__(self, key) or is_engine_state(key)
+        return dict.__contains__(self, key) or is_engine_state(key) or is_fcs_state(key)
 
 
 _STATES = _StateTable(_STATES)
@@ -489,9 +491,10 @@ def analyze_modes(
     lam = np.where(np.abs(lam.real) <= tol, 1j * lam.imag, lam)
     is_lon = np.array([_STATES[c][0] == "lon" for c in canon])
     items = _items(lam, vec, scales, is_lon)
+    fcs_named, items = _take_fcs(items, canon)
     lon_items, lat_items = _split_axes(items, int(is_lon.sum()))
     index = {c: i for i, c in enumerate(canon)}
-    named = _name_extra(lon_items, lat_items, index)
+    named = fcs_named + _name_extra(lon_items, lat_items, index)
     named += _name_longitudinal(lon_items, index) + _name_lateral(lat_items, index)
 
     out = []
@@ -500,7 +503,8 @@ def analyze_modes(
         vecs = [v for it in group for v in it.vecs]
         energy = sum(it.energy for it in group) / len(group)
         f_lon = float(energy[is_lon].sum())
-        own = f_lon if axis == "lon" else 1.0 - f_lon
+        f_fcs = float(energy[[_STATES[c][0] == "fcs" for c in canon]].sum())
+        own = f_lon if axis == "lon" else f_fcs if axis == "fcs" else 1.0 - f_lon - f_fcs
         c_axis = min(1.0, own / _MIXED_BELOW)
         out.append(
             Mode(
@@ -517,7 +521,8 @@ def analyze_modes(
         )
     order = {nm: i for i, nm in enumerate(MODE_NAMES)}
     # Engine modes (engine_<i>_spool) sit where MODE_NAMES has the engines' place, by engine.
-    out.sort(key=lambda m: (order.get(m.name, order["engine_spool"]), m.name,
+    # FCS modes (fcs_<element>) where the registry has the FCS's place.
+    out.sort(key=lambda m: (order.get(m.name, order["fcs" if m.name.startswith("fcs_") else "engine_spool"]), m.name,
                             -max(abs(x) for x in m.eigenvalues)))
     return ModeTable(
         modes=tuple(out),
@@ -657,6 +662,31 @@ def _normalize(v, scales):
     y = v / scales
     k = int(np.argmax(np.abs(y)))
     return v / y[k] if y[k] != 0 else v
+
+
+def _take_fcs(items, canon):
+    """(named, rest): the roots the FCS states bring (``--with fcs``), named ``fcs_<element>``
+    after the FCS state carrying most of their energy, taken out of ``items``.
+
+    As many roots as there are FCS states are taken, those whose energy lies most in the FCS
+    states and at least half of it; the aircraft's modes keep the rest.
+    """
+    is_fcs = np.array([_STATES[c][0] == "fcs" for c in canon])
+    if not is_fcs.any():
+        return [], items
+    wanted = int(is_fcs.sum())
+    named, taken = [], []
+    for it in sorted(items, key=lambda it: -float(it.energy[is_fcs].sum())):
+        share = float(it.energy[is_fcs].sum())
+        if share < 0.5 or it.size > wanted:
+            continue
+        top = max((i for i in range(len(canon)) if is_fcs[i]), key=lambda i: float(it.energy[i]))
+        named.append(("fcs_" + canon[top].split("/", 1)[1], [it], False, _sig(share), "fcs"))
+        taken.append(it)
+        wanted -= it.size
+        if wanted == 0:
+            break
+    return named, [it for it in items if all(it is not t for t in taken)]
 
 
 def _split_axes(items, n_lon):

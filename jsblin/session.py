@@ -132,6 +132,11 @@ _EXTRA_IO = {
 }
 
 
+def _fcs_state_name(element: DynamicElement) -> str:
+    """An FCS state's name: the element's output property (an actuator lag's, its actuator's)."""
+    return element.output[:-len("-lag")] if element.output.endswith("-actuator-lag") else element.output
+
+
 @dataclass(frozen=True)
 class MassProperties:
     """Mass properties read back from JSBSim after loading.
@@ -465,7 +470,8 @@ class Session:
         # An engine out leaves the throttle control; its own throttle is held at idle.
         self.controls, held = _engine_out_controls(config.controls(fcs), condition.steady.engine_out)
         self._load_args = (config, root, fcs, extra_functions, dt_s)  # for a retarget that must reload
-        self.runtime: RuntimeModel = build_runtime(config, root, condition, fcs, extra_functions)
+        self.runtime: RuntimeModel = build_runtime(config, root, condition, fcs, extra_functions,
+                                                   fcs_states="fcs" in self.with_states)
         with _quiet_fds() as read:
             fdm = jsbsim.FGFDMExec(str(self.runtime.root))
             fdm.set_debug_level(0)
@@ -514,6 +520,8 @@ class Session:
         self._rpm_states = [j for j, e in enumerate(self.engine_states) if e.quantity == "rpm"]
         self._map_states = [j for j, e in enumerate(self.engine_states) if e.quantity == "map"]
         self._map_lags: dict[int, float] = {}  # FGPiston's manifold-pressure lag by engine, s
+        base = 9 + len(io)
+        self._engine_slice = slice(base, base + len(self.engine_states))
         self.states = self.states + tuple(e.name for e in self.engine_states)
         self.state_units = self.state_units + tuple(e.unit for e in self.engine_states)
         self._state_nodes += [self._node(e.value_property) for e in self.engine_states]
@@ -536,6 +544,7 @@ class Session:
         self.fcs_elements: tuple[DynamicElement, ...] = tuple(
             DynamicElement.from_dict(d) for d in self.runtime.patch.get("fcs_dynamics", ()))
         self._fcs_coefficients = self._bind_fcs_coefficients()
+        self._bind_fcs_states()
         self._set_fcs_dynamics(flight=False)
         self._bind_hot_paths()
         self._place(condition)
@@ -587,6 +596,78 @@ class Session:
             for (prop, flight), evaluation in zip(element.coefficients, steady):
                 out.append((self._node(prop), flight, evaluation))
         return out
+
+    def _bind_fcs_states(self) -> None:
+        """``--with fcs``: the FCS elements' states after the others (:mod:`jsblin.fcs_dynamics`)."""
+        self.fcs_states: tuple[DynamicElement, ...] = ()
+        self._fcs_ready = False  # the FCS states may be held (after a trim placed them)
+        if "fcs" not in self.with_states:
+            return
+        second = [e.name for e in self.fcs_elements if e.residualized and e.form == "second_order"]
+        if second:
+            raise UsageError(f"--with fcs: the second-order filter {second[0]!r} has no state in jsblin yet; "
+                             f"--with fcs takes lag, washout, lead-lag filters and actuator lags")
+        self.fcs_states = tuple(e for e in self.fcs_elements if e.state)
+        if not self.fcs_states:
+            raise UsageError(f"--with fcs: {self.config.name!r} has no FCS lag, washout or lead-lag filter "
+                             f"nor actuator lag with constant coefficients")
+        self._fcs_base = len(self.states)
+        self.states = self.states + tuple(_fcs_state_name(e) for e in self.fcs_states)
+        self.state_units = self.state_units + ("fcs",) * len(self.fcs_states)
+        self._si = np.concatenate([self._si, np.ones(len(self.fcs_states))])
+        self._fcs_io = []
+        for e in self.fcs_states:
+            c1, c2, c3, c4 = (v for _, v in e.coefficients)
+            d = c1 / c3  # the high-frequency gain: what the filter passes at once
+            dt = self.dt_s * e.channel_rate
+            held = (d, 2.0 * d / dt, 1.0, 2.0 / dt)  # deadbeat: output d x input in one pass
+            sign, prop = (-1.0, e.input[1:]) if e.input.startswith("-") else (1.0, e.input)
+            nodes = [self._node(p) for p, _ in e.coefficients]
+            self._fcs_io.append((nodes, held, evaluation_coefficients(e, self.dt_s), self._node(e.state),
+                                 self._node(prop).get_double_value, sign, self._node(e.output).get_double_value,
+                                 d, (-c4 / c3, (c2 - c1 * c4 / c3) / c3)))
+
+    def fcs_trim_values(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """``x`` with the FCS states at their steady values for the trim ``(x, u)``
+        (``z = (c2/c4 - c1/c3) input``); ``x`` itself for a session without them."""
+        if not self.fcs_states:
+            return x
+        out = np.array(x, dtype=float)
+        out[self._fcs_base:] = math.nan
+        self._fcs_ready = False
+        self.xdot(out, u)  # the filters at their steady state
+        out[self._fcs_base:] = [sign * get_v() * (-b / a) if a != 0.0 else 0.0
+                                for _, _, _, _, get_v, sign, _, _, (a, b) in self._fcs_io]
+        self._fcs_ready = True
+        return out
+
+    def _derivatives_with_fcs(self, x: np.ndarray, u: np.ndarray) -> list[float]:
+        """:meth:`_derivatives` with the FCS states: each filter passes ``c1/c3`` of its input
+        in the evaluation and the summer after it adds the state; the states' rates
+        ``-(c4/c3) z + (c2 - c1 c4/c3)/c3 input`` (JSBSim's lead-lag form, the model's
+        coefficients) appended. Entries not finite (the trim's) mean the filters' steady state."""
+        z = np.asarray(x, dtype=float)[self._fcs_base:].tolist()
+        held = self._fcs_ready and all(math.isfinite(v) for v in z)
+        if held:
+            for (nodes, coeffs, _, z_node, *_), value in zip(self._fcs_io, z):
+                for node, c in zip(nodes, coeffs):
+                    node.set_double_value(c)
+                z_node.set_double_value(value)
+        try:
+            xd = self._derivatives_with_engines(x, u) if self.engine_states else self._derivatives_plain(x, u)
+            if held:
+                rates = [a * value + b * sign * get_v()
+                         for (_, _, _, _, get_v, sign, _, _, (a, b)), value in zip(self._fcs_io, z)]
+            else:
+                rates = [0.0] * len(z)
+        finally:
+            if held:  # back to the steady state every other user of the session expects
+                for nodes, _, steady, z_node, *_ in self._fcs_io:
+                    for node, c in zip(nodes, steady):
+                        node.set_double_value(c)
+                    z_node.set_double_value(0.0)
+        xd.extend(rates)
+        return xd
 
     def _set_fcs_dynamics(self, flight: bool) -> None:
         """The FCS filters as JSBSim flies them (``flight``) or at their steady state (evaluations)."""
@@ -853,6 +934,8 @@ class Session:
         if self.engine_states:
             # Not given: at the steady state of the controls (see _hold_engines).
             extra += [math.nan] * len(self.engine_states)
+        if self.fcs_states:
+            extra += [math.nan] * len(self.fcs_states)  # at their steady state
         return np.array(body + extra, dtype=float)
 
     def set_controls(self, u: np.ndarray) -> None:
@@ -866,8 +949,11 @@ class Session:
 
     def read_state(self) -> np.ndarray:
         """The current states of the running simulation (``self.states``), SI (psi in (-pi, pi])."""
-        x = np.array([n.get_double_value() for n in self._state_nodes]) * self._si
+        x = np.array([n.get_double_value() for n in self._state_nodes]) * self._si[:len(self._state_nodes)]
         x[8] = math.remainder(x[8], 2 * math.pi)
+        if self.fcs_states:  # z = output - (c1/c3) input
+            x = np.concatenate([x, [get_y() - d * sign * get_v()
+                                    for _, _, _, _, get_v, sign, get_y, d, _ in self._fcs_io]])
         return x
 
     def read_xdot(self) -> np.ndarray:
@@ -981,14 +1067,25 @@ class Session:
 
     def _derivatives(self, x: np.ndarray, u: np.ndarray) -> list[float]:
         """:meth:`xdot` as a list of floats (:meth:`xdot` and :meth:`evaluate` make one array of it)."""
-        if self.engine_states:
+        if self.engine_states or self.fcs_states:
+            if self.fcs_states:
+                return self._derivatives_with_fcs(x, u)
             return self._derivatives_with_engines(x, u)
+        return self._derivatives_plain(x, u)
+
+    def _derivatives_plain(self, x: np.ndarray, u: np.ndarray) -> list[float]:
         self.set_controls(u)
         self._write_state(x)
         settled = self._settle()
         xd = settled.tolist() if settled is not None else self._read_xdot_list()
         self._finish(x, xd)
         return xd
+
+    @property
+    def fcs_state_steps(self) -> np.ndarray:
+        """The FCS states' perturbation sizes (their properties' units): 1e-3, or 1e-3 of the state
+        when larger (the rates are linear in the state; the step is only for the airframe's side)."""
+        return np.array([1e-3] * len(self.fcs_states), dtype=float)
 
     def _finish(self, x: np.ndarray, xd: list[float]) -> None:
         """The turboprops' missing torque, and the horizon's turn taken out of the Euler rates (in place)."""
@@ -1005,7 +1102,7 @@ class Session:
         self.set_controls(u)
         engine_rates, held_rpm = self._hold_engines(x, u)
         self._write_state(x)
-        base = len(x) - len(self.engine_states)
+        base = self._engine_slice.start
         if held_rpm:
             # Each piston engine's propeller RPM and manifold pressure at their states.
             map_targets = place_pistons(self, [float(x[base + j]) for j in self._rpm_states],
@@ -1039,7 +1136,7 @@ class Session:
         throttle acts directly and the rates are zero.
         """
         n = len(self.engine_states)
-        values = np.asarray(x, dtype=float)[-n:]
+        values = np.asarray(x, dtype=float)[self._engine_slice]
         if not self._engines_ready or not np.all(np.isfinite(values)):
             return [0.0] * n, False
         k = self.throttle_index
@@ -1076,7 +1173,7 @@ class Session:
             return x
         n = len(self.engine_states)
         body = np.array(x, dtype=float)
-        body[-n:] = math.nan
+        body[self._engine_slice] = math.nan
         self._engines_ready = False
         self._engine_dynamics = measure_dynamics(self, body, u)
         self._map_lags = measure_map_lags(self, body, u)
@@ -1085,7 +1182,7 @@ class Session:
         cmd = float(u[k]) / self.controls[k].per_property
         self.xdot(body, u)  # the propellers at their steady RPM for the trim
         out = body.copy()
-        out[-n:] = [dynamics[e.engine].steady_n2_pct(cmd) if e.quantity == "n2" else self.get_property(e.value_property)
+        out[self._engine_slice] = [dynamics[e.engine].steady_n2_pct(cmd) if e.quantity == "n2" else self.get_property(e.value_property)
                     for e in self.engine_states]
         self._engines_ready = True
         return out

@@ -684,6 +684,7 @@ def _trim(session: Session, strict: bool, log: Callable[[str], None] | None) -> 
     x, u, gamma_flown = problem.unpack(z)
     # --with engines: the engine states at their steady values, their dynamics measured here.
     x = session.engine_trim_values(x, u)
+    x = session.fcs_trim_values(x, u)  # --with fcs: the FCS states at their steady values
     xdot = session.xdot(x, u)
     load_factors = session.body_load_factors()
     _check_propellers_steady(session)
@@ -845,8 +846,10 @@ def _round_earth_note(session: Session, x: np.ndarray) -> str:
 def _units_of(names) -> tuple[str, ...]:
     """The units of a trim's states: the kinds' (:func:`state_units`), then the engine states'."""
     from jsblin.engine_states import is_engine_state, unit_of_state
+    from jsblin.extra_states import is_fcs_state
 
-    return state_units(kinds_of_states(names)) + tuple(unit_of_state(n) for n in names if is_engine_state(n))
+    return (state_units(kinds_of_states(names)) + tuple(unit_of_state(n) for n in names if is_engine_state(n))
+            + tuple("fcs" for n in names if is_fcs_state(n)))
 
 
 def format_trim(tp: TrimPoint) -> str:
