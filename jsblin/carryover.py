@@ -39,7 +39,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
-__all__ = ["PassPlan", "component_property", "plan_passes"]
+__all__ = ["PassPlan", "component_property", "is_fcs_property", "plan_passes"]
 
 # Positions in JSBSim's pass (FGFDMExec's model order); FCS components and aero functions
 # get fractional positions in document order within their model.
@@ -102,6 +102,12 @@ class _Node:
 def _mk(name: str) -> str:
     """FGPropertyManager::mkPropertyName(name, lowercase=true): spaces to dashes, lowercase."""
     return re.sub(r"\s+", "-", name.strip()).lower()
+
+
+def is_fcs_property(name: str) -> bool:
+    """Whether ``name`` lies in FGFCS's own tree (``fcs/...``), where FCS components without a
+    ``/`` in their name put their output (and ``--with fcs`` names its states)."""
+    return str(name).startswith("fcs/")
 
 
 def component_property(name: str) -> str:

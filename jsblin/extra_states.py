@@ -164,4 +164,6 @@ def kinds_of_states(states) -> tuple[str, ...]:
 
 def is_fcs_state(name: str) -> bool:
     """Whether ``name`` is an FCS element's state (``--with fcs``): an FCS property (``fcs/...``)."""
-    return str(name).startswith("fcs/")
+    from jsblin.carryover import is_fcs_property
+
+    return is_fcs_property(name)
