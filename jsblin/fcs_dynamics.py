@@ -415,10 +415,15 @@ def residualized_note(elements) -> str | None:
     """One line naming the dynamic elements and what each passes at its steady state (None if none)."""
     if not elements:
         return None
-    done = [f"{e.name} ({e.kind}: {e.steady_state.split(' (')[0]})" for e in elements if e.residualized]
+    done = [f"{e.name} ({e.kind}: {e.steady_state.split(' (')[0]})" for e in elements
+            if e.residualized and not e.state]
+    states = [f"{e.name} ({e.kind})" for e in elements if e.state]
     kept = [f"{e.name} ({e.kind}{', scheduled coefficients' if 'scheduled' in e.steady_state else ''})"
             for e in elements if not e.residualized]
     parts = []
+    if states:
+        parts.append("FCS dynamic elements as states (--with fcs), at their steady state in the trim: "
+                     + "; ".join(states))
     if done:
         parts.append("FCS dynamic elements at their steady state (residualized): " + "; ".join(done))
     if kept:
