@@ -743,8 +743,8 @@ def build_runtime(config: AircraftConfig, root: Path, condition: FlightCondition
             "removals": [list(r) for r in config.fcs_off_removals] if fcs == "off" else [],
             "bare": [list(c.properties) for c in config.controls_fcs_off] if bare else [],
             "extra": [list(e) for e in extra_functions], "source_dir": str(src_dir)}
-    if fcs_states:  # only then, so the plain copies keep their keys
-        spec["fcs_states"] = "summer-2"
+    if fcs_states:  # only then, so the plain copies keep their keys; the state patch's layout
+        spec["fcs_states"] = 2
     key = hashlib.sha256(source_bytes + json.dumps(spec, sort_keys=True).encode()).hexdigest()[:24]
     top_xml = f"aircraft/{model}/{xml.name}"
     cached = load_entry(key, spec, top_xml)
