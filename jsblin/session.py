@@ -63,6 +63,7 @@ from jsblin.conditions import FlightCondition
 from jsblin.engine_states import measure_dynamics, measure_map_lags, place_pistons, find_engine_states
 from jsblin.errors import ModelLoadError, PropertyError, UsageError
 from jsblin.extra_states import resolve_with, state_names, state_units
+from jsblin.carryover import is_fcs_property
 from jsblin.fcs_dynamics import DynamicElement, evaluation_coefficients
 from jsblin.flightgear import FlightGearProperty, properties_read
 from jsblin.linear import BODY_STATES
@@ -133,8 +134,11 @@ _EXTRA_IO = {
 
 
 def _fcs_state_name(element: DynamicElement) -> str:
-    """An FCS state's name: the element's output property (an actuator lag's, its actuator's)."""
-    return element.output[:-len("-lag")] if element.output.endswith("-actuator-lag") else element.output
+    """An FCS state's name: the element's output property (an actuator lag's, its actuator's); one
+    outside ``fcs/`` (a component named ``ap/roll-cmd-smoother``) under ``fcs/`` all the same
+    (``fcs/ap/roll-cmd-smoother``), so that every FCS state is known as one by its name."""
+    name = element.output[:-len("-lag")] if element.output.endswith("-actuator-lag") else element.output
+    return name if is_fcs_property(name) else "fcs/" + name.lstrip("/")
 
 
 @dataclass(frozen=True)
