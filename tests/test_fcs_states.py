@@ -136,3 +136,31 @@ def test_the_augmented_model_follows_jsbsim_within_two_percent(both):
     result = validate(session, tp, model, axes=("elevator", "aileron", "rudder"), step=step, diagnose=False)
     for axis in result.axes:
         assert axis.worst_normalized_rms <= 0.02, (axis.plan.axis, axis.worst_normalized_rms)
+
+
+def test_a_second_order_filter_is_refused_in_one_line(run_cli, test_root):
+    """A model whose washout is a second-order filter (s^2 / (s^2 + 2 s + 1), constant
+    coefficients, so residualized) is refused by --with fcs in one line naming the element,
+    with a non-zero exit (jsblin gives second-order filters no states yet)."""
+    import shutil
+
+    src = test_root / "aircraft" / "jsblin-fcs737"
+    dst = test_root / "aircraft" / "jsblin-fcs737so"
+    if not dst.exists():
+        shutil.copytree(src, dst)
+        (dst / "jsblin-fcs737.xml").rename(dst / "jsblin-fcs737so.xml")
+        xml = dst / "jsblin-fcs737so.xml"
+        text = xml.read_text()
+        washout = ('<washout_filter name="Yaw Damper Washout">\n'
+                   '                <input>velocities/r-aero-rad_sec</input>\n'
+                   '                <c1>0.5</c1>\n'
+                   '            </washout_filter>')
+        assert washout in text
+        xml.write_text(text.replace(washout, '<second_order_filter name="Yaw Damper Washout">'
+                                    '<input>velocities/r-aero-rad_sec</input><c1>1</c1><c2>0</c2><c3>0</c3>'
+                                    '<c4>1</c4><c5>2</c5><c6>1</c6></second_order_filter>'))
+    status, out, err = run_cli(["trim-and-linearize", "jsblin-fcs737so", "--root", test_root, "--altitude-ft",
+                                "20000", "--mach", "0.7", "--with", "fcs", "-q"])
+    assert status != 0
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and "second-order filter 'Yaw Damper Washout'" in lines[0]
