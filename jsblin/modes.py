@@ -496,6 +496,7 @@ def analyze_modes(
     index = {c: i for i, c in enumerate(canon)}
     named = fcs_named + _name_extra(lon_items, lat_items, index)
     named += _name_longitudinal(lon_items, index) + _name_lateral(lat_items, index)
+    named = _fcs_from_other(named, canon)
 
     out = []
     for name, group, split, c_role, axis in named:
@@ -687,6 +688,28 @@ def _take_fcs(items, canon):
         if wanted == 0:
             break
     return named, [it for it in items if all(it is not t for t in taken)]
+
+
+def _fcs_from_other(named, canon):
+    """An FCS state whose root :func:`_take_fcs` did not find (a filter inside a loop: its root
+    moved and mixed with the aircraft's, as the jsblin-fcs737 washout's at -0.65 1/s, mostly
+    roll) takes the ``other`` root that carries most of its energy, with the confidence of that
+    share: the aircraft has as many roots of its own as the plain model."""
+    fcs = [i for i, c in enumerate(canon) if _STATES[c][0] == "fcs"]
+    names = {entry[0] for entry in named}
+    out = list(named)
+    for i in fcs:
+        mode = "fcs_" + canon[i].split("/", 1)[1]
+        others = [k for k, entry in enumerate(out) if entry[0] == "other"]
+        if mode in names or not others:
+            continue
+        k = max(others, key=lambda k: float(sum(it.energy[i] for it in out[k][1])))
+        share = float(sum(it.energy[i] for it in out[k][1]))
+        if share <= 0.0:
+            continue
+        out[k] = (mode, out[k][1], out[k][2], _sig(share), "fcs")
+        names.add(mode)
+    return out
 
 
 def _split_axes(items, n_lon):

@@ -114,7 +114,7 @@ def test_the_flight_is_the_model_files(both):
 
 
 def test_the_mode_table_names_the_fcs_roots(both):
-    """The actuators' roots are named after their elements, apart from the aircraft's modes;
+    """The FCS roots are named after their elements, apart from the aircraft's modes;
     the aircraft keeps its short period and Dutch roll (within 1 % of the plain model's
     short-period eigenvalue: no FCS loop on pitch)."""
     (_, _, plain), (_, _, aug) = both
@@ -122,6 +122,13 @@ def test_the_mode_table_names_the_fcs_roots(both):
     names = {m.name for m in table.modes}
     assert {"fcs_elevator-actuator", "fcs_aileron-actuator", "fcs_rudder-actuator"} <= names
     assert {"short_period", "dutch_roll", "phugoid"} <= names
+    # The washout inside the yaw-damper loop: its root moved (-0.65 1/s) and is mostly roll, so
+    # it is named after the washout as a mixed mode, and the aircraft keeps the plain model's
+    # modes, root for root.
+    washout = next(m for m in table.modes if m.name == "fcs_yaw-damper-washout")
+    assert washout.mixed and len(washout.eigenvalues) == 1
+    aircraft = [m.name for m in table.modes if not m.name.startswith("fcs_")]
+    assert sorted(aircraft) == sorted(m.name for m in table9.modes)
     sp = next(m for m in table.modes if m.name == "short_period").eigenvalues[0]
     sp9 = next(m for m in table9.modes if m.name == "short_period").eigenvalues[0]
     assert abs(sp - sp9) <= 0.01 * abs(sp9)
