@@ -78,10 +78,40 @@ def _state_axis(name: str) -> str | None:
     return None
 
 
+def _fcs_axes(model: LinearModel) -> dict[int, str]:
+    """The axis of each FCS state (``--with fcs``), by index: the one of the inputs that drive it
+    (an actuator lag) or, failing those, of the states it is coupled with in A (a washout of r,
+    or an actuator behind it: chains are followed). A state coupled with neither stays out."""
+    from jsblin.extra_states import is_fcs_state
+
+    # Entries below 1e-6 of their row's largest are the differences' round-off, not a coupling.
+    A = np.abs(np.asarray(model.A, dtype=float))
+    B = np.abs(np.asarray(model.B, dtype=float))
+    row = np.maximum(np.max(A, axis=1), np.max(B, axis=1, initial=0.0)) + 1e-300
+    A = np.where(A > 1e-6 * row[:, None], A, 0.0)
+    B = np.where(B > 1e-6 * row[:, None], B, 0.0)
+    out: dict[int, str] = {}
+    todo = [i for i, s in enumerate(model.states) if is_fcs_state(s)]
+    for i in todo:
+        driven = {axis_of_input(model, k) for k in range(B.shape[1]) if B[i, k] > 0.0}
+        if len(driven) == 1:
+            out[i] = driven.pop()
+    for _ in range(len(todo)):
+        for i in todo:
+            if i in out:
+                continue
+            coupled = {out.get(j) or _state_axis(model.states[j]) for j in range(A.shape[0])
+                       if j != i and (A[i, j] > 0.0 or A[j, i] > 0.0)} - {None}
+            if len(coupled) == 1:
+                out[i] = coupled.pop()
+    return out
+
+
 def _block(model: LinearModel, axis: str) -> LinearModel:
     states_of = LONGITUDINAL_STATES if axis == "lon" else LATERAL_STATES
     outputs_of = LONGITUDINAL_OUTPUTS if axis == "lon" else LATERAL_OUTPUTS
-    xs = [i for i, s in enumerate(model.states) if _state_axis(s) == axis]
+    fcs = _fcs_axes(model)
+    xs = [i for i, s in enumerate(model.states) if (fcs.get(i) or _state_axis(s)) == axis]
     if not xs:
         raise UsageError(f"the model has no {'longitudinal' if axis == 'lon' else 'lateral'} states "
                          f"({', '.join(states_of[:5])}); it has {', '.join(model.states)}")

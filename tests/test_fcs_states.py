@@ -171,3 +171,21 @@ def test_a_second_order_filter_is_refused_in_one_line(run_cli, test_root):
     assert status != 0
     lines = [line for line in err.splitlines() if line.strip()]
     assert len(lines) == 1 and "second-order filter 'Yaw Damper Washout'" in lines[0]
+
+
+def test_the_sub_models_carry_the_fcs_states_of_their_axis(both):
+    """--split: the elevator's actuator joins the longitudinal block (driven by the elevator),
+    the aileron's, the washout (of r) and the rudder's the lateral one; the blocks' roots
+    together are the whole model's within 2 % each (the 737's axes barely couple at a wings-
+    level trim; independent: numpy's eigenvalues of the whole A)."""
+    from jsblin.submodels import lateral, longitudinal
+
+    _, _, model = both[1]
+    lon, lat = longitudinal(model), lateral(model)
+    assert lon.states[-1:] == ("fcs/elevator-actuator",)
+    assert lat.states[-3:] == ("fcs/aileron-actuator", "fcs/yaw-damper-washout", "fcs/rudder-actuator")
+    blocks = np.concatenate([np.linalg.eigvals(lon.A), np.linalg.eigvals(lat.A)])
+    whole = np.linalg.eigvals(np.asarray(model.A))
+    assert len(blocks) == len(whole)
+    for lam in whole:
+        assert np.min(np.abs(blocks - lam)) <= 0.02 * max(abs(lam), 1e-2)
