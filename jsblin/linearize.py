@@ -311,28 +311,38 @@ def _column_records(records, names: tuple[str, ...], n: int, throttle: int | Non
     return out
 
 
-def error_flags(model: LinearModel, rel_tol: float = 0.01) -> list[str]:
-    """One line per entry of A or B whose error estimate passes ``rel_tol`` of its size."""
+def large_error_entries(model: LinearModel, rel_tol: float = 0.01) -> list[tuple[str, Any]]:
+    """``(matrix, flag)`` for each entry of A ("A") or B ("B") whose error estimate passes
+    ``rel_tol`` of its size (:func:`jsblin.jacobian.flag_large_errors`'s rule); the one
+    place :func:`error_flags` and the report take them from."""
     from jsblin.jacobian import JacobianEstimate
 
     rows = [f"{s}_dot" for s in model.states]
-    # The column records name the body-axis Jacobian's columns: they apply as they are only
-    # to a body-axis model (another axis set mixes the columns).
-    columns = model.provenance.get("columns") or {} if model.axes == "body" else {}
     out = []
     for name, value, error, cols in (("A", model.A, model.A_error, model.states),
                                      ("B", model.B, model.B_error, model.inputs)):
         est = JacobianEstimate(value=value, error=error, points=model.points, steps=np.zeros(value.shape[1]),
                                evaluations=0)
-        for flag in flag_large_errors(est, rows, cols, rel_tol=rel_tol):
-            rec = columns.get(flag.col) or {}
-            if rec.get("kink_at_trim") and rec.get("left_slopes") is not None:
-                i = rows.index(flag.row)
-                out.append(f"{name}[{flag.row}, {flag.col}]: kink at the trim: left slope "
-                           f"{rec['left_slopes'][i]:.6g}, right slope {rec['right_slopes'][i]:.6g}; "
-                           f"the model takes their mean, {flag.value:.6g}")
-            else:
-                out.append(flag.text(name))
+        out += [(name, flag) for flag in flag_large_errors(est, rows, cols, rel_tol=rel_tol)]
+    return out
+
+
+def error_flags(model: LinearModel, rel_tol: float = 0.01) -> list[str]:
+    """One line per entry of A or B whose error estimate passes ``rel_tol`` of its size."""
+    rows = [f"{s}_dot" for s in model.states]
+    # The column records name the body-axis Jacobian's columns: they apply as they are only
+    # to a body-axis model (another axis set mixes the columns).
+    columns = model.provenance.get("columns") or {} if model.axes == "body" else {}
+    out = []
+    for name, flag in large_error_entries(model, rel_tol):
+        rec = columns.get(flag.col) or {}
+        if rec.get("kink_at_trim") and rec.get("left_slopes") is not None:
+            i = rows.index(flag.row)
+            out.append(f"{name}[{flag.row}, {flag.col}]: kink at the trim: left slope "
+                       f"{rec['left_slopes'][i]:.6g}, right slope {rec['right_slopes'][i]:.6g}; "
+                       f"the model takes their mean, {flag.value:.6g}")
+        else:
+            out.append(flag.text(name))
     return out
 
 

@@ -316,19 +316,11 @@ def _trim_section(doc: dict) -> str:
 
 
 def _flagged(model: Any) -> set[tuple[str, str, str]]:
-    """``(matrix, row, column)`` of the entries whose estimate passes 1 % (linearize.error_flags' rule)."""
-    import numpy as np
+    """``(matrix, row, column)`` of the entries whose estimate passes 1 % (the entries
+    ``trim-and-linearize`` warns about)."""
+    from jsblin.linearize import large_error_entries
 
-    from jsblin.jacobian import JacobianEstimate, flag_large_errors
-
-    rows = [f"{s}_dot" for s in model.states]
-    out = set()
-    for name, value, error, cols in (("A", model.A, model.A_error, model.states),
-                                     ("B", model.B, model.B_error, model.inputs)):
-        est = JacobianEstimate(value=value, error=error, points=model.points, steps=np.zeros(value.shape[1]),
-                               evaluations=0)
-        out |= {(name, f.row, f.col) for f in flag_large_errors(est, rows, cols, rel_tol=0.01)}
-    return out
+    return {(name, f.row, f.col) for name, f in large_error_entries(model, rel_tol=0.01)}
 
 
 def _matrix_table(name: str, value: Any, error: Any, rows: list[str], cols: list[str], units: list[str],
