@@ -28,7 +28,7 @@ velocity, FGInitialCondition). Pure math: no jsbsim.
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass, fields
 
 from jsblin.errors import UsageError
 from jsblin.units import G0_M_S2
@@ -126,7 +126,8 @@ class SteadyFlight:
 
     def to_dict(self) -> dict:
         """JSON-ready: the asked values and ``kinds``."""
-        return {**asdict(self), "kinds": list(self.kinds)}
+        # every field is a scalar: a shallow read, not asdict's deep copy (this runs in every trim)
+        return {**{f.name: getattr(self, f.name) for f in fields(self)}, "kinds": list(self.kinds)}
 
 
 LEVEL = SteadyFlight()
