@@ -19,7 +19,7 @@ provenance.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -126,9 +126,7 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
         :data:`STEP_MODES` (named in ``parameter``).
     """
     from jsblin import __version__
-    from jsblin.errors import UsageError
     from jsblin.linear import to_axes
-
     from jsblin.outputs import output_set, resolve_outputs
 
     check_has(session, "session", "a jsblin Session (jsblin.Session)", ("evaluate", "controls", "with_states"))
@@ -138,8 +136,6 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     check_choice(steps, "steps", STEP_MODES)
     check_step_scale(step_scale)
     resolve_outputs(session.states, outputs, nz_at_m)  # a bad name fails before the evaluations
-    if steps not in STEP_MODES:
-        raise UsageError(f"steps must be one of {', '.join(STEP_MODES)}; got {steps!r}", parameter="steps")
     x0 = np.asarray(trim_point.x, dtype=float)
     u0 = np.asarray(trim_point.u, dtype=float)
     n, m = x0.size, u0.size
@@ -227,6 +223,9 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
     step_doc.update(zip(session.states[9:], sh.tolist()))
     step_doc.update(input_steps)
     trim_doc = trim_point.to_dict()
+    xdot0 = np.asarray(trim_point.xdot, dtype=float).copy()
+    out = output_set(session.states, session.state_units, x0, xdot0, A, B, A_err, B_err, outputs=outputs,
+                     nz_at_m=nz_at_m, latitude_rad=session.latitude_rad)
     model = LinearModel(
         aircraft=session.config.name,
         states=tuple(session.states),
@@ -235,11 +234,18 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
         input_units=tuple(units),
         x0=x0.copy(),
         u0=u0_model,
-        xdot0=np.asarray(trim_point.xdot, dtype=float).copy(),
+        xdot0=xdot0,
         A=A.copy(),
         B=B,
         A_error=A_err.copy(),
         B_error=B_err,
+        outputs=out.names,
+        output_units=out.units,
+        C=out.C,
+        D=out.D,
+        y0=out.y0,
+        C_error=out.C_error,
+        D_error=out.D_error,
         axes="body",
         points=points,
         steps=step_doc,
@@ -268,17 +274,11 @@ def linearize(session, trim_point, *, points: int = 5, step_scale: float = 1.0,
             "columns": _column_records(records, tuple(session.states) + tuple(inputs), n,
                                        None if engines else session.throttle_index, dT_scale),
             "runtime_model": {"root": str(session.runtime.root), "patch": session.runtime.patch},
+            "outputs": {"nz_at_m": None if nz_at_m is None else [float(c) for c in nz_at_m],
+                        "g_m_s2": G0_M_S2, "method": "jsblin.outputs: kinematic outputs analytic at the trim; "
+                                                     "load factors from the rows of A and B"},
         },
     )
-    out = output_set(model.states, model.state_units, model.x0, model.xdot0, model.A, model.B,
-                     model.A_error, model.B_error, outputs=outputs, nz_at_m=nz_at_m,
-                     latitude_rad=session.latitude_rad)
-    model = replace(model, outputs=out.names, output_units=out.units, C=out.C, D=out.D, y0=out.y0,
-                    C_error=out.C_error, D_error=out.D_error,
-                    provenance={**model.provenance, "outputs": {
-                        "nz_at_m": None if nz_at_m is None else [float(c) for c in nz_at_m],
-                        "g_m_s2": G0_M_S2, "method": "jsblin.outputs: kinematic outputs analytic at the trim; "
-                                                     "load factors from the rows of A and B"}})
     return model if axes == "body" else to_axes(model, axes)
 
 
